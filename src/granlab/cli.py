@@ -1,0 +1,126 @@
+"""granlab command line: one registry of subcommands, each with its arguments and run function.
+
+Exit codes: 0 ok, 1 other granlab error, 2 bad configuration or command line, 3 engine or
+compiler missing, 4 stage order / stale parent, 5 LAMMPS failed, 6 instability, 7 bad outputs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from .errors import ConfigError, GranlabError
+
+
+def _config_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--run", required=True, type=Path, help="run directory (created if missing)")
+    p.add_argument("--preset", choices=["paper", "demo"], default=None,
+                   help="paper = report scale; demo = small scene (default for a new run directory)")
+    p.add_argument("--config", action="append", default=[], type=Path, metavar="FILE",
+                   help="TOML file of overrides (repeatable)")
+    p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override one value (repeatable)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks (1 = in-process LAMMPS)")
+
+
+def _launch(args):
+    from .engine import Launch
+    if args.np < 1:
+        raise ConfigError(f"--np {args.np}: need at least 1 MPI rank")
+    return Launch(np=args.np)
+
+
+def _cfg(args):
+    from .runs import resolve_config
+    return resolve_config(args.run, args.preset, tuple(args.config), tuple(args.set))
+
+
+def cmd_stage(args) -> int:
+    from . import runs
+    if args.extend is not None and args.extend <= 0:
+        raise ConfigError(f"--extend {args.extend}: give a positive number of seconds")
+    cfg = _cfg(args)
+    res = runs.stage(args.run, args.name, cfg, _launch(args), args.preset, args.extend or 0.0)
+    print(json.dumps({"stage": res.name, **res.manifest["results"]}, indent=2, default=float))
+    return 0
+
+
+def cmd_run(args) -> int:
+    from . import runs
+    cfg = _cfg(args)
+    runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset)
+    print(json.dumps(runs.summary(args.run, cfg), indent=2, default=float))
+    return 0
+
+
+def cmd_plugin(args) -> int:
+    from .plugin import plugin_path
+    print(plugin_path())
+    return 0
+
+
+def cmd_params(args) -> int:
+    from .config import describe
+    for row in describe():
+        print(f"{row['key']:<38} {row['default']!s:<24} {row['units']:<7} {row['pfc']}")
+    return 0
+
+
+def cmd_render(args) -> int:
+    """Print the deck a stage would run (a dry run: nothing is executed)."""
+    from .stages import STAGES, Scene, check_parent, prepare
+    cfg = _cfg(args)
+    stage = STAGES[args.name]
+    parent = check_parent(args.run, stage, cfg)
+    print(prepare(stage, Scene(cfg), parent, args.run)["deck.lmp"])
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="granlab", description="Virtual LWD and DCP tests (DEM on LAMMPS)")
+    ap.add_argument("--traceback", action="store_true", help="show Python tracebacks of errors")
+    sub = ap.add_subparsers(dest="command", required=True)
+    from .stages import CHAINS, STAGES
+
+    p = sub.add_parser("stage", help="run one stage of a chain")
+    p.add_argument("name", choices=sorted(STAGES))
+    _config_args(p)
+    p.add_argument("--extend", type=float, default=None, metavar="SECONDS",
+                   help="continue the stage from its last restart for this long")
+    p.set_defaults(func=cmd_stage)
+
+    p = sub.add_parser("run", help="run a whole chain, skipping complete stages")
+    p.add_argument("chain", nargs="?", default="lwd", choices=sorted(CHAINS))
+    _config_args(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("render", help="print a stage's deck without running it")
+    p.add_argument("name", choices=sorted(STAGES))
+    _config_args(p)
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("plugin", help="plugin tools")
+    p.add_argument("action", choices=["path"], help="path: build if needed, print the library path")
+    p.set_defaults(func=cmd_plugin)
+
+    p = sub.add_parser("params", help="list every configuration key with its default, units and PFC name")
+    p.set_defaults(func=cmd_params)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = parser()
+    try:
+        args = ap.parse_args(argv)
+    except SystemExit as exc:  # argparse: usage errors are configuration errors
+        return 0 if exc.code == 0 else ConfigError.exit_code
+    try:
+        return args.func(args)
+    except GranlabError as exc:
+        if args.traceback or os.environ.get("GRANLAB_TRACEBACK"):
+            raise
+        print(f"granlab: error: {exc}", file=sys.stderr)
+        return exc.exit_code

@@ -1,0 +1,370 @@
+"""Typed, validated configuration of a test chain (stage files in ``stages/``).
+
+A stage file is TOML with one table per concept; every key states its unit in
+its name (``_m``, ``_kg``, ``_s``, ``_n``, ``_pa``) and maps onto a PFC macro
+variable of report Appendix C where there is one (``pfc`` metadata). Loading
+refuses unknown keys, wrong types and out-of-range values with a message that
+names the key and the allowed range, before any simulation starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any, get_type_hints
+
+from .contact import Material
+from .errors import ConfigError
+from .mixture import MAX_CLASSES, class_counts
+
+INF = math.inf
+
+
+def spec(default: Any, low: float | None = None, high: float | None = None, *, units: str = "",
+         pfc: str = "", doc: str = "", open_low: bool = False) -> Any:
+    """A configuration field with its allowed range, units and PFC macro name."""
+    meta = {"low": low, "high": high, "units": units, "pfc": pfc, "doc": doc, "open_low": open_low}
+    if isinstance(default, (list, tuple)):
+        return field(default=tuple(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class MaterialSection:
+    youngs_modulus_pa: float = spec(29e9, 0, INF, open_low=True, units="Pa", pfc="hlg_E_b")
+    poisson_ratio: float = spec(0.15, 0.0, 0.5, units="-", pfc="hlg_nu_b")
+    density_kg_m3: float = spec(2650.0, 0, INF, open_low=True, units="kg/m3", pfc="prop density")
+
+    def material(self) -> Material:
+        return Material(self.youngs_modulus_pa, self.poisson_ratio, self.density_kg_m3)
+
+
+@dataclass(frozen=True)
+class WallMaterialSection(MaterialSection):
+    youngs_modulus_pa: float = spec(210e9, 0, INF, open_low=True, units="Pa", pfc="hlg_E_w")
+    poisson_ratio: float = spec(0.3, 0.0, 0.5, units="-", pfc="hlg_nu_w")
+    density_kg_m3: float = spec(7850.0, 0, INF, open_low=True, units="kg/m3")
+
+
+@dataclass(frozen=True)
+class ContactSection:
+    friction_particle: float = spec(0.4, 0.0, 10.0, units="-", pfc="hlg_fric_bb")
+    friction_wall: float = spec(0.3, 0.0, 10.0, units="-", pfc="hlg_fric_bw")
+    damping_alpha: float = spec(0.07, 0.0, 2.0, units="-", pfc="hlg_dcon")
+
+
+@dataclass(frozen=True)
+class MixtureSection:
+    count: int = spec(14662, 1, 10_000_000, units="-", pfc="dp_natm")
+    radii_m: tuple[float, ...] = spec((0.011, 0.0065, 0.0035), 0, 1.0, open_low=True, units="m",
+                                      pfc="dp_rad1..dp_rad5")
+    volume_fractions: tuple[float, ...] = spec((0.15, 0.46, 0.39), 0, 1.0, open_low=True, units="-",
+                                               pfc="dp_vol1frac..dp_vol5frac")
+    polydispersity: float = spec(0.10, 0.0, 0.5, units="-", doc="radius uniform in r (1 +- p)")
+
+    def check(self) -> None:
+        n = len(self.radii_m)
+        if not 1 <= n <= MAX_CLASSES:
+            raise ConfigError(f"mixture.radii_m: {n} size classes given; allowed 1 to {MAX_CLASSES}")
+        if len(self.volume_fractions) != n:
+            raise ConfigError(f"mixture.volume_fractions: {len(self.volume_fractions)} values for {n} "
+                              "radii; give one volume fraction per radius")
+        total = sum(self.volume_fractions)
+        if abs(total - 1.0) > 1e-6:
+            raise ConfigError(f"mixture.volume_fractions: sum is {total:.6g}; they must sum to 1")
+
+    def counts(self) -> list[int]:
+        return class_counts(self.count, self.radii_m, self.volume_fractions, self.polydispersity)
+
+    @property
+    def max_radius_m(self) -> float:
+        return max(self.radii_m) * (1.0 + self.polydispersity)
+
+    @property
+    def min_radius_m(self) -> float:
+        return min(self.radii_m) * (1.0 - self.polydispersity)
+
+    def mean_volume_m3(self) -> float:
+        c = self.counts()
+        v = sum(n * 4.0 / 3.0 * math.pi * r**3 * (1 + self.polydispersity**2)
+                for n, r in zip(c, self.radii_m))
+        return v / self.count
+
+
+@dataclass(frozen=True)
+class ContainerSection:
+    radius_m: float = spec(0.13, 0, 10.0, open_low=True, units="m", pfc="dp_cylrad")
+
+
+@dataclass(frozen=True)
+class NumericsSection:
+    timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", pfc="set dt max",
+                             doc="0 = chosen from the scene (DESIGN 5)")
+    rayleigh_fraction: float = spec(0.2, 0, 1.0, open_low=True, units="-",
+                                    doc="dt as a fraction of the Rayleigh time of the smallest particle")
+    steps_per_contact: float = spec(20.0, 1.0, 1e6, units="-",
+                                    doc="at least this many steps per Hertz contact at the impact speed")
+    seed: int = spec(20140601, 1, 2**31 - 1, units="-", doc="random seed of the suspended packing")
+    neighbor_skin_m: float = spec(0.0, 0.0, 1.0, units="m", doc="0 = 20 % of the smallest radius")
+    check_interval_s: float = spec(0.005, 0, 1.0, open_low=True, units="s",
+                                   doc="interval of the settling check")
+    history_interval_s: float = spec(1e-4, 0, 1.0, open_low=True, units="s",
+                                     doc="interval between history samples")
+
+
+@dataclass(frozen=True)
+class SettleSection:
+    """The report's settling criterion (4.2.1, 4.2.3; DESIGN 3)."""
+
+    height_rate_m_s: float = spec(1e-3, 0, 1.0, open_low=True, units="m/s")
+    velocity_rate_m_s2: float = spec(1e-3, 0, 10.0, open_low=True, units="m/s2")
+    body_speed_m_s: float = spec(1e-3, 0, 1.0, open_low=True, units="m/s")
+    fixed_durations: bool = spec(False, doc="run every stage for its full cap (the report's fixed durations)")
+
+
+@dataclass(frozen=True)
+class DropSection:
+    max_time_s: float = spec(3.0, 0, 100.0, open_low=True, units="s", doc="cap of the drop stage")
+    min_time_s: float = spec(0.05, 0.0, 100.0, units="s")
+    suspended_solid_fraction: float = spec(0.25, 0, 0.35, open_low=True, units="-",
+                                           doc="solid fraction of the suspended column")
+    initial_speed_m_s: float = spec(0.1, 0.0, 10.0, units="m/s", doc="random initial velocity components")
+
+
+@dataclass(frozen=True)
+class CompactSection:
+    lid_mass_kg: float = spec(15.0, 0, 1e4, open_low=True, units="kg", pfc="cp_lidm")
+    lid_lift_m: float = spec(0.02, 0.0, 1.0, units="m", pfc="cp_lidz_lift")
+    lid_initial_speed_m_s: float = spec(0.0, -10.0, 10.0, units="m/s", pfc="cp_lidv_initial",
+                                        doc="downward positive")
+    lid_thickness_m: float = spec(0.02, 0, 1.0, open_low=True, units="m")
+    impact_time_s: float = spec(0.5, 0, 100.0, open_low=True, units="s", pfc="cp_impacttime",
+                                doc="cap of one lid drop")
+    impacts: int = spec(4, 1, 100, units="-")
+    settle_time_s: float = spec(0.5, 0.0, 100.0, units="s", pfc="cycle 500000",
+                                doc="cap of the settling after the lid is removed")
+
+
+@dataclass(frozen=True)
+class PlateSection:
+    radius_m: float = spec(0.1, 0, 10.0, open_low=True, units="m", pfc="ap_platerad")
+    mass_kg: float = spec(15.0, 0, 1e4, open_low=True, units="kg", pfc="ap_platem")
+    thickness_m: float = spec(0.02, 0, 1.0, open_low=True, units="m")
+    release_gap_m: float = spec(0.001, 0.0, 0.1, units="m", doc="released from rest this far above the surface")
+    max_time_s: float = spec(2.0, 0, 100.0, open_low=True, units="s", pfc="cycle 2000000")
+
+
+@dataclass(frozen=True)
+class LoadSection:
+    peak_force_n: float = spec(6280.0, 0.0, 1e7, units="N", doc="6.28 kN = 0.2 MPa on a 0.1 m plate")
+    rise_time_s: float = spec(0.02, 0, 10.0, open_low=True, units="s")
+    fall_time_s: float = spec(0.02, 0, 10.0, open_low=True, units="s")
+    impact_time_s: float = spec(0.5, 0, 100.0, open_low=True, units="s", pfc="lwd_impacttime")
+    impacts: int = spec(6, 1, 100, units="-")
+    averaged_impacts: int = spec(3, 1, 100, units="-", doc="Delta = mean peak of the last N impacts")
+    soil_poisson_ratio: float = spec(0.35, 0.0, 0.5, units="-", doc="nu_s of eq. 6")
+    plate_rigidity_factor: float = spec(0.79, 0, 10.0, open_low=True, units="-", doc="D of eq. 6")
+
+
+@dataclass(frozen=True)
+class LwdConfig:
+    """The whole LWD chain (report 4.2, Appendix C.3)."""
+
+    particle: MaterialSection = field(default_factory=MaterialSection)
+    wall: WallMaterialSection = field(default_factory=WallMaterialSection)
+    contact: ContactSection = field(default_factory=ContactSection)
+    mixture: MixtureSection = field(default_factory=MixtureSection)
+    container: ContainerSection = field(default_factory=ContainerSection)
+    numerics: NumericsSection = field(default_factory=NumericsSection)
+    settle: SettleSection = field(default_factory=SettleSection)
+    drop: DropSection = field(default_factory=DropSection)
+    compact: CompactSection = field(default_factory=CompactSection)
+    plate: PlateSection = field(default_factory=PlateSection)
+    load: LoadSection = field(default_factory=LoadSection)
+
+    def check(self) -> None:
+        """Checks that involve more than one key."""
+        self.mixture.check()
+        rc = self.container.radius_m
+        if self.plate.radius_m >= rc:
+            raise ConfigError(f"plate.radius_m = {self.plate.radius_m} must be smaller than "
+                              f"container.radius_m = {rc}")
+        if self.mixture.max_radius_m * 2.0 >= rc:
+            raise ConfigError(f"mixture.radii_m: the largest particle (radius {self.mixture.max_radius_m:.4g} m "
+                              f"with polydispersity) must be smaller than half container.radius_m = {rc}")
+        if self.load.averaged_impacts > self.load.impacts:
+            raise ConfigError(f"load.averaged_impacts = {self.load.averaged_impacts} must be <= "
+                              f"load.impacts = {self.load.impacts}")
+        if self.drop.min_time_s > self.drop.max_time_s:
+            raise ConfigError("drop.min_time_s must be <= drop.max_time_s")
+        if self.load.rise_time_s + self.load.fall_time_s > self.load.impact_time_s:
+            raise ConfigError("load.impact_time_s must cover the pulse (rise_time_s + fall_time_s)")
+        # an absurd count: the suspended column would be more than 100 container diameters tall
+        column = (self.mixture.count * self.mixture.mean_volume_m3()
+                  / (self.drop.suspended_solid_fraction * math.pi * rc**2))
+        if column > 200.0 * rc:
+            raise ConfigError(f"mixture.count = {self.mixture.count}: the suspended column would be "
+                              f"{column:.3g} m tall in a {rc} m radius container; lower the count or "
+                              "widen the container")
+
+    @property
+    def plate_stress_pa(self) -> float:
+        return self.load.peak_force_n / (math.pi * self.plate.radius_m**2)
+
+
+# ---- loading -------------------------------------------------------------------------------
+
+def _coerce(cls: type, name: str, value: Any, meta: dict, where: str) -> Any:
+    hint = get_type_hints(cls)[name]
+    key = f"{where}.{name}"
+    rng = _range_text(meta)
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: expected true or false, got {value!r}")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{key}: expected an integer{rng}, got {value!r}")
+        _check_range(key, value, meta)
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{key}: expected a number{rng}, got {value!r}")
+        _check_range(key, float(value), meta)
+        return float(value)
+    if hint == tuple[float, ...]:
+        if not isinstance(value, (list, tuple)) or not value:
+            raise ConfigError(f"{key}: expected a list of numbers{rng}, got {value!r}")
+        out = []
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ConfigError(f"{key}: expected a list of numbers{rng}, got element {v!r}")
+            _check_range(key, float(v), meta)
+            out.append(float(v))
+        return tuple(out)
+    raise TypeError(f"unsupported field type {hint} for {key}")
+
+
+def _range_text(meta: dict) -> str:
+    low, high = meta.get("low"), meta.get("high")
+    if low is None and high is None:
+        return ""
+    lo_b = "(" if meta.get("open_low") else "["
+    unit = f" {meta['units']}" if meta.get("units") and meta["units"] != "-" else ""
+    return f" in {lo_b}{low:g}, {high:g}]{unit}"
+
+
+def _check_range(key: str, value: float, meta: dict) -> None:
+    low, high = meta.get("low"), meta.get("high")
+    if math.isnan(value):
+        raise ConfigError(f"{key}: NaN is not allowed; allowed range{_range_text(meta)}")
+    bad_low = low is not None and (value <= low if meta.get("open_low") else value < low)
+    bad_high = high is not None and value > high
+    if bad_low or bad_high:
+        raise ConfigError(f"{key} = {value:g} is out of range; allowed{_range_text(meta)}")
+
+
+def build(cls: type, data: dict, where: str = "") -> Any:
+    """Make a configuration object from nested dictionaries, validating every key."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where or 'config'}: expected a table, got {data!r}")
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ConfigError(f"{where + '.' if where else ''}{unknown[0]}: unknown key; known keys in "
+                          f"[{where or 'top level'}] are: {', '.join(sorted(known))}")
+    kwargs = {}
+    for name, value in data.items():
+        f = known[name]
+        sub = f"{where}.{name}" if where else name
+        if dataclasses.is_dataclass(f.default_factory if f.default_factory is not dataclasses.MISSING else None):
+            kwargs[name] = build(f.default_factory, value, sub)
+        else:
+            kwargs[name] = _coerce(cls, name, value, dict(f.metadata), where)
+    return cls(**kwargs)
+
+
+def merge(base: dict, update: dict) -> dict:
+    out = dict(base)
+    for k, v in update.items():
+        out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def parse_set(assignment: str) -> dict:
+    """``section.key=value`` (value in TOML syntax; bare words are strings) as a nested dict."""
+    if "=" not in assignment:
+        raise ConfigError(f"--set {assignment!r}: expected section.key=value")
+    path, raw = assignment.split("=", 1)
+    keys = [k.strip() for k in path.strip().split(".")]
+    if not all(keys) or len(keys) < 2:
+        raise ConfigError(f"--set {assignment!r}: expected section.key=value, e.g. plate.mass_kg=15")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    out: dict = {keys[-1]: value}
+    for k in reversed(keys[:-1]):
+        out = {k: out}
+    return out
+
+
+def read_toml(path: Path) -> dict:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such configuration file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: malformed TOML: {exc}") from None
+
+
+def stage_file(name: str) -> Path:
+    """A stage file shipped with granlab (``stages/NAME.toml``)."""
+    return Path(str(resources.files("granlab.stage_files").joinpath(f"{name}.toml")))
+
+
+PRESETS = {"paper": (), "demo": ("lwd-demo",)}
+
+
+def load_lwd(preset: str = "demo", files: tuple[Path, ...] = (), sets: tuple[str, ...] = ()) -> tuple[LwdConfig, dict]:
+    """Stage file + preset + user files + --set overrides -> validated config and its raw dict."""
+    if preset not in PRESETS:
+        raise ConfigError(f"--preset {preset!r}: unknown preset; choose one of {', '.join(PRESETS)}")
+    data = read_toml(stage_file("lwd"))
+    for name in PRESETS[preset]:
+        data = merge(data, read_toml(stage_file(name)))
+    for path in files:
+        data = merge(data, read_toml(Path(path)))
+    for s in sets:
+        data = merge(data, parse_set(s))
+    cfg = build(LwdConfig, data)
+    cfg.check()
+    return cfg, data
+
+
+def as_dict(cfg: Any) -> dict:
+    """Plain nested dict of a configuration (tuples as lists), for manifests and HDF5."""
+    def plain(v: Any) -> Any:
+        return list(v) if isinstance(v, tuple) else v
+    return {f.name: (as_dict(getattr(cfg, f.name)) if dataclasses.is_dataclass(getattr(cfg, f.name))
+                     else plain(getattr(cfg, f.name))) for f in fields(cfg)}
+
+
+def describe(cls: type = LwdConfig, where: str = "") -> list[dict]:
+    """Rows of (key, default, units, range, PFC name) for the README table and `granlab params`."""
+    rows = []
+    for f in fields(cls):
+        key = f"{where}.{f.name}" if where else f.name
+        if f.default_factory is not dataclasses.MISSING and dataclasses.is_dataclass(f.default_factory):
+            rows += describe(f.default_factory, key)
+        else:
+            m = f.metadata
+            rows.append({"key": key, "default": f.default, "units": m.get("units", ""),
+                         "range": _range_text(dict(m)).replace(" in ", "", 1), "pfc": m.get("pfc", ""),
+                         "doc": m.get("doc", "")})
+    return rows

@@ -1,0 +1,163 @@
+"""The LAMMPS boundary: how LAMMPS is found, launched and judged.
+
+Nothing outside this module knows how LAMMPS is started (in-process through
+the ``lammps`` Python module, or ``mpiexec -n N lmp`` from the wheels) or how
+its failures look. Decks are rendered to text elsewhere (``decks.py``); this
+module runs a deck in a directory and either returns or raises
+``LammpsRunError`` with the stage name and LAMMPS's own error line.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import os
+import re
+import subprocess
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from .errors import EngineMissing, LammpsRunError
+
+DONE_MARKER = "GRANLAB_DECK_DONE"
+LAMMPS_WHEEL_VERSION = "2025.7.22.4.0"
+
+
+@functools.cache
+def mpich_lib_dir() -> Path:
+    """Directory of the MPICH wheel's libmpi.so.12, which liblammps.so needs."""
+    try:
+        files = metadata.files("mpich") or []
+    except metadata.PackageNotFoundError:
+        raise EngineMissing("the MPICH wheel is not installed; install granlab with pip "
+                            "(it depends on lammps[mpi])") from None
+    for f in files:
+        if f.name == "libmpi.so.12":
+            return Path(f.locate()).parent
+    raise EngineMissing("the MPICH wheel has no libmpi.so.12; reinstall 'lammps[mpi]'")
+
+
+@functools.cache
+def mpich_bin(name: str) -> Path:
+    for f in metadata.files("mpich") or []:
+        if f.name == name and "bin" in f.parts:
+            return Path(f.locate()).resolve()
+    raise EngineMissing(f"the MPICH wheel has no {name}; reinstall 'lammps[mpi]'")
+
+
+@functools.cache
+def lammps_dir() -> Path:
+    """The lammps wheel's package directory (liblammps.so, lmp, include/)."""
+    try:
+        dist = metadata.distribution("lammps")
+    except metadata.PackageNotFoundError:
+        raise EngineMissing("the LAMMPS wheel is not installed; pip install 'lammps[mpi]=="
+                            f"{LAMMPS_WHEEL_VERSION}'") from None
+    return Path(dist.locate_file("lammps")).resolve()
+
+
+def lmp_binary() -> Path:
+    return lammps_dir() / "lmp"
+
+
+def include_dir() -> Path:
+    return lammps_dir() / "include" / "lammps"
+
+
+def engine_env() -> dict[str, str]:
+    """Environment for a LAMMPS child process: the MPICH library on the loader path."""
+    env = dict(os.environ)
+    paths = [str(mpich_lib_dir())] + [p for p in env.get("LD_LIBRARY_PATH", "").split(":") if p]
+    env["LD_LIBRARY_PATH"] = ":".join(paths)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+@functools.cache
+def _preload_mpi() -> None:
+    # liblammps.so has no rpath to the MPICH wheel: load libmpi globally first
+    ctypes.CDLL(str(mpich_lib_dir() / "libmpi.so.12"), mode=ctypes.RTLD_GLOBAL)
+
+
+def lammps_module():
+    """The ``lammps`` Python module, importable without LD_LIBRARY_PATH."""
+    _preload_mpi()
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import lammps  # noqa: PLC0415  (heavy: import only where used)
+
+    return lammps
+
+
+@functools.cache
+def lammps_version() -> str:
+    """LAMMPS's version line, e.g. '22 Jul 2025 - Update 4'."""
+    out = subprocess.run([str(lmp_binary()), "-h"], env=engine_env(), capture_output=True, text=True,
+                         check=False).stdout
+    m = re.search(r"Simulator - (.+)", out)
+    return m.group(1).strip() if m else "unknown"
+
+
+def plugin_version_string() -> str:
+    """The string LAMMPS compares with a plugin's version ('22 Jul 2025')."""
+    return lammps_version().split(" - ")[0]
+
+
+@dataclass(frozen=True)
+class Launch:
+    """How to start LAMMPS: ``np`` MPI ranks (1 = in-process Python module)."""
+
+    np: int = 1
+    in_process: bool = True
+
+    def describe(self) -> str:
+        return "in-process lammps module" if self.np == 1 and self.in_process else f"mpiexec -n {self.np} lmp"
+
+
+def error_line(log_text: str) -> str:
+    """LAMMPS's first 'ERROR' line (with its 'Last input line' when present)."""
+    lines = log_text.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith("ERROR"):
+            nxt = lines[i + 1] if i + 1 < len(lines) and lines[i + 1].startswith("Last input line") else ""
+            return f"{line.strip()} {nxt.strip()}".strip()
+    return ""
+
+
+def run_deck(stage: str, workdir: Path, deck: str, launch: Launch) -> None:
+    """Run ``workdir/deck`` with ``workdir`` as the current directory; log to log.lammps."""
+    log = workdir / "log.lammps"
+    if launch.np == 1 and launch.in_process:
+        _run_in_process(stage, workdir, deck, log)
+    else:
+        _run_mpiexec(stage, workdir, deck, log, launch.np)
+    text = log.read_text(errors="replace") if log.exists() else ""
+    if DONE_MARKER not in text:
+        raise LammpsRunError(stage, error_line(text) or "deck ended without its completion marker", str(log))
+
+
+def _run_in_process(stage: str, workdir: Path, deck: str, log: Path) -> None:
+    lammps = lammps_module()
+    cwd = os.getcwd()
+    os.chdir(workdir)
+    lmp = None
+    try:
+        lmp = lammps.lammps(cmdargs=["-log", log.name, "-screen", "none", "-nocite"])
+        lmp.file(deck)
+    except Exception as exc:  # LAMMPS raises its own exception type with the error text
+        text = log.read_text(errors="replace") if log.exists() else ""
+        raise LammpsRunError(stage, error_line(text) or str(exc).strip(), str(log)) from None
+    finally:
+        if lmp is not None:
+            lmp.close()
+        os.chdir(cwd)
+
+
+def _run_mpiexec(stage: str, workdir: Path, deck: str, log: Path, np: int) -> None:
+    cmd = [str(mpich_bin("mpiexec")), "-n", str(np), str(lmp_binary()), "-in", deck, "-log", log.name,
+           "-screen", "none", "-nocite"]
+    proc = subprocess.run(cmd, cwd=workdir, env=engine_env(), capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        text = log.read_text(errors="replace") if log.exists() else ""
+        msg = error_line(text) or error_line(proc.stdout) or (proc.stderr.strip().splitlines() or ["?"])[-1]
+        raise LammpsRunError(stage, f"{msg} (exit code {proc.returncode})", str(log))

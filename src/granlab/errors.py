@@ -1,0 +1,49 @@
+"""One error hierarchy; each class carries the CLI exit code documented in the README."""
+
+from __future__ import annotations
+
+
+class GranlabError(Exception):
+    """Base of granlab's errors; ``exit_code`` is what the CLI returns."""
+
+    exit_code = 1
+
+
+class ConfigError(GranlabError):
+    """A stage file, override or command line is invalid (nothing was run)."""
+
+    exit_code = 2
+
+
+class EngineMissing(GranlabError):
+    """LAMMPS, MPI or the C++ compiler needed for the plugin is not available."""
+
+    exit_code = 3
+
+
+class StageOrderError(GranlabError):
+    """A stage's parent is missing, unfinished or was made with other parameters."""
+
+    exit_code = 4
+
+
+class LammpsRunError(GranlabError):
+    """LAMMPS stopped with an error; carries the stage name and the LAMMPS error line."""
+
+    exit_code = 5
+
+    def __init__(self, stage: str, error_line: str, log_path: str):
+        super().__init__(f"stage {stage}: LAMMPS failed: {error_line} (log: {log_path})")
+        self.stage, self.error_line, self.log_path = stage, error_line, log_path
+
+
+class InstabilityError(GranlabError):
+    """The simulation became unstable (lost particles, NaN, deep overlaps)."""
+
+    exit_code = 6
+
+
+class OutputError(GranlabError):
+    """A stage's outputs are missing or do not parse."""
+
+    exit_code = 7

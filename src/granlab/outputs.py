@@ -1,0 +1,66 @@
+"""Parse a stage directory into engine-neutral pandas tables; write CSV, HDF5 and summaries.
+
+Parsers are pure functions of a directory. Column names carry units and are
+the same for every engine (the reference kernel writes the same schema).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from .errors import OutputError
+from .rundir import atomic_write_bytes, atomic_write_text
+
+HISTORY_COLUMNS = ["phase", "time_s", "mean_z_m", "mean_vz_m_s", "max_z_m", "solid_fraction", "body_z_m",
+                   "body_vz_m_s", "body_force_n", "load_n", "deflection_um", "surface_m"]
+HISTORY_TITLE = "# " + " ".join(HISTORY_COLUMNS)
+
+
+def parse_history(stage_dir: Path) -> pd.DataFrame:
+    path = stage_dir / "history.txt"
+    if not path.exists():
+        raise OutputError(f"{stage_dir.name}: history.txt is missing")
+    df = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=HISTORY_COLUMNS)
+    df["phase"] = df["phase"].astype(int)
+    return df.drop_duplicates(subset="time_s", keep="last").reset_index(drop=True)
+
+
+def parse_events(stage_dir: Path) -> list[dict]:
+    path = stage_dir / "events.jsonl"
+    if not path.exists():
+        raise OutputError(f"{stage_dir.name}: events.jsonl is missing")
+    events = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    for e in events:
+        e["reason"] = "fixed" if e.pop("fixed") else ("settled" if e.pop("settled") else "cap")
+    return events
+
+
+def write_history_csv(stage_dir: Path, df: pd.DataFrame) -> None:
+    buf = io.StringIO()
+    df.to_csv(buf, index=False)
+    atomic_write_text(stage_dir / "history.csv", buf.getvalue())
+
+
+def write_hdf5(path: Path, histories: dict[str, pd.DataFrame], attrs: dict) -> None:
+    """One HDF5 file with a group per stage (a dataset per column) and the run's metadata."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    with h5py.File(tmp, "w") as h5:
+        for key, value in attrs.items():
+            h5.attrs[key] = value if isinstance(value, (int, float, str)) else json.dumps(value, default=float)
+        for stage, df in histories.items():
+            grp = h5.create_group(stage)
+            for col in df.columns:
+                grp.create_dataset(col, data=np.asarray(df[col]), compression="gzip")
+    atomic_write_bytes(path, tmp.read_bytes())
+    tmp.unlink()
+
+
+def read_hdf5(path: Path) -> dict[str, pd.DataFrame]:
+    with h5py.File(path, "r") as h5:
+        return {name: pd.DataFrame({c: grp[c][()] for c in grp}) for name, grp in h5.items()}

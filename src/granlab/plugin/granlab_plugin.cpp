@@ -1,0 +1,45 @@
+/* granlab plugin entry point. The wheel ships no lammpsplugin.h, so the
+   documented plugin struct (LAMMPS Developer guide, "Writing plugins") is
+   declared here. GRANLAB_LAMMPS_VERSION is passed by granlab's build. */
+
+#include "fix_granlab_body.h"
+
+using namespace LAMMPS_NS;
+
+extern "C" {
+typedef void *(lammpsplugin_factory1)(void *);
+typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef struct {
+  const char *version;
+  const char *style;
+  const char *name;
+  const char *info;
+  const char *author;
+  union {
+    lammpsplugin_factory1 *v1;
+    lammpsplugin_factory2 *v2;
+  } creator;
+  void *handle;
+} lammpsplugin_t;
+typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
+void lammpsplugin_init(void *, void *, void *);
+}
+
+static Fix *body_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGranlabBody(lmp, argc, argv);
+}
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  lammpsplugin_t plugin;
+  auto register_plugin = (lammpsplugin_regfunc) regfunc;
+  plugin.version = GRANLAB_LAMMPS_VERSION;
+  plugin.style = "fix";
+  plugin.name = "granlab/body";
+  plugin.info = "granlab rigid body with mass moving vertically (lid, plate)";
+  plugin.author = "granlab developers";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &body_creator;
+  plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+}
