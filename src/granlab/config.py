@@ -265,7 +265,7 @@ def _check_range(key: str, value: float, meta: dict) -> None:
     bad_low = low is not None and (value <= low if meta.get("open_low") else value < low)
     bad_high = high is not None and value > high
     if bad_low or bad_high:
-        raise ConfigError(f"{key} = {value:g} is out of range; allowed{_range_text(meta)}")
+        raise ConfigError(f"{key} = {value:g} is out of range; allowed {_range_text(meta)[4:]}")
 
 
 def build(cls: type, data: dict, where: str = "") -> Any:

@@ -85,8 +85,10 @@ def summary(rundir: Path, cfg: LwdConfig) -> dict:
         out["fill_height_after_drop_m"] = res["lwd-drop"]["surface_m"]
         out["solid_fraction_after_drop"] = res["lwd-drop"]["solid_fraction"]
     if "lwd-compact" in res:
-        out["fill_height_m"] = res["lwd-compact"]["surface_m"]
-        out["solid_fraction"] = {"after_compaction": res["lwd-compact"]["solid_fraction"]}
+        # report 4.2.2: fill height and solid fraction below the lid at the end of the last impact
+        out["fill_height_m"] = res["lwd-compact"]["lid_z_per_impact_m"][-1]
+        out["solid_fraction"] = {"after_compaction": res["lwd-compact"]["solid_fraction_per_impact"][-1]}
+        out["surface_after_lid_removal_m"] = res["lwd-compact"]["surface_m"]
         out["solid_fraction_per_lid_impact"] = res["lwd-compact"]["solid_fraction_per_impact"]
     if "lwd-plate" in res:
         out.setdefault("solid_fraction", {})["after_plate"] = res["lwd-plate"]["solid_fraction"]

@@ -1,0 +1,85 @@
+"""The lid and plate as rigid bodies with mass (fix granlab/body, DESIGN 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
+from conftest import run_lammps
+
+GRANITE = Material(29e9, 0.15, 2650.0)
+STEEL = Material(210e9, 0.3, 7850.0)
+EEFF, GEFF = effective_modulus(GRANITE, STEEL), effective_shear_modulus(GRANITE, STEEL)
+
+
+def scene(plugin: str, particle_gravity: bool, floor: bool, plate_mass: float, plate_z: float,
+          extra: str = "") -> str:
+    pp = lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()
+    pw = lammps_coeffs(GRANITE, STEEL, 0.07, 0.3).pair_args()
+    return f"""
+units si
+atom_style sphere
+boundary f f f
+newton off
+comm_modify vel yes
+region box block -0.06 0.06 -0.06 0.06 -0.01 0.1
+create_box 1 box
+lattice sc 0.0101 origin 0.5 0.5 0.5
+region layer block -0.03 0.03 -0.03 0.03 0.0 0.0101 units box
+create_atoms 1 region layer
+set type 1 diameter 0.01
+set type 1 density 2650
+pair_style granular
+pair_coeff 1 1 {pp}
+fix integrate all nve/sphere
+{"fix gravity all gravity 9.81 vector 0 0 -1" if particle_gravity else ""}
+{f"fix floor all wall/gran granular {pw} zplane 0.0 NULL" if floor else ""}
+plugin load {plugin}
+fix plate all granlab/body disc 0.04 0.01 mass {plate_mass} z {plate_z} hertz {EEFF} {GEFF} 0.07 0.3 gravity 9.81 {extra}
+compute fz all reduce sum fz
+timestep 1e-6
+thermo_style custom step f_plate[1] f_plate[3] c_fz
+"""
+
+
+def test_body_reaction_equals_summed_contact_force(tmp_path, plugin):
+    # particles feel only the plate: the sum of their forces is minus the plate's reaction
+    deck = scene(plugin, particle_gravity=False, floor=False, plate_mass=2.0, plate_z=0.0100)
+    lmp = run_lammps(deck + "run 0\n", tmp_path)
+    ok = []
+    for _ in range(40):
+        lmp.command("run 1")
+        fz, reaction = lmp.extract_compute("fz", 0, 0), lmp.extract_fix("plate", 0, 1, 2)
+        ok.append((fz, reaction))
+    lmp.close()
+    pairs = np.array(ok)
+    assert np.abs(pairs[:, 1]).max() > 1.0  # the plate did press on the particles
+    np.testing.assert_allclose(pairs[:, 0], -pairs[:, 1], rtol=1e-10, atol=1e-9)
+
+
+def test_plate_resting_on_bed_is_in_static_balance(tmp_path, plugin):
+    mass = 1.5
+    deck = scene(plugin, particle_gravity=True, floor=True, plate_mass=mass, plate_z=0.0102,
+                 extra="")
+    deck += "fix avg all ave/time 1 50000 50000 f_plate[3] f_plate[2]\n"
+    lmp = run_lammps(deck + "run 250000\nrun 50000\n", tmp_path)
+    force = lmp.extract_fix("avg", 0, 1, 0)
+    speed = abs(lmp.extract_fix("plate", 0, 1, 1))
+    lmp.close()
+    assert force == pytest.approx(mass * 9.81, rel=0.01)
+    assert speed < 1e-3
+
+
+def test_applied_load_moves_the_plate_down(tmp_path, plugin):
+    # a constant load on a plate resting on a bed: the contact force carries weight + load
+    mass, load = 1.5, 200.0
+    deck = scene(plugin, particle_gravity=True, floor=True, plate_mass=mass, plate_z=0.0102,
+                 extra="load v_push")
+    deck = deck.replace("plugin load", f"variable push equal {load}\nplugin load")
+    deck += "fix avg all ave/time 1 50000 50000 f_plate[3] f_plate[6]\n"
+    lmp = run_lammps(deck + "run 250000\nrun 50000\n", tmp_path)
+    force, applied = lmp.extract_fix("avg", 0, 1, 0), lmp.extract_fix("avg", 0, 1, 1)
+    lmp.close()
+    assert applied == pytest.approx(load)
+    assert force == pytest.approx(mass * 9.81 + load, rel=0.01)

@@ -1,0 +1,140 @@
+"""The LWD chain on a tiny scene: stages, restart chaining, outputs (issue 2, items 4, 7, 9)."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+
+import pytest
+
+from granlab import engine
+from granlab.config import load_lwd
+from granlab.errors import LammpsRunError, StageOrderError
+from granlab.outputs import read_hdf5
+from granlab.runs import run_chain, stage
+from conftest import TINY, granlab_cli
+
+LAUNCH = engine.Launch()
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    cfg, _ = load_lwd("demo", files=(TINY,))
+    rundir = tmp_path_factory.mktemp("tiny") / "run dir"
+    run_chain(rundir, "lwd", cfg, LAUNCH, "demo", progress=lambda m: None)
+    return rundir, cfg
+
+
+def test_chain_writes_the_summary_fields(tiny_run):
+    rundir, cfg = tiny_run
+    s = json.loads((rundir / "summary.json").read_text())
+    # a 70 mm cylinder with 22 mm particles is all wall effect: loose bounds here; the demo
+    # preset's values are checked against the report's range in the closing benchmark
+    assert 0.2 < s["solid_fraction"]["after_compaction"] < 0.75
+    assert 0.2 < s["solid_fraction"]["after_plate"] < 0.75
+    assert s["fill_height_m"] > 0
+    assert len(s["peak_deflections_um"]) == cfg.load.impacts
+    assert all(p > 0 for p in s["peak_deflections_um"])
+    assert s["delta_um"] == pytest.approx(sum(s["peak_deflections_um"][-2:]) / 2)
+    # report eq. 6 with this plate and stress
+    expected = 2 * cfg.plate.radius_m * 0.2 * (1 - 0.35**2) * 1e6 * 0.79 / s["delta_um"]
+    assert s["e_lwd_mpa"] == pytest.approx(expected, rel=1e-4)
+
+
+def test_each_impact_leaves_a_restart(tiny_run):
+    rundir, cfg = tiny_run
+    for i in range(1, cfg.compact.impacts + 1):
+        assert (rundir / "lwd-compact" / f"impact_{i}.restart").exists()
+    for i in range(1, cfg.load.impacts + 1):
+        assert (rundir / "lwd-load" / f"impact_{i}.restart").exists()
+
+
+def test_histories_in_csv_and_hdf5_agree(tiny_run):
+    rundir, _ = tiny_run
+    h5 = read_hdf5(rundir / "history.h5")
+    assert set(h5) == {"lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"}
+    load = h5["lwd-load"]
+    assert load["load_n"].max() == pytest.approx(392.7, rel=0.05)
+    assert math.isclose(load["deflection_um"].max(), max(json.loads((rundir / "summary.json").read_text())
+                                                         ["peak_deflections_um"]), rel_tol=1e-9)
+
+
+def test_every_phase_records_what_ended_it(tiny_run):
+    rundir, _ = tiny_run
+    man = json.loads((rundir / "lwd-load" / "stage.json").read_text())
+    assert all(e["reason"] in ("settled", "cap") for e in man["events"])
+    # never before the load pulse is over
+    assert all(e["t_end_s"] - e["t_start_s"] >= 0.04 - 1e-9 for e in man["events"])
+
+
+def test_rerun_skips_complete_stages(tiny_run):
+    rundir, cfg = tiny_run
+    msgs = []
+    run_chain(rundir, "lwd", cfg, LAUNCH, "demo", progress=msgs.append)
+    assert msgs == [f"{n}: complete, skipped" for n in ("lwd-drop", "lwd-compact", "lwd-plate", "lwd-load")]
+
+
+def test_stage_without_its_parent_is_refused(tmp_path):
+    proc = granlab_cli("stage", "lwd-load", "--run", str(tmp_path / "empty"))
+    assert proc.returncode == StageOrderError.exit_code
+    assert "needs lwd-plate, which is missing" in proc.stderr
+
+
+def test_stage_with_changed_upstream_parameters_is_refused(tiny_run):
+    rundir, _ = tiny_run
+    cfg, _ = load_lwd("demo", files=(TINY,), sets=("compact.lid_mass_kg=20",))
+    with pytest.raises(StageOrderError, match="compact.lid_mass_kg"):
+        stage(rundir, "lwd-plate", cfg, LAUNCH, None)
+
+
+@pytest.fixture(scope="module")
+def fixed_parents(tmp_path_factory):
+    """Drop and one lid impact with the report's fixed durations (no settling criterion)."""
+    sets = ("settle.fixed_durations=true", "drop.max_time_s=0.3", "compact.impacts=1",
+            "compact.impact_time_s=0.05", "compact.settle_time_s=0.01")
+    rundir = tmp_path_factory.mktemp("fixed")
+    cfg, _ = load_lwd("demo", files=(TINY,), sets=sets)
+    for name in ("lwd-drop", "lwd-compact"):
+        stage(rundir, name, cfg, LAUNCH, None)
+    return rundir, sets
+
+
+def test_extend_in_two_halves_matches_an_uninterrupted_run(tmp_path, fixed_parents):
+    """Restart chaining: plate placement for 2T equals T then --extend T. Granular restarts are
+    not bit-exact in LAMMPS (the restart holds full-step velocities, the running integrator
+    half-step ones; a granular bed amplifies the difference): tolerance 2 um on the plate
+    position after 30 ms of continuation, against a plate fall of several mm."""
+    src, sets = fixed_parents
+    plate_z = {}
+    for label, cap, extend in (("halves", 0.03, 0.03), ("whole", 0.06, 0.0)):
+        rundir = tmp_path / label
+        for name in ("lwd-drop", "lwd-compact"):
+            shutil.copytree(src / name, rundir / name)
+        cfg, _ = load_lwd("demo", files=(TINY,), sets=sets + (f"plate.max_time_s={cap}",))
+        res = stage(rundir, "lwd-plate", cfg, LAUNCH, None)
+        if extend:
+            res = stage(rundir, "lwd-plate", cfg, LAUNCH, None, extend_s=extend)
+        plate_z[label] = res.manifest["results"]["plate_z_m"]
+        assert res.manifest["results"]["t_end_s"] == pytest.approx(
+            json.loads((src / "lwd-compact" / "stage.json").read_text())["results"]["t_end_s"] + 0.06, abs=1e-5)
+    assert plate_z["halves"] == pytest.approx(plate_z["whole"], abs=2e-6)
+
+
+def test_edited_parent_restart_is_refused(tmp_path, fixed_parents):
+    src, sets = fixed_parents
+    for name in ("lwd-drop", "lwd-compact"):
+        shutil.copytree(src / name, tmp_path / name)
+    with open(tmp_path / "lwd-compact" / "final.restart", "ab") as fh:
+        fh.write(b"edit")
+    cfg, _ = load_lwd("demo", files=(TINY,), sets=sets)
+    with pytest.raises(StageOrderError, match="was changed after lwd-compact completed"):
+        stage(tmp_path, "lwd-plate", cfg, LAUNCH, None)
+
+
+def test_lammps_error_carries_the_error_line_and_stage(tmp_path):
+    (tmp_path / "deck.lmp").write_text("units si\natom_style sphere\nbogus_command 1\n")
+    with pytest.raises(LammpsRunError) as err:
+        engine.run_deck("lwd-test", tmp_path, "deck.lmp", LAUNCH)
+    assert "bogus_command" in str(err.value) and "lwd-test" in str(err.value)
+    assert (tmp_path / "log.lammps").exists()

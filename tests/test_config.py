@@ -1,0 +1,79 @@
+"""Stage files and overrides are validated before anything runs (issue 2, item 3)."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from granlab.config import LwdConfig, describe, load_lwd, parse_set
+from granlab.errors import ConfigError
+from conftest import granlab_cli
+
+
+def test_paper_preset_holds_every_default_of_appendix_c3():
+    cfg, _ = load_lwd("paper")
+    assert cfg.container.radius_m == 0.13 and cfg.mixture.count == 14662
+    assert cfg.mixture.radii_m == (0.011, 0.0065, 0.0035)
+    assert cfg.mixture.volume_fractions == (0.15, 0.46, 0.39) and cfg.mixture.polydispersity == 0.1
+    assert (cfg.contact.friction_particle, cfg.contact.friction_wall, cfg.contact.damping_alpha) == (0.4, 0.3, 0.07)
+    assert (cfg.compact.lid_mass_kg, cfg.compact.lid_lift_m, cfg.compact.impact_time_s, cfg.compact.impacts) == (15, 0.02, 0.5, 4)
+    assert cfg.compact.settle_time_s == 0.5
+    assert (cfg.plate.radius_m, cfg.plate.mass_kg) == (0.1, 15)
+    assert (cfg.load.peak_force_n, cfg.load.rise_time_s, cfg.load.fall_time_s) == (6280, 0.02, 0.02)
+    assert (cfg.load.impact_time_s, cfg.load.impacts) == (0.5, 6)
+    assert cfg.plate_stress_pa == pytest.approx(0.2e6, rel=1e-3)
+
+
+def test_demo_preset_keeps_the_plate_stress():
+    cfg, _ = load_lwd("demo")
+    assert cfg.plate_stress_pa == pytest.approx(0.2e6, rel=1e-3)
+
+
+@pytest.mark.parametrize("assignment,message", [
+    ("plate.colour=3", "plate.colour: unknown key"),
+    ("plate.mass_kg=heavy", "plate.mass_kg: expected a number"),
+    ("plate.mass_kg=-1", "plate.mass_kg = -1 is out of range; allowed (0, 10000] kg"),
+    ("mixture.count=2.5", "mixture.count: expected an integer"),
+    ("numerics.timestep_s=-1e-6", "numerics.timestep_s = -1e-06 is out of range"),
+    ("mixture.volume_fractions=[0.5, 0.4, 0.3]", "must sum to 1"),
+    ("mixture.radii_m=[0.01,0.01,0.01,0.01,0.01,0.01]", "allowed 1 to 5"),
+    ("plate.radius_m=0.2", "plate.radius_m = 0.2 must be smaller than container.radius_m"),
+    ("mixture.count=9000000", "the suspended column would be"),
+    ("settle.fixed_durations=1", "expected true or false"),
+])
+def test_bad_values_are_refused_with_the_key_and_allowed_range(assignment, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_lwd("paper", sets=(assignment,))
+
+
+def test_set_parses_toml_values():
+    assert parse_set("load.impacts=8") == {"load": {"impacts": 8}}
+    assert parse_set("mixture.radii_m=[0.01, 0.02]") == {"mixture": {"radii_m": [0.01, 0.02]}}
+
+
+def test_user_file_overrides_the_stage_file(tmp_path):
+    f = tmp_path / "mine.toml"
+    f.write_text("[plate]\nmass_kg = 10.0\n")
+    cfg, _ = load_lwd("paper", files=(f,))
+    assert cfg.plate.mass_kg == 10.0
+
+
+def test_malformed_user_file_is_refused(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text("[plate\nmass_kg = ")
+    with pytest.raises(ConfigError, match="malformed TOML"):
+        load_lwd("paper", files=(f,))
+
+
+def test_cli_refuses_bad_input_with_exit_code_2_before_running(tmp_path):
+    run = tmp_path / "run with 'quotes' and spaces"
+    proc = granlab_cli("run", "lwd", "--run", str(run), "--set", "plate.mass_kg=0")
+    assert proc.returncode == 2
+    assert "plate.mass_kg = 0 is out of range" in proc.stderr
+    assert not (run / "lwd-drop").exists()
+
+
+def test_every_key_has_units_documented():
+    rows = describe(LwdConfig)
+    assert all(r["units"] for r in rows if not isinstance(r["default"], bool)), rows
