@@ -1,0 +1,96 @@
+"""Speed benchmark: granlab stages against bare LAMMPS on the same particles, same dt, same run.
+
+Scene 'paper-lwd' (report Appendix C.3: 14662 Class 5 particles in a 0.26 m cylinder). For each
+measured stage, granlab runs with the report's fixed durations capped at --sim-time seconds;
+bare LAMMPS then runs the same particles (the same data file or parent restart) with plain
+pair granular, the same fixed walls, nve/sphere and gravity, no bodies and no monitors, for the
+same number of steps. Prints wall time, wall time per simulated second and particle-steps/s.
+
+    python benchmarks/paper_speed.py --run /tmp/bench --sim-time 0.01
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from granlab import engine
+from granlab.config import load_lwd
+from granlab.runs import stage
+from granlab.stages import Scene
+
+
+def bare_deck(scene: Scene, read: str, steps: int) -> str:
+    c = scene.common
+    return f"""units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+comm_modify vel yes
+processors * * 1
+{read}
+timestep {c['dt']!r}
+neighbor {c['skin']!r} bin
+neigh_modify delay 0 every 1 check yes
+pair_style granular
+pair_coeff 1 1 {c['pair_args']}
+fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
+fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
+fix integrate all nve/sphere
+fix gravity all gravity {c['gravity']!r} vector 0 0 -1
+thermo {steps}
+run {steps}
+print "{engine.DONE_MARKER}"
+"""
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run", type=Path, required=True)
+    ap.add_argument("--sim-time", type=float, default=0.01, help="simulated seconds per measured stage")
+    ap.add_argument("--np", type=int, default=1)
+    args = ap.parse_args()
+    t = args.sim_time
+    sets = ("settle.fixed_durations=true", f"drop.max_time_s={t}", "drop.min_time_s=0.0", "compact.impacts=1",
+            f"compact.impact_time_s={t}", f"compact.settle_time_s={t / 10}")
+    cfg, _ = load_lwd("paper", sets=sets)
+    scene = Scene(cfg)
+    launch = engine.Launch(np=args.np)
+    rows = []
+    for name, read in (("lwd-drop", "read_data particles.data"),
+                       ("lwd-compact", "read_restart ../lwd-drop/final.restart")):
+        res = stage(args.run, name, cfg, launch, "paper")
+        sim = res.manifest["results"]["t_end_s"] - res.manifest["events"][0]["t_start_s"]
+        steps = round(sim / scene.dt)
+        bare_dir = args.run / f"bare-{name}"
+        bare_dir.mkdir(exist_ok=True)
+        if name == "lwd-drop":
+            (bare_dir / "particles.data").write_bytes((res.stage_dir / "particles.data").read_bytes())
+        else:
+            read = f"read_restart ../{name.replace('compact', 'drop')}/final.restart"
+        (bare_dir / "deck.lmp").write_text(bare_deck(scene, read, steps))
+        start = time.time()
+        engine.run_deck(f"bare {name}", bare_dir, "deck.lmp", launch)
+        bare_wall = time.time() - start
+        g_wall = res.manifest["wall_time_s"]
+        n = cfg.mixture.count
+        rows.append({"stage": name, "sim_s": sim, "steps": steps, "granlab_wall_s": g_wall,
+                     "bare_wall_s": bare_wall, "granlab_s_per_sim_s": g_wall / sim,
+                     "bare_s_per_sim_s": bare_wall / sim, "granlab_particle_steps_per_s": n * steps / g_wall,
+                     "bare_particle_steps_per_s": n * steps / bare_wall, "overhead": g_wall / bare_wall - 1.0})
+    print(f"scene paper-lwd: {cfg.mixture.count} particles, dt = {scene.dt:.4g} s, {launch.describe()}")
+    print(f"{'stage':<12} {'sim s':>7} {'granlab wall s':>15} {'bare wall s':>12} {'granlab s/sim-s':>16} "
+          f"{'bare s/sim-s':>13} {'granlab p-steps/s':>18} {'bare p-steps/s':>15} {'overhead':>9}")
+    for r in rows:
+        print(f"{r['stage']:<12} {r['sim_s']:>7.4f} {r['granlab_wall_s']:>15.1f} {r['bare_wall_s']:>12.1f} "
+              f"{r['granlab_s_per_sim_s']:>16.0f} {r['bare_s_per_sim_s']:>13.0f} "
+              f"{r['granlab_particle_steps_per_s']:>18.3g} {r['bare_particle_steps_per_s']:>15.3g} "
+              f"{r['overhead']:>8.1%}")
+    (args.run / "benchmark.json").write_text(json.dumps(rows, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,37 @@
+"""Golden rendered decks: what each stage runs, as plain text (paths normalised)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from granlab.config import load_lwd
+from granlab.plugin import plugin_path
+from granlab.stages import STAGES, Scene, prepare
+from conftest import TINY
+
+GOLDEN = Path(__file__).parent / "golden"
+PARENT = {"results": {"surface_m": 0.05, "plate_z_m": 0.051}}
+
+
+@pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
+def test_rendered_deck_matches_golden(name, tmp_path):
+    cfg, _ = load_lwd("demo", files=(TINY,))
+    deck = prepare(STAGES[name], Scene(cfg), PARENT, tmp_path)["deck.lmp"]
+    deck = deck.replace(str(plugin_path()), "PLUGIN_PATH")
+    golden = GOLDEN / f"{name}.lmp"
+    if os.environ.get("GRANLAB_UPDATE_GOLDEN"):
+        golden.write_text(deck)
+    assert deck == golden.read_text()
+
+
+def test_extension_deck_continues_from_the_stage_restart(tmp_path):
+    cfg, _ = load_lwd("demo", files=(TINY,))
+    own = dict(PARENT, events=[{"phase": 3, "tag": "impact3", "t_start_s": 1.0, "body_z_start_m": 0.05}])
+    deck = prepare(STAGES["lwd-load"], Scene(cfg), PARENT, tmp_path, extend_s=0.1, own=own)["deck.lmp"]
+    assert "read_restart    final.restart" in deck
+    assert "append history.txt" in deck
+    assert "variable        t0_extend equal 1.0" in deck
+    assert "fix             plate all granlab/body" in deck
