@@ -17,9 +17,9 @@ PARENT = {"results": {"surface_m": 0.05, "plate_z_m": 0.051}}
 
 
 @pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
-def test_rendered_deck_matches_golden(name, tmp_path):
+def test_rendered_deck_matches_golden(name):
     cfg, _ = load_lwd("demo", files=(TINY,))
-    deck = prepare(STAGES[name], Scene(cfg), PARENT, tmp_path)["deck.lmp"]
+    deck = prepare(STAGES[name], Scene(cfg), PARENT)["deck.lmp"]
     deck = deck.replace(str(plugin_path()), "PLUGIN_PATH")
     golden = GOLDEN / f"{name}.lmp"
     if os.environ.get("GRANLAB_UPDATE_GOLDEN"):
@@ -27,10 +27,10 @@ def test_rendered_deck_matches_golden(name, tmp_path):
     assert deck == golden.read_text()
 
 
-def test_extension_deck_continues_from_the_stage_restart(tmp_path):
+def test_extension_deck_continues_from_the_stage_restart():
     cfg, _ = load_lwd("demo", files=(TINY,))
     own = dict(PARENT, events=[{"phase": 3, "tag": "impact3", "t_start_s": 1.0, "body_z_start_m": 0.05}])
-    deck = prepare(STAGES["lwd-load"], Scene(cfg), PARENT, tmp_path, extend_s=0.1, own=own)["deck.lmp"]
+    deck = prepare(STAGES["lwd-load"], Scene(cfg), PARENT, extend_s=0.1, own=own)["deck.lmp"]
     assert "read_restart    final.restart" in deck
     assert "append history.txt" in deck
     assert "variable        t0_extend equal 1.0" in deck

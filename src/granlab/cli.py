@@ -75,7 +75,7 @@ def cmd_render(args) -> int:
     cfg = _cfg(args)
     stage = STAGES[args.name]
     parent = check_parent(args.run, stage, cfg)
-    print(prepare(stage, Scene(cfg), parent, args.run)["deck.lmp"])
+    print(prepare(stage, Scene(cfg), parent)["deck.lmp"])
     return 0
 
 

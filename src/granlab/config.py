@@ -338,6 +338,11 @@ def load_lwd(preset: str = "demo", files: tuple[Path, ...] = (), sets: tuple[str
     data = read_toml(stage_file("lwd"))
     for name in PRESETS[preset]:
         data = merge(data, read_toml(stage_file(name)))
+    return with_overrides(data, files, sets)
+
+
+def with_overrides(data: dict, files: tuple[Path, ...] = (), sets: tuple[str, ...] = ()) -> tuple[LwdConfig, dict]:
+    """Apply user files, then --set assignments, to a configuration dict; validate the result."""
     for path in files:
         data = merge(data, read_toml(Path(path)))
     for s in sets:

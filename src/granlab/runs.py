@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import __version__, engine, outputs
-from .config import LwdConfig, as_dict, build, load_lwd, merge, parse_set, read_toml
+from .config import LwdConfig, as_dict, load_lwd, with_overrides
 from .errors import ConfigError
 from .rundir import read_json, write_json
 from .stages import CHAINS, STAGES, StageResult, manifest, run_stage, stage_inputs
@@ -26,16 +26,8 @@ def resolve_config(rundir: Path, preset: str | None, files: tuple[Path, ...], se
         if preset is not None and preset != rec["preset"]:
             raise ConfigError(f"--preset {preset}: {rundir} was made with preset {rec['preset']}; "
                               "use a new --run directory")
-        data = rec["data"]
-        for f in files:
-            data = merge(data, read_toml(Path(f)))
-        for s in sets:
-            data = merge(data, parse_set(s))
-        cfg = build(LwdConfig, data)
-        cfg.check()
-        return cfg
-    cfg, _ = load_lwd(preset or "demo", files, sets)
-    return cfg
+        return with_overrides(rec["data"], files, sets)[0]
+    return load_lwd(preset or "demo", files, sets)[0]
 
 
 def record_config(rundir: Path, cfg: LwdConfig, preset: str | None) -> None:

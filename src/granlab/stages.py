@@ -43,6 +43,7 @@ class Stage:
     phases: Callable[["Scene", dict], list[dict]]
     bodies_at_end: Callable[["Scene", dict], list[dict]] = lambda scene, parent: []
     template: str = "chained.lmp.j2"
+    inherits_bodies: bool = False        # the parent's bodies carry on (same fix IDs, restored state)
     surface_radius: Callable[[LwdConfig], float] = lambda cfg: cfg.container.radius_m
 
 
@@ -175,7 +176,7 @@ STAGES: dict[str, Stage] = {
     "lwd-plate": Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("compact", "plate"), plate_phases,
                        bodies_at_end=plate_at_end, surface_radius=lambda cfg: cfg.plate.radius_m),
     "lwd-load": Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("compact", "plate", "load"), load_phases,
-                      bodies_at_end=plate_at_end, surface_radius=lambda cfg: cfg.plate.radius_m),
+                      bodies_at_end=plate_at_end, inherits_bodies=True, surface_radius=lambda cfg: cfg.plate.radius_m),
 }
 CHAINS = {"lwd": ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]}
 
@@ -226,9 +227,9 @@ class StageResult:
     skipped: bool = False
 
 
-def prepare(stage: Stage, scene: Scene, parent: dict, work: Path, extend_s: float = 0.0,
+def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
             own: dict | None = None) -> dict[str, str]:
-    """Every file the stage needs in ``work``, as text, before anything runs (dry runs, tests)."""
+    """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests)."""
     cfg = scene.cfg
     files: dict[str, str] = {}
     ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
@@ -247,7 +248,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, work: Path, extend_s: floa
         ctx["persistent_bodies"] = stage.bodies_at_end(scene, own)
         ctx["phases"] = [extension_phase(stage, scene, own, extend_s)]
     else:
-        ctx["persistent_bodies"] = stage.bodies_at_end(scene, parent) if stage.name == "lwd-load" else []
+        ctx["persistent_bodies"] = stage.bodies_at_end(scene, parent) if stage.inherits_bodies else []
         ctx["phases"] = stage.phases(scene, parent)
     files[DECK] = render(stage.template if not extend_s else "chained.lmp.j2", ctx)
     return files
@@ -326,7 +327,7 @@ def run_stage(rundir: Path, name: str, cfg: LwdConfig, launch: engine.Launch, ex
     try:
         if extend_s:
             shutil.copytree(final_dir, work, dirs_exist_ok=True)
-        files = prepare(stage, scene, parent, work, extend_s, own)
+        files = prepare(stage, scene, parent, extend_s, own)
         for fname, text in files.items():
             atomic_write_text(work / fname, text)
         started = time.time()
