@@ -138,3 +138,14 @@ def test_lammps_error_carries_the_error_line_and_stage(tmp_path):
         engine.run_deck("lwd-test", tmp_path, "deck.lmp", LAUNCH)
     assert "bogus_command" in str(err.value) and "lwd-test" in str(err.value)
     assert (tmp_path / "log.lammps").exists()
+
+
+def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
+    """--np 2: mpiexec from the wheels, x-y decomposition, the lid body across ranks."""
+    cfg, _ = load_lwd("demo", files=(TINY,), sets=("drop.max_time_s=0.05", "drop.min_time_s=0.01",
+                                                  "compact.impacts=1", "compact.impact_time_s=0.05"))
+    two = engine.Launch(np=2)
+    for name in ("lwd-drop", "lwd-compact"):
+        res = stage(tmp_path, name, cfg, two, None)
+        assert "2 by 1 by 1 MPI processor grid" in (res.stage_dir / "log.lammps").read_text()
+    assert res.manifest["results"]["lid_z_per_impact_m"][0] > 0
