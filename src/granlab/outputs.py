@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 from pathlib import Path
 
 import h5py
@@ -15,11 +16,19 @@ import numpy as np
 import pandas as pd
 
 from .errors import OutputError
-from .rundir import atomic_write_bytes, atomic_write_text
+from .rundir import atomic_write_text
 
-HISTORY_COLUMNS = ["phase", "time_s", "mean_z_m", "mean_vz_m_s", "max_z_m", "solid_fraction", "body_z_m",
-                   "body_vz_m_s", "body_force_n", "load_n", "deflection_um", "surface_m"]
+# history columns (engine-neutral name, unit in the name) and the LAMMPS quantity behind each;
+# the deck's fix print is rendered from this one list, so the two cannot drift apart
+HISTORY = [("phase", "${phase}"), ("time_s", "$(time:%.9g)"), ("mean_z_m", "$(v_mean_z:%.9g)"),
+           ("mean_vz_m_s", "$(v_mean_vz:%.9g)"), ("max_z_m", "$(v_max_z:%.9g)"),
+           ("solid_fraction", "$(v_solid_fraction:%.9g)"), ("body_z_m", "$(v_body_z:%.9g)"),
+           ("body_vz_m_s", "$(v_body_vz:%.9g)"), ("body_force_n", "$(v_body_force:%.9g)"),
+           ("load_n", "$(v_load:%.9g)"), ("deflection_um", "$(v_deflection_um:%.9g)"),
+           ("surface_m", "$(c_surface:%.9g)")]
+HISTORY_COLUMNS = [name for name, _ in HISTORY]
 HISTORY_TITLE = "# " + " ".join(HISTORY_COLUMNS)
+HISTORY_PRINT = " ".join(expr for _, expr in HISTORY)
 
 
 def parse_history(stage_dir: Path) -> pd.DataFrame:
@@ -50,15 +59,14 @@ def write_history_csv(stage_dir: Path, df: pd.DataFrame) -> None:
 def write_hdf5(path: Path, histories: dict[str, pd.DataFrame], attrs: dict) -> None:
     """One HDF5 file with a group per stage (a dataset per column) and the run's metadata."""
     tmp = path.with_name(f".{path.name}.tmp")
-    with h5py.File(tmp, "w") as h5:
+    with h5py.File(tmp, "w") as h5:  # written beside the target, then renamed (atomic)
         for key, value in attrs.items():
             h5.attrs[key] = value if isinstance(value, (int, float, str)) else json.dumps(value, default=float)
         for stage, df in histories.items():
             grp = h5.create_group(stage)
             for col in df.columns:
                 grp.create_dataset(col, data=np.asarray(df[col]), compression="gzip")
-    atomic_write_bytes(path, tmp.read_bytes())
-    tmp.unlink()
+    os.replace(tmp, path)
 
 
 def read_hdf5(path: Path) -> dict[str, pd.DataFrame]:

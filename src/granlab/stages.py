@@ -44,6 +44,7 @@ class Stage:
     bodies_at_end: Callable[["Scene", dict], list[dict]] = lambda scene, parent: []
     template: str = "chained.lmp.j2"
     inherits_bodies: bool = False        # the parent's bodies carry on (same fix IDs, restored state)
+    results: Callable[[LwdConfig, list, object], dict] = lambda cfg, events, history: {}
     surface_radius: Callable[[LwdConfig], float] = lambda cfg: cfg.container.radius_m
 
 
@@ -87,6 +88,7 @@ class Scene:
             "tol_body_speed": cfg.settle.body_speed_m_s,
             "done_marker": engine.DONE_MARKER,
             "history_title": outputs.HISTORY_TITLE,
+            "history_print": outputs.HISTORY_PRINT,
         }
 
     def steps(self, seconds: float) -> int:
@@ -170,13 +172,38 @@ def load_phases(scene: Scene, parent: dict) -> list[dict]:
     return phases
 
 
+def compact_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+    """Per lid impact: solid fraction below the lid and lid height (report 4.2.2)."""
+    impacts = events[:-1]  # the last phase is the settling after the lid is removed
+    return {"solid_fraction_per_impact": [e["solid_fraction"] for e in impacts],
+            "lid_z_per_impact_m": [e["body_z_m"] for e in impacts]}
+
+
+def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+    return {"plate_z_m": events[-1]["body_z_m"]}
+
+
+def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+    """Peak deflection per impact, Delta and E_LWD (report 4.2.4, eq. 6)."""
+    c = cfg.load
+    peaks = analysis.peak_deflections_um(history, list(range(1, c.impacts + 1)))
+    delta = analysis.delta_um(peaks, c.averaged_impacts)
+    e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
+                               c.plate_rigidity_factor)
+    return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
+                e_lwd_mpa=e_lwd)
+
+
 STAGES: dict[str, Stage] = {
     "lwd-drop": Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="lwd-drop.lmp.j2"),
-    "lwd-compact": Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("compact",), compact_phases),
+    "lwd-compact": Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("compact",), compact_phases,
+                         results=compact_results),
     "lwd-plate": Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("compact", "plate"), plate_phases,
-                       bodies_at_end=plate_at_end, surface_radius=lambda cfg: cfg.plate.radius_m),
+                       bodies_at_end=plate_at_end, results=plate_results,
+                       surface_radius=lambda cfg: cfg.plate.radius_m),
     "lwd-load": Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("compact", "plate", "load"), load_phases,
-                      bodies_at_end=plate_at_end, inherits_bodies=True, surface_radius=lambda cfg: cfg.plate.radius_m),
+                      bodies_at_end=plate_at_end, inherits_bodies=True, results=load_results,
+                      surface_radius=lambda cfg: cfg.plate.radius_m),
 }
 CHAINS = {"lwd": ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]}
 
@@ -294,19 +321,7 @@ def stage_results(stage: Stage, cfg: LwdConfig, events: list[dict], history) -> 
     last = events[-1]
     res = {"surface_m": last["surface_m"], "solid_fraction": last["solid_fraction"],
            "end_reasons": [e["reason"] for e in events], "t_end_s": last["t_end_s"]}
-    if stage.name == "lwd-compact":
-        res["solid_fraction_per_impact"] = [e["solid_fraction"] for e in events[:-1]]
-        res["lid_z_per_impact_m"] = [e["body_z_m"] for e in events[:-1]]
-    if stage.name in ("lwd-plate", "lwd-load"):
-        res["plate_z_m"] = last["body_z_m"]
-    if stage.name == "lwd-load":
-        c = cfg.load
-        peaks = analysis.peak_deflections_um(history, list(range(1, c.impacts + 1)))
-        res["peak_deflections_um"] = peaks
-        res["delta_um"] = analysis.delta_um(peaks, c.averaged_impacts)
-        res["e_lwd_mpa"] = analysis.e_lwd_mpa(res["delta_um"], cfg.plate.radius_m, cfg.plate_stress_pa / 1e6,
-                                              c.soil_poisson_ratio, c.plate_rigidity_factor)
-    return res
+    return dict(res, **stage.results(cfg, events, history))
 
 
 def run_stage(rundir: Path, name: str, cfg: LwdConfig, launch: engine.Launch, extend_s: float = 0.0) -> StageResult:
