@@ -7,6 +7,10 @@ pair granular, the same fixed walls, nve/sphere and gravity, no bodies and no mo
 same number of steps. Prints wall time, wall time per simulated second and particle-steps/s.
 
     python benchmarks/paper_speed.py --run /tmp/bench --sim-time 0.01
+    python benchmarks/paper_speed.py --run /tmp/bench --parent runs/paper --np 2
+
+With --parent, the lid stage is measured on the settled bed of an existing paper run (its
+lwd-drop stage is copied), with that run's configuration.
 """
 
 from __future__ import annotations
@@ -16,9 +20,11 @@ import json
 import time
 from pathlib import Path
 
+import shutil
+
 from granlab import engine
 from granlab.config import load_lwd
-from granlab.runs import stage
+from granlab.runs import resolve_config, stage
 from granlab.stages import Scene
 
 
@@ -52,16 +58,23 @@ def main() -> None:
     ap.add_argument("--run", type=Path, required=True)
     ap.add_argument("--sim-time", type=float, default=0.01, help="simulated seconds per measured stage")
     ap.add_argument("--np", type=int, default=1)
+    ap.add_argument("--parent", type=Path, default=None, help="paper run whose settled drop to start from")
     args = ap.parse_args()
     t = args.sim_time
-    sets = ("settle.fixed_durations=true", f"drop.max_time_s={t}", "drop.min_time_s=0.0", "compact.impacts=1",
-            f"compact.impact_time_s={t}", f"compact.settle_time_s={t / 10}")
-    cfg, _ = load_lwd("paper", sets=sets)
+    lid = ("compact.impacts=1", f"compact.impact_time_s={t}", f"compact.settle_time_s={t / 10}")
+    measured = [("lwd-drop", "read_data particles.data"), ("lwd-compact", "read_restart ../lwd-drop/final.restart")]
+    if args.parent:
+        args.run.mkdir(parents=True, exist_ok=True)
+        shutil.copytree(args.parent / "lwd-drop", args.run / "lwd-drop", dirs_exist_ok=True)
+        cfg = resolve_config(args.parent, None, (), lid)
+        measured = measured[1:]
+    else:
+        sets = ("settle.fixed_durations=true", f"drop.max_time_s={t}", "drop.min_time_s=0.0") + lid
+        cfg, _ = load_lwd("paper", sets=sets)
     scene = Scene(cfg)
     launch = engine.Launch(np=args.np)
     rows = []
-    for name, read in (("lwd-drop", "read_data particles.data"),
-                       ("lwd-compact", "read_restart ../lwd-drop/final.restart")):
+    for name, read in measured:
         res = stage(args.run, name, cfg, launch, "paper")
         sim = res.manifest["results"]["t_end_s"] - res.manifest["events"][0]["t_start_s"]
         steps = round(sim / scene.dt)
@@ -69,8 +82,6 @@ def main() -> None:
         bare_dir.mkdir(exist_ok=True)
         if name == "lwd-drop":
             (bare_dir / "particles.data").write_bytes((res.stage_dir / "particles.data").read_bytes())
-        else:
-            read = f"read_restart ../{name.replace('compact', 'drop')}/final.restart"
         (bare_dir / "deck.lmp").write_text(bare_deck(scene, read, steps))
         start = time.time()
         engine.run_deck(f"bare {name}", bare_dir, "deck.lmp", launch)

@@ -338,6 +338,8 @@ def run_stage(rundir: Path, name: str, cfg: LwdConfig, launch: engine.Launch, ex
             raise StageOrderError(f"--extend: stage {name} was made with different parameters: "
                                   f"{'; '.join(changed[:5])}")
     rundir.mkdir(parents=True, exist_ok=True)
+    for stale in rundir.glob(f".{name}.*"):  # scratch left by a killed run of this stage
+        shutil.rmtree(stale, ignore_errors=True)
     work = Path(tempfile.mkdtemp(dir=rundir, prefix=f".{name}."))
     try:
         if extend_s:
