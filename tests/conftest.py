@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from granlab import engine
@@ -27,6 +28,32 @@ def run_lammps(commands: str, workdir: Path):
     finally:
         os.chdir(cwd)
     return lmp
+
+
+def lammps_wall_impact(workdir: Path, wall_args: str, radius: float, vx: float, vz: float):
+    """One granite sphere (density 2650) hitting the wall/gran plane z = 0; final v and omega."""
+    lmp = run_lammps(f"""
+units si
+atom_style sphere
+boundary f f f
+comm_modify vel yes
+region box block -0.5 0.5 -0.05 0.05 -0.01 0.05
+create_box 1 box
+create_atoms 1 single 0 0 {radius + 1e-7}
+set type 1 diameter {2 * radius}
+set type 1 density 2650
+set atom 1 vx {vx} vz {vz}
+pair_style granular
+pair_coeff 1 1 {wall_args}
+fix 1 all nve/sphere
+fix 2 all wall/gran granular {wall_args} zplane 0.0 NULL
+timestep 1e-8
+run 8000
+""", workdir)
+    v = np.array(lmp.numpy.extract_atom("v")[0], dtype=float)
+    w = np.array(lmp.numpy.extract_atom("omega")[0], dtype=float)
+    lmp.close()
+    return v, w
 
 
 def granlab_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:

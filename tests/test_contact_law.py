@@ -10,7 +10,7 @@ import pytest
 from granlab.contact import (Material, alpha_for_restitution, effective, effective_modulus,
                              effective_shear_modulus, hill_coefficients, lammps_coeffs,
                              restitution_for_alpha, sphere_mass)
-from conftest import run_lammps
+from conftest import lammps_wall_impact, run_lammps
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 STEEL = Material(210e9, 0.3, 7850.0)
@@ -111,25 +111,5 @@ def test_lammps_pair_force_matches_memo_at_known_overlap(tmp_path):
 
 def test_lammps_wall_restitution_matches_alpha_007(tmp_path):
     pw = lammps_coeffs(GRANITE, STEEL, 0.07, 0.3)
-    deck = f"""
-units si
-atom_style sphere
-boundary f f f
-comm_modify vel yes
-region box block -0.05 0.05 -0.05 0.05 -0.01 0.05
-create_box 1 box
-create_atoms 1 single 0 0 0.005001
-set type 1 diameter 0.01
-set type 1 density 2650
-set atom 1 vz -0.5
-pair_style granular
-pair_coeff 1 1 {pw.pair_args()}
-fix 1 all nve/sphere
-fix 2 all wall/gran granular {pw.pair_args()} zplane 0.0 NULL
-timestep 2e-8
-run 5000
-"""
-    lmp = run_lammps(deck, tmp_path)
-    vz = float(lmp.numpy.extract_atom("v")[0][2])
-    lmp.close()
-    assert vz / 0.5 == pytest.approx(rebound_ratio_of_report_law(0.07), rel=2e-3)
+    v, _ = lammps_wall_impact(tmp_path, pw.pair_args(), 0.005, 0.0, -0.5)
+    assert v[2] / 0.5 == pytest.approx(rebound_ratio_of_report_law(0.07), rel=2e-3)

@@ -1,0 +1,1 @@
+"""granlab's in-house reference kernel (written from the report's equations, not from LAMMPS)."""
