@@ -23,7 +23,7 @@ from pathlib import Path
 import shutil
 
 from granlab import engine
-from granlab.config import load_lwd
+from granlab.config import load_config
 from granlab.runs import resolve_config, stage
 from granlab.stages import Scene
 
@@ -70,7 +70,7 @@ def main() -> None:
         measured = measured[1:]
     else:
         sets = ("settle.fixed_durations=true", f"drop.max_time_s={t}", "drop.min_time_s=0.0") + lid
-        cfg, _ = load_lwd("paper", sets=sets)
+        cfg, _ = load_config("lwd", "paper", sets=sets)
     scene = Scene(cfg)
     launch = engine.Launch(np=args.np)
     rows = []

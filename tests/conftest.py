@@ -15,6 +15,7 @@ from granlab.plugin import plugin_path
 
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny.toml"
+TINY_DCP = DATA / "tiny-dcp.toml"
 
 
 def run_lammps(commands: str, workdir: Path):

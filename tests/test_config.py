@@ -6,13 +6,13 @@ import re
 
 import pytest
 
-from granlab.config import LwdConfig, describe, load_lwd, parse_set
+from granlab.config import LwdConfig, describe, load_config, parse_set
 from granlab.errors import ConfigError
 from conftest import granlab_cli
 
 
 def test_paper_preset_holds_every_default_of_appendix_c3():
-    cfg, _ = load_lwd("paper")
+    cfg, _ = load_config("lwd", "paper")
     assert cfg.container.radius_m == 0.13 and cfg.mixture.count == 14662
     assert cfg.mixture.radii_m == (0.011, 0.0065, 0.0035)
     assert cfg.mixture.volume_fractions == (0.15, 0.46, 0.39) and cfg.mixture.polydispersity == 0.1
@@ -26,7 +26,7 @@ def test_paper_preset_holds_every_default_of_appendix_c3():
 
 
 def test_demo_preset_keeps_the_plate_stress():
-    cfg, _ = load_lwd("demo")
+    cfg, _ = load_config("lwd", "demo")
     assert cfg.plate_stress_pa == pytest.approx(0.2e6, rel=1e-3)
 
 
@@ -44,7 +44,7 @@ def test_demo_preset_keeps_the_plate_stress():
 ])
 def test_bad_values_are_refused_with_the_key_and_allowed_range(assignment, message):
     with pytest.raises(ConfigError, match=re.escape(message)):
-        load_lwd("paper", sets=(assignment,))
+        load_config("lwd", "paper", sets=(assignment,))
 
 
 def test_set_parses_toml_values():
@@ -55,7 +55,7 @@ def test_set_parses_toml_values():
 def test_user_file_overrides_the_stage_file(tmp_path):
     f = tmp_path / "mine.toml"
     f.write_text("[plate]\nmass_kg = 10.0\n")
-    cfg, _ = load_lwd("paper", files=(f,))
+    cfg, _ = load_config("lwd", "paper", files=(f,))
     assert cfg.plate.mass_kg == 10.0
 
 
@@ -63,7 +63,7 @@ def test_malformed_user_file_is_refused(tmp_path):
     f = tmp_path / "bad.toml"
     f.write_text("[plate\nmass_kg = ")
     with pytest.raises(ConfigError, match="malformed TOML"):
-        load_lwd("paper", files=(f,))
+        load_config("lwd", "paper", files=(f,))
 
 
 def test_cli_refuses_bad_input_with_exit_code_2_before_running(tmp_path):

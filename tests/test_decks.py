@@ -7,9 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from granlab.config import load_lwd
+from granlab.config import load_config
 from granlab.plugin import plugin_path
-from granlab.stages import STAGES, Scene, prepare
+from granlab.chains import STAGES
+from granlab.stages import Scene, prepare
 from conftest import TINY
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -18,7 +19,7 @@ PARENT = {"results": {"surface_m": 0.05, "plate_z_m": 0.051}}
 
 @pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
 def test_rendered_deck_matches_golden(name):
-    cfg, _ = load_lwd("demo", files=(TINY,))
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
     deck = prepare(STAGES[name], Scene(cfg), PARENT)["deck.lmp"]
     deck = deck.replace(str(plugin_path()), "PLUGIN_PATH")
     golden = GOLDEN / f"{name}.lmp"
@@ -28,10 +29,10 @@ def test_rendered_deck_matches_golden(name):
 
 
 def test_extension_deck_continues_from_the_stage_restart():
-    cfg, _ = load_lwd("demo", files=(TINY,))
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
     own = dict(PARENT, events=[{"phase": 3, "tag": "impact3", "t_start_s": 1.0, "body_z_start_m": 0.05}])
     deck = prepare(STAGES["lwd-load"], Scene(cfg), PARENT, extend_s=0.1, own=own)["deck.lmp"]
     assert "read_restart    final.restart" in deck
     assert "append history.txt" in deck
-    assert "variable        t0_extend equal 1.0" in deck
+    assert "variable        t0 equal 1.0" in deck
     assert "fix             plate all granlab/body" in deck

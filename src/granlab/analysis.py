@@ -34,3 +34,45 @@ def check_finite(history: pd.DataFrame) -> str | None:
         if not np.all(np.isfinite(history[col].to_numpy(dtype=float))):
             return col
     return None
+
+
+def per_phase(history: pd.DataFrame, phases: list[int], column: str, how: str) -> list[float]:
+    """One reduction (max, min, mean) of a history column per phase."""
+    return [float(getattr(history.loc[history["phase"] == p, column], how)()) for p in phases]
+
+
+def penetrations_mm(events: list[dict]) -> list[float]:
+    """Penetration per blow: cone-tip height at the start minus at the end of the blow (report 4.3.4)."""
+    return [(e["body_z_start_m"] - e["body_z_m"]) * 1e3 for e in events]
+
+
+def dpi_mm(penetrations: list[float]) -> float:
+    """DPI: mean penetration per blow, mm/blow (report 4.3.4)."""
+    return float(np.mean(penetrations))
+
+
+def impulse_n_s(history: pd.DataFrame, phase: int) -> float:
+    """Integral of the applied load over one blow (trapezoid rule on the recorded history)."""
+    h = history.loc[history["phase"] == phase]
+    return float(np.trapezoid(h["load_n"].to_numpy(), h["time_s"].to_numpy()))
+
+
+def energy_excess_j(history: pd.DataFrame, phase: int, external_work: bool = True) -> float:
+    """Largest growth of kinetic + gravitational energy in a phase beyond the work of the load
+    (when the load comes from outside the system; a hammer's energy is inside it).
+
+    Contacts only dissipate and store elastic energy, so KE + PE - W can rise above its start
+    value by no more than the elastic energy stored at the start; a numerical instability makes
+    it grow without bound (DESIGN 5: energy growth without input)."""
+    h = history.loc[history["phase"] == phase]
+    if h.empty:
+        return math.nan
+    e = (h["kinetic_energy_j"] + h["potential_energy_j"]
+         - (h["load_work_j"] if external_work else 0.0)).to_numpy()
+    return float(np.max(e - e[0]))
+
+
+def phase_change(history: pd.DataFrame, phase: int, column: str) -> float:
+    """Last minus first value of a column within a phase."""
+    h = history.loc[history["phase"] == phase, column]
+    return float(h.iloc[-1] - h.iloc[0]) if len(h) else math.nan

@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from .chains import STAGES
 from .errors import ConfigError, GranlabError
 
 
@@ -33,16 +34,16 @@ def _launch(args):
     return Launch(np=args.np)
 
 
-def _cfg(args):
+def _cfg(args, test: str):
     from .runs import resolve_config
-    return resolve_config(args.run, args.preset, tuple(args.config), tuple(args.set))
+    return resolve_config(args.run, test, args.preset, tuple(args.config), tuple(args.set))
 
 
 def cmd_stage(args) -> int:
     from . import runs
     if args.extend is not None and args.extend <= 0:
         raise ConfigError(f"--extend {args.extend}: give a positive number of seconds")
-    cfg = _cfg(args)
+    cfg = _cfg(args, STAGES[args.name].test)
     res = runs.stage(args.run, args.name, cfg, _launch(args), args.preset, args.extend or 0.0)
     print(json.dumps({"stage": res.name, **res.manifest["results"]}, indent=2, default=float))
     return 0
@@ -50,7 +51,7 @@ def cmd_stage(args) -> int:
 
 def cmd_run(args) -> int:
     from . import runs
-    cfg = _cfg(args)
+    cfg = _cfg(args, args.chain)
     runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset)
     print(json.dumps(runs.summary(args.run, cfg), indent=2, default=float))
     return 0
@@ -63,19 +64,19 @@ def cmd_plugin(args) -> int:
 
 
 def cmd_params(args) -> int:
-    from .config import describe
-    for row in describe():
+    from .config import CONFIGS, describe
+    for row in describe(CONFIGS[args.test]):
         print(f"{row['key']:<38} {row['default']!s:<24} {row['units']:<7} {row['pfc']}")
     return 0
 
 
 def cmd_render(args) -> int:
     """Print the deck a stage would run (a dry run: nothing is executed)."""
-    from .stages import STAGES, Scene, check_parent, prepare
-    cfg = _cfg(args)
+    from .stages import check_parent, prepare, stage_scene
     stage = STAGES[args.name]
+    cfg = _cfg(args, stage.test)
     parent = check_parent(args.run, stage, cfg)
-    print(prepare(stage, Scene(cfg), parent)["deck.lmp"])
+    print(prepare(stage, stage_scene(stage, cfg), parent)["deck.lmp"])
     return 0
 
 
@@ -83,7 +84,7 @@ def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="granlab", description="Virtual LWD and DCP tests (DEM on LAMMPS)")
     ap.add_argument("--traceback", action="store_true", help="show Python tracebacks of errors")
     sub = ap.add_subparsers(dest="command", required=True)
-    from .stages import CHAINS, STAGES
+    from .chains import CHAINS
 
     p = sub.add_parser("stage", help="run one stage of a chain")
     p.add_argument("name", choices=sorted(STAGES))
@@ -107,6 +108,7 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plugin)
 
     p = sub.add_parser("params", help="list every configuration key with its default, units and PFC name")
+    p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
     p.set_defaults(func=cmd_params)
     return ap
 

@@ -15,7 +15,7 @@ import tomllib
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
-from typing import Any, get_type_hints
+from typing import Any, ClassVar, get_type_hints
 
 from .contact import Material
 from .errors import ConfigError
@@ -25,9 +25,10 @@ INF = math.inf
 
 
 def spec(default: Any, low: float | None = None, high: float | None = None, *, units: str = "",
-         pfc: str = "", doc: str = "", open_low: bool = False) -> Any:
-    """A configuration field with its allowed range, units and PFC macro name."""
-    meta = {"low": low, "high": high, "units": units, "pfc": pfc, "doc": doc, "open_low": open_low}
+         pfc: str = "", doc: str = "", open_low: bool = False, choices: tuple[str, ...] = ()) -> Any:
+    """A configuration field with its allowed range (or choices), units and PFC macro name."""
+    meta = {"low": low, "high": high, "units": units, "pfc": pfc, "doc": doc, "open_low": open_low,
+            "choices": choices}
     if isinstance(default, (list, tuple)):
         return field(default=tuple(default), metadata=meta)
     return field(default=default, metadata=meta)
@@ -114,6 +115,8 @@ class NumericsSection:
                                    doc="interval of the settling check")
     history_interval_s: float = spec(1e-4, 0, 1.0, open_low=True, units="s",
                                      doc="interval between history samples")
+    max_overlap_fraction: float = spec(0.1, 0, 1.0, open_low=True, units="-",
+                                       doc="stop as unstable beyond this overlap / particle radius")
 
 
 @dataclass(frozen=True)
@@ -171,9 +174,63 @@ class LoadSection:
 
 
 @dataclass(frozen=True)
-class LwdConfig:
-    """The whole LWD chain (report 4.2, Appendix C.3)."""
+class SurchargeSection:
+    """DCP compaction by a granite surcharge disc that stays on the bed (report 4.3.2, C.4.2)."""
 
+    mass_kg: float = spec(16.86, 0, 1e4, open_low=True, units="kg", pfc="cp_surchargem",
+                          doc="600 mm of granite at solid fraction 0.6")
+    lift_m: float = spec(0.02, 0.0, 1.0, units="m", pfc="cp_surchargez_lift")
+    initial_speed_m_s: float = spec(0.0, -10.0, 10.0, units="m/s", pfc="cp_surchargev_initial",
+                                    doc="downward positive")
+    thickness_m: float = spec(0.02, 0, 1.0, open_low=True, units="m", doc="geometric thickness of the disc")
+    material: str = spec("particle", units="-", choices=("particle", "wall"),
+                         doc="granite like the particles (report C.4.2) or the wall steel")
+    impact_time_s: float = spec(0.25, 0, 100.0, open_low=True, units="s", pfc="cp_impacttime",
+                                doc="cap of one surcharge drop")
+    impacts: int = spec(6, 1, 100, units="-")
+    settle_time_s: float = spec(0.5, 0.0, 100.0, units="s", pfc="cycle 500000",
+                                doc="cap of the settling with the surcharge left on the bed")
+
+
+@dataclass(frozen=True)
+class ConeSection:
+    """The DCP cone-rod: a steel rod, a cone of the same base radius, a tip sphere (report 4.3.3)."""
+
+    rod_radius_m: float = spec(0.01, 0, 0.1, open_low=True, units="m", pfc="ac_conerad")
+    apex_angle_deg: float = spec(60.0, 10.0, 170.0, units="deg")
+    tip_radius_m: float = spec(0.001, 0, 0.05, open_low=True, units="m", doc="sphere at the tip")
+    mass_kg: float = spec(13.0, 0, 1e4, open_low=True, units="kg", pfc="ac_conem")
+    axis_x_m: float = spec(0.0, -1.0, 1.0, units="m", doc="cone axis off the cylinder axis (report Fig. 34)")
+    axis_y_m: float = spec(0.0, -1.0, 1.0, units="m")
+    min_time_s: float = spec(0.02, 0.0, 100.0, units="s", doc="before settling is judged")
+    max_time_s: float = spec(1.8, 0, 100.0, open_low=True, units="s", pfc="cycle 1800000")
+
+
+@dataclass(frozen=True)
+class BlowSection:
+    """DCP blows: the report's triangular force (4.3.4) or a falling hammer (Appendix B)."""
+
+    model: str = spec("triangle", units="-", choices=("triangle", "hammer"),
+                      doc="triangle: F(t) of report 4.3.4; hammer: 8 kg hammer on an anvil (App. B)")
+    peak_force_n: float = spec(105e3, 0, 1e8, open_low=True, units="N")
+    rise_time_s: float = spec(5e-5, 0, 1.0, open_low=True, units="s")
+    fall_time_s: float = spec(5e-5, 0, 1.0, open_low=True, units="s")
+    blow_time_s: float = spec(1.5, 0, 100.0, open_low=True, units="s", pfc="dcp_impacttime",
+                              doc="cap of one blow")
+    min_time_s: float = spec(0.02, 0.0, 100.0, units="s", doc="after the pulse, before settling is judged")
+    blows: int = spec(5, 1, 100, units="-")
+    hammer_mass_kg: float = spec(8.0, 0, 1e3, open_low=True, units="kg")
+    hammer_drop_m: float = spec(0.575, 0, 10.0, open_low=True, units="m")
+    hammer_face_radius_m: float = spec(0.01, 0, 10.0, open_low=True, units="m",
+                                       doc="curvature of the hammer-anvil Hertz contact")
+    timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="0 = chosen for the blow (DESIGN 5)")
+
+
+@dataclass(frozen=True)
+class ChainConfig:
+    """What both test chains share: materials, mixture, container, numerics and the dry drop."""
+
+    test: ClassVar[str] = ""
     particle: MaterialSection = field(default_factory=MaterialSection)
     wall: WallMaterialSection = field(default_factory=WallMaterialSection)
     contact: ContactSection = field(default_factory=ContactSection)
@@ -182,27 +239,16 @@ class LwdConfig:
     numerics: NumericsSection = field(default_factory=NumericsSection)
     settle: SettleSection = field(default_factory=SettleSection)
     drop: DropSection = field(default_factory=DropSection)
-    compact: CompactSection = field(default_factory=CompactSection)
-    plate: PlateSection = field(default_factory=PlateSection)
-    load: LoadSection = field(default_factory=LoadSection)
 
     def check(self) -> None:
         """Checks that involve more than one key."""
         self.mixture.check()
         rc = self.container.radius_m
-        if self.plate.radius_m >= rc:
-            raise ConfigError(f"plate.radius_m = {self.plate.radius_m} must be smaller than "
-                              f"container.radius_m = {rc}")
         if self.mixture.max_radius_m * 2.0 >= rc:
             raise ConfigError(f"mixture.radii_m: the largest particle (radius {self.mixture.max_radius_m:.4g} m "
                               f"with polydispersity) must be smaller than half container.radius_m = {rc}")
-        if self.load.averaged_impacts > self.load.impacts:
-            raise ConfigError(f"load.averaged_impacts = {self.load.averaged_impacts} must be <= "
-                              f"load.impacts = {self.load.impacts}")
         if self.drop.min_time_s > self.drop.max_time_s:
             raise ConfigError("drop.min_time_s must be <= drop.max_time_s")
-        if self.load.rise_time_s + self.load.fall_time_s > self.load.impact_time_s:
-            raise ConfigError("load.impact_time_s must cover the pulse (rise_time_s + fall_time_s)")
         # an absurd count: the suspended column would be more than 100 container diameters tall
         column = (self.mixture.count * self.mixture.mean_volume_m3()
                   / (self.drop.suspended_solid_fraction * math.pi * rc**2))
@@ -211,9 +257,89 @@ class LwdConfig:
                               f"{column:.3g} m tall in a {rc} m radius container; lower the count or "
                               "widen the container")
 
+    def compaction(self) -> "Compaction":
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Compaction:
+    """The compaction disc of either chain (LWD lid, DCP surcharge), in one shape for the stages."""
+
+    name: str
+    mass_kg: float
+    lift_m: float
+    initial_speed_m_s: float
+    thickness_m: float
+    material: str
+    impact_time_s: float
+    impacts: int
+    settle_time_s: float
+    stays: bool             # DCP: the surcharge stays on the bed for the rest of the test
+
+
+@dataclass(frozen=True)
+class LwdConfig(ChainConfig):
+    """The LWD chain (report 4.2, Appendix C.3)."""
+
+    test: ClassVar[str] = "lwd"
+    compact: CompactSection = field(default_factory=CompactSection)
+    plate: PlateSection = field(default_factory=PlateSection)
+    load: LoadSection = field(default_factory=LoadSection)
+
+    def check(self) -> None:
+        super().check()
+        rc = self.container.radius_m
+        if self.plate.radius_m >= rc:
+            raise ConfigError(f"plate.radius_m = {self.plate.radius_m} must be smaller than "
+                              f"container.radius_m = {rc}")
+        if self.load.averaged_impacts > self.load.impacts:
+            raise ConfigError(f"load.averaged_impacts = {self.load.averaged_impacts} must be <= "
+                              f"load.impacts = {self.load.impacts}")
+        if self.load.rise_time_s + self.load.fall_time_s > self.load.impact_time_s:
+            raise ConfigError("load.impact_time_s must cover the pulse (rise_time_s + fall_time_s)")
+
+    def compaction(self) -> Compaction:
+        c = self.compact
+        return Compaction("lid", c.lid_mass_kg, c.lid_lift_m, c.lid_initial_speed_m_s, c.lid_thickness_m,
+                          "wall", c.impact_time_s, c.impacts, c.settle_time_s, stays=False)
+
     @property
     def plate_stress_pa(self) -> float:
         return self.load.peak_force_n / (math.pi * self.plate.radius_m**2)
+
+
+@dataclass(frozen=True)
+class DcpConfig(ChainConfig):
+    """The DCP chain (report 4.3, Appendix C.4)."""
+
+    test: ClassVar[str] = "dcp"
+    surcharge: SurchargeSection = field(default_factory=SurchargeSection)
+    cone: ConeSection = field(default_factory=ConeSection)
+    blows: BlowSection = field(default_factory=BlowSection)
+
+    def check(self) -> None:
+        super().check()
+        c, rc = self.cone, self.container.radius_m
+        off = math.hypot(c.axis_x_m, c.axis_y_m)
+        if c.rod_radius_m + off >= rc:
+            raise ConfigError(f"cone.rod_radius_m = {c.rod_radius_m} (axis {off:g} m off centre) must lie "
+                              f"inside container.radius_m = {rc}")
+        if c.tip_radius_m >= c.rod_radius_m:
+            raise ConfigError(f"cone.tip_radius_m = {c.tip_radius_m} must be smaller than "
+                              f"cone.rod_radius_m = {c.rod_radius_m}")
+        b = self.blows
+        if b.rise_time_s + b.fall_time_s > b.blow_time_s:
+            raise ConfigError("blows.blow_time_s must cover the pulse (rise_time_s + fall_time_s)")
+        if c.min_time_s > c.max_time_s:
+            raise ConfigError("cone.min_time_s must be <= cone.max_time_s")
+
+    def compaction(self) -> Compaction:
+        s = self.surcharge
+        return Compaction("surcharge", s.mass_kg, s.lift_m, s.initial_speed_m_s, s.thickness_m, s.material,
+                          s.impact_time_s, s.impacts, s.settle_time_s, stays=True)
+
+
+CONFIGS: dict[str, type[ChainConfig]] = {"lwd": LwdConfig, "dcp": DcpConfig}
 
 
 # ---- loading -------------------------------------------------------------------------------
@@ -222,6 +348,11 @@ def _coerce(cls: type, name: str, value: Any, meta: dict, where: str) -> Any:
     hint = get_type_hints(cls)[name]
     key = f"{where}.{name}"
     rng = _range_text(meta)
+    if hint is str:
+        choices = meta.get("choices") or ()
+        if not isinstance(value, str) or (choices and value not in choices):
+            raise ConfigError(f"{key}: expected one of {', '.join(map(repr, choices))}, got {value!r}")
+        return value
     if hint is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{key}: expected true or false, got {value!r}")
@@ -272,7 +403,7 @@ def build(cls: type, data: dict, where: str = "") -> Any:
     """Make a configuration object from nested dictionaries, validating every key."""
     if not isinstance(data, dict):
         raise ConfigError(f"{where or 'config'}: expected a table, got {data!r}")
-    known = {f.name: f for f in fields(cls)}
+    known = {f.name: f for f in fields(cls)}  # ClassVars (the test name) are not fields
     unknown = sorted(set(data) - set(known))
     if unknown:
         raise ConfigError(f"{where + '.' if where else ''}{unknown[0]}: unknown key; known keys in "
@@ -328,26 +459,31 @@ def stage_file(name: str) -> Path:
     return Path(str(resources.files("granlab.stage_files").joinpath(f"{name}.toml")))
 
 
-PRESETS = {"paper": (), "demo": ("lwd-demo",)}
+# preset -> stage files laid over the test's own stage file (stages/TEST.toml is "paper")
+PRESETS = {"paper": (), "demo": ("{test}-demo",)}
 
 
-def load_lwd(preset: str = "demo", files: tuple[Path, ...] = (), sets: tuple[str, ...] = ()) -> tuple[LwdConfig, dict]:
+def load_config(test: str, preset: str = "demo", files: tuple[Path, ...] = (),
+                sets: tuple[str, ...] = ()) -> tuple[ChainConfig, dict]:
     """Stage file + preset + user files + --set overrides -> validated config and its raw dict."""
+    if test not in CONFIGS:
+        raise ConfigError(f"test {test!r}: unknown; choose one of {', '.join(CONFIGS)}")
     if preset not in PRESETS:
         raise ConfigError(f"--preset {preset!r}: unknown preset; choose one of {', '.join(PRESETS)}")
-    data = read_toml(stage_file("lwd"))
+    data = read_toml(stage_file(test))
     for name in PRESETS[preset]:
-        data = merge(data, read_toml(stage_file(name)))
-    return with_overrides(data, files, sets)
+        data = merge(data, read_toml(stage_file(name.format(test=test))))
+    return with_overrides(test, data, files, sets)
 
 
-def with_overrides(data: dict, files: tuple[Path, ...] = (), sets: tuple[str, ...] = ()) -> tuple[LwdConfig, dict]:
+def with_overrides(test: str, data: dict, files: tuple[Path, ...] = (),
+                   sets: tuple[str, ...] = ()) -> tuple[ChainConfig, dict]:
     """Apply user files, then --set assignments, to a configuration dict; validate the result."""
     for path in files:
         data = merge(data, read_toml(Path(path)))
     for s in sets:
         data = merge(data, parse_set(s))
-    cfg = build(LwdConfig, data)
+    cfg = build(CONFIGS[test], data)
     cfg.check()
     return cfg, data
 
@@ -360,7 +496,7 @@ def as_dict(cfg: Any) -> dict:
                      else plain(getattr(cfg, f.name))) for f in fields(cfg)}
 
 
-def describe(cls: type = LwdConfig, where: str = "") -> list[dict]:
+def describe(cls: type, where: str = "") -> list[dict]:
     """Rows of (key, default, units, range, PFC name) for the README table and `granlab params`."""
     rows = []
     for f in fields(cls):
@@ -369,7 +505,8 @@ def describe(cls: type = LwdConfig, where: str = "") -> list[dict]:
             rows += describe(f.default_factory, key)
         else:
             m = f.metadata
+            rng = ("|".join(m["choices"]) if m.get("choices") else _range_text(dict(m)).replace(" in ", "", 1))
             rows.append({"key": key, "default": f.default, "units": m.get("units", ""),
-                         "range": _range_text(dict(m)).replace(" in ", "", 1), "pfc": m.get("pfc", ""),
+                         "range": rng, "pfc": m.get("pfc", ""),
                          "doc": m.get("doc", "")})
     return rows

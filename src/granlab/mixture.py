@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ConfigError
+
 MAX_CLASSES = 5  # the PFC macros allow up to five mean sizes
 
 
@@ -63,12 +65,27 @@ def suspend(rng: np.random.Generator, radius: np.ndarray, container_radius: floa
     """Random sequential placement without overlap, largest particles first.
 
     The column is only as tall as the count needs at ``solid_fraction`` (DESIGN 5:
-    model only what the scene needs; the PFC macro used a 10 m cylinder).
+    model only what the scene needs; the PFC macro used a 10 m cylinder). In a narrow
+    cylinder, where the wall keeps centres off a large part of the section, a column that
+    cannot take every particle is made 10 % taller and filled again (up to 20 times).
     ``gap_m`` keeps particles clear of each other and of the wall.
     """
     order = np.argsort(-radius)
     radius = radius[order]
     height = column_height(radius, container_radius, solid_fraction)
+    for _ in range(20):
+        positions = _place(rng, radius, container_radius, height, gap_m, max_tries)
+        if positions is not None:
+            velocity = rng.uniform(-speed_m_s, speed_m_s, (len(radius), 3))
+            return Suspension(radius, positions, velocity, height)
+        height *= 1.1
+    raise ConfigError(f"could not place {len(radius)} particles in a {container_radius} m radius column "
+                      f"even at solid fraction {solid_fraction / 1.1**20:.3g}; widen container.radius_m")
+
+
+def _place(rng: np.random.Generator, radius: np.ndarray, container_radius: float, height: float,
+           gap_m: float, max_tries: int) -> np.ndarray | None:
+    """Centres of the particles in a column of the given height, or None when one does not fit."""
     rmax = float(radius.max())
     cell = 2.0 * rmax + gap_m
     positions = np.empty((len(radius), 3))
@@ -90,8 +107,5 @@ def suspend(rng: np.random.Generator, radius: np.ndarray, container_radius: floa
             grid.setdefault(key, []).append(i)
             break
         else:
-            raise RuntimeError(
-                f"could not place particle {i} of {len(radius)} at suspended solid fraction "
-                f"{solid_fraction}; lower drop.suspended_solid_fraction")
-    velocity = rng.uniform(-speed_m_s, speed_m_s, (len(radius), 3))
-    return Suspension(radius, positions, velocity, height)
+            return None
+    return positions

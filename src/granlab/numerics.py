@@ -62,3 +62,35 @@ def free_fall_speed(height: float) -> float:
 
 def free_fall_time(height: float) -> float:
     return math.sqrt(2.0 * max(height, 0.0) / GRAVITY)
+
+
+def hertz_oscillation_period(meff: float, kn: float, overlap: float) -> float:
+    """Period of small oscillations about a Hertz overlap d: stiffness dF/dd = 1.5 kn d^(1/2)."""
+    return 2.0 * math.pi * math.sqrt(meff / (1.5 * kn * math.sqrt(overlap)))
+
+
+def blow_timestep(r_min: float, particle: Material, body: Material, tip_radius: float, overlap_fraction: float,
+                  blow_speed: float, rise_time: float, steps_per_contact: float, chain_dt: float,
+                  user_dt: float = 0.0) -> TimestepChoice:
+    """dt of a DCP blow (DESIGN 5): the stiffest contact the blow can reach stays resolved.
+
+    The stiffest contacts are the smallest particle on the 1 mm tip sphere (R_eff = r rt/(r+rt))
+    and two smallest particles, at the largest overlap the guard allows (overlap_fraction of the
+    radius); half an oscillation period there, the Hertz contact of a particle hit by the cone at
+    the blow speed, and the load's rise, each get at least ``steps_per_contact`` steps (rise: 50).
+    """
+    m = sphere_mass(r_min, particle.density_kg_m3)
+    d = overlap_fraction * r_min
+    e_pb, e_pp = effective_modulus(particle, body), effective_modulus(particle, particle)
+    r_tip = r_min * tip_radius / (r_min + tip_radius)
+    half_periods = [0.5 * hertz_oscillation_period(m, 4.0 / 3.0 * math.sqrt(r_tip) * e_pb, d),
+                    0.5 * hertz_oscillation_period(m / 2.0, 4.0 / 3.0 * math.sqrt(r_min / 2.0) * e_pp, d)]
+    tc = hertz_contact_time(m, r_min, e_pb, max(blow_speed, 0.05))
+    auto = min(chain_dt, min(half_periods) / steps_per_contact, tc / steps_per_contact, rise_time / 50.0)
+    if user_dt > 0.0:
+        if user_dt > 2.0 * auto:
+            warnings.warn(f"blows.timestep_s = {user_dt:g} s is more than twice the blow's safe step "
+                          f"{auto:.3g} s; the overlap guard will stop the run if it becomes unstable",
+                          stacklevel=2)
+        return TimestepChoice(user_dt, rayleigh_time(r_min, particle), min(half_periods), blow_speed, "user")
+    return TimestepChoice(auto, rayleigh_time(r_min, particle), min(half_periods), blow_speed, "auto")

@@ -19,23 +19,44 @@ from .errors import OutputError
 from .rundir import atomic_write_text
 
 # history columns (engine-neutral name, unit in the name) and the LAMMPS quantity behind each;
-# the deck's fix print is rendered from this one list, so the two cannot drift apart
-HISTORY = [("phase", "${phase}"), ("time_s", "$(time:%.9g)"), ("mean_z_m", "$(v_mean_z:%.9g)"),
-           ("mean_vz_m_s", "$(v_mean_vz:%.9g)"), ("max_z_m", "$(v_max_z:%.9g)"),
-           ("solid_fraction", "$(v_solid_fraction:%.9g)"), ("body_z_m", "$(v_body_z:%.9g)"),
-           ("body_vz_m_s", "$(v_body_vz:%.9g)"), ("body_force_n", "$(v_body_force:%.9g)"),
-           ("load_n", "$(v_load:%.9g)"), ("deflection_um", "$(v_deflection_um:%.9g)"),
-           ("surface_m", "$(c_surface:%.9g)")]
-HISTORY_COLUMNS = [name for name, _ in HISTORY]
-HISTORY_TITLE = "# " + " ".join(HISTORY_COLUMNS)
-HISTORY_PRINT = " ".join(expr for _, expr in HISTORY)
+# the deck's fix print is rendered from these lists, so the two cannot drift apart
+HISTORY_BASE = [("phase", "${phase}"), ("time_s", "$(time:%.9g)"), ("mean_z_m", "$(v_mean_z:%.9g)"),
+                ("mean_vz_m_s", "$(v_mean_vz:%.9g)"), ("max_z_m", "$(v_max_z:%.9g)"),
+                ("solid_fraction", "$(v_solid_fraction:%.9g)"), ("surface_m", "$(c_surface:%.9g)"),
+                ("load_n", "$(v_load:%.9g)"), ("load_work_j", "$(v_load_work:%.9g)"),
+                ("kinetic_energy_j", "$(v_kinetic_energy:%.9g)"),
+                ("potential_energy_j", "$(v_potential_energy:%.12g)"),
+                ("max_overlap_fraction", "$(f_guard[2]:%.6g)")]
+HISTORY_EXTRA = {
+    "lwd": [("body_z_m", "$(v_body_z:%.9g)"), ("body_vz_m_s", "$(v_body_vz:%.9g)"),
+            ("body_force_n", "$(v_body_force:%.9g)"), ("deflection_um", "$(v_deflection_um:%.9g)")],
+    "dcp": [("surcharge_z_m", "$(v_surcharge_z:%.9g)"), ("surcharge_vz_m_s", "$(v_surcharge_vz:%.9g)"),
+            ("cone_tip_z_m", "$(v_cone_z:%.9g)"), ("cone_vz_m_s", "$(v_cone_vz:%.9g)"),
+            ("cone_force_n", "$(v_cone_force:%.9g)"), ("penetration_mm", "$(v_penetration_mm:%.9g)")],
+}
 
 
-def parse_history(stage_dir: Path) -> pd.DataFrame:
+def history_spec(test: str) -> list[tuple[str, str]]:
+    return HISTORY_BASE + HISTORY_EXTRA[test]
+
+
+def history_columns(test: str) -> list[str]:
+    return [name for name, _ in history_spec(test)]
+
+
+def history_title(test: str) -> str:
+    return "# " + " ".join(history_columns(test))
+
+
+def history_print(test: str) -> str:
+    return " ".join(expr for _, expr in history_spec(test))
+
+
+def parse_history(stage_dir: Path, test: str) -> pd.DataFrame:
     path = stage_dir / "history.txt"
     if not path.exists():
         raise OutputError(f"{stage_dir.name}: history.txt is missing")
-    df = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=HISTORY_COLUMNS)
+    df = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=history_columns(test))
     df["phase"] = df["phase"].astype(int)
     return df.drop_duplicates(subset="time_s", keep="last").reset_index(drop=True)
 

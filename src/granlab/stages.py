@@ -1,11 +1,12 @@
-"""The LWD stage chain (report 4.2, Appendix C.3): drop, compact, plate, load.
+"""Stage machinery shared by the LWD and DCP chains (report 4.2, 4.3, Appendix C).
 
 A stage is: build its deck context from the configuration (every number is
 computed here), render, run through the engine boundary, parse, record. Each
 stage reads its parent's final restart and writes its own, plus one restart
 after each impact. Stages run in a scratch directory beside the final one and
 replace it only when complete, so a failed stage leaves the previous outputs
-and restarts intact.
+and restarts intact. The chains themselves (phases, bodies, results) live in
+``lwd.py`` and ``dcp.py``.
 """
 
 from __future__ import annotations
@@ -21,18 +22,19 @@ from typing import Callable
 import numpy as np
 
 from . import __version__, analysis, engine, outputs
-from .config import LwdConfig, as_dict
-from .contact import effective_modulus, effective_shear_modulus, lammps_coeffs
+from .config import ChainConfig, Compaction, as_dict
+from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import render
 from .errors import InstabilityError, LammpsRunError, StageOrderError
 from .mixture import sample_radii, suspend
-from .numerics import GRAVITY, choose_timestep, free_fall_speed, free_fall_time
+from .numerics import GRAVITY, TimestepChoice, choose_timestep, free_fall_speed, free_fall_time
 from .plugin import plugin_path
 from .rundir import atomic_write_text, diff_keys, read_json, sha256_file, write_json
 
 DECK = "deck.lmp"
 FINAL_RESTART = "final.restart"
 BASE_SECTIONS = ("particle", "wall", "contact", "mixture", "container", "numerics", "settle", "drop")
+GUARD_INTERVAL_S = 1e-5   # the overlap guard looks this often (DESIGN 5)
 
 
 @dataclass(frozen=True)
@@ -44,34 +46,57 @@ class Stage:
     bodies_at_end: Callable[["Scene", dict], list[dict]] = lambda scene, parent: []
     template: str = "chained.lmp.j2"
     inherits_bodies: bool = False        # the parent's bodies carry on (same fix IDs, restored state)
-    results: Callable[[LwdConfig, list, object], dict] = lambda cfg, events, history: {}
-    surface_radius: Callable[[LwdConfig], float] = lambda cfg: cfg.container.radius_m
+    results: Callable[[ChainConfig, list, object], dict] = lambda cfg, events, history: {}
+    surface_radius: Callable[[ChainConfig], float] = lambda cfg: cfg.container.radius_m
+    timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # own dt (DCP blows)
+    pulse: Callable[["Scene", str], dict | None] | None = None       # load of an extended impact
+    impact_restart: str = "impact"       # restart after impact N: {impact_restart}_N.restart
+    stage_vars: Callable[["Scene", dict], list] = lambda scene, parent: []
+
+    @property
+    def test(self) -> str:
+        return self.name.split("-")[0]
+
+
+STAGES: dict[str, Stage] = {}
+
+
+def register(*stages: Stage) -> None:
+    for s in stages:
+        STAGES[s.name] = s
+
+
+def chain_timestep(cfg: ChainConfig) -> TimestepChoice:
+    """dt of the preparation stages (DESIGN 5): Rayleigh time of the smallest particle and the
+    Hertz contact at the fastest impact (the dropped column, the compaction disc)."""
+    comp = cfg.compaction()
+    column = cfg.mixture.count * cfg.mixture.mean_volume_m3() / (
+        cfg.drop.suspended_solid_fraction * math.pi * cfg.container.radius_m**2)
+    impact_speed = max(free_fall_speed(column), free_fall_speed(comp.lift_m) + comp.initial_speed_m_s)
+    n = cfg.numerics
+    return choose_timestep(cfg.mixture.min_radius_m, cfg.particle.material(), cfg.wall.material(),
+                           impact_speed, n.rayleigh_fraction, n.steps_per_contact, n.timestep_s)
 
 
 @dataclass
 class Scene:
-    """Numbers shared by every stage of one configuration (DESIGN 2 and 5)."""
+    """Numbers shared by every phase of one stage (DESIGN 2 and 5)."""
 
-    cfg: LwdConfig
+    cfg: ChainConfig
+    timestep: TimestepChoice | None = None
     dt: float = 0.0
-    timestep: object = None
     common: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         cfg = self.cfg
         p, w = cfg.particle.material(), cfg.wall.material()
-        column = cfg.mixture.count * cfg.mixture.mean_volume_m3() / (
-            cfg.drop.suspended_solid_fraction * math.pi * cfg.container.radius_m**2)
-        impact_speed = max(free_fall_speed(column), free_fall_speed(cfg.compact.lid_lift_m) +
-                           cfg.compact.lid_initial_speed_m_s)
-        self.timestep = choose_timestep(cfg.mixture.min_radius_m, p, w, impact_speed,
-                                        cfg.numerics.rayleigh_fraction, cfg.numerics.steps_per_contact,
-                                        cfg.numerics.timestep_s)
+        self.timestep = self.timestep or chain_timestep(cfg)
         self.dt = self.timestep.dt_s
         pp = lammps_coeffs(p, p, cfg.contact.damping_alpha, cfg.contact.friction_particle)
         pw = lammps_coeffs(p, w, cfg.contact.damping_alpha, cfg.contact.friction_wall)
         n = cfg.numerics
         self.check_steps = max(1, round(n.check_interval_s / self.dt))
+        self.history_steps = max(1, round(n.history_interval_s / self.dt))
         self.common = {
             "granlab_version": __version__,
             "dt": self.dt,
@@ -82,13 +107,15 @@ class Scene:
             "gravity": GRAVITY,
             "check_steps": self.check_steps,
             "check_dt": self.check_steps * self.dt,
-            "history_steps": max(1, round(n.history_interval_s / self.dt)),
+            "history_steps": self.history_steps,
+            "guard_steps": max(1, round(GUARD_INTERVAL_S / self.dt)),
+            "guard_limit": n.max_overlap_fraction,
             "tol_height_rate": cfg.settle.height_rate_m_s,
             "tol_velocity_rate": cfg.settle.velocity_rate_m_s2,
             "tol_body_speed": cfg.settle.body_speed_m_s,
             "done_marker": engine.DONE_MARKER,
-            "history_title": outputs.HISTORY_TITLE,
-            "history_print": outputs.HISTORY_PRINT,
+            "history_title": outputs.history_title(cfg.test),
+            "history_print": outputs.history_print(cfg.test),
         }
 
     def steps(self, seconds: float) -> int:
@@ -102,115 +129,103 @@ class Scene:
         return {"index": index, "tag": tag, "what": what, "fixed": self.cfg.settle.fixed_durations,
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
                 "max_checks": max(1, math.ceil((cap - min_time) / check)), "restarts": restarts,
-                "body_on": None, "body_off": None, "load": None, **extra}
+                "body_on": None, "body_off": None, "load": None, "hammer": None, "fine": None,
+                "defines": [], **extra}
 
-    def body(self, ident: str, radius: float, thickness: float, mass: float, z: str, vz: float,
-             load: bool = False) -> dict:
-        """A steel body (lid, plate) against granite particles: memo eq. 15 moduli, wall friction."""
-        p, w = self.cfg.particle.material(), self.cfg.wall.material()
-        return {"id": ident, "radius": radius, "thickness": thickness, "mass": mass, "z": z, "vz": vz,
-                "eeff": effective_modulus(p, w), "geff": effective_shear_modulus(p, w),
-                "alpha": self.cfg.contact.damping_alpha, "mu": self.cfg.contact.friction_wall, "load": load}
+    def material(self, which: str) -> Material:
+        return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
 
-    def plate(self, z: str) -> dict:
-        c = self.cfg.plate
-        return self.body("plate", c.radius_m, c.thickness_m, c.mass_kg, z, 0.0, load=True)
+    def body(self, ident: str, shape: str, mass: float, z: str, vz: float, *, material: str = "wall",
+             load: bool = False, sets_zref: bool = True, roles: dict[str, int] | None = None,
+             floor: float | None = None) -> dict:
+        """A rigid body against the particles: memo eq. 15 moduli, wall friction (C.3, C.4).
+
+        ``shape`` is the fix's shape arguments; ``roles`` names the deck variables the body
+        drives (name -> its fix vector index). The most recently defined body drives body_*.
+        """
+        p = self.cfg.particle.material()
+        m = self.material(material)
+        guard = self.cfg.numerics.max_overlap_fraction
+        args = (f"{shape} mass {mass!r} z {z} vz {vz!r} hertz {effective_modulus(p, m)!r} "
+                f"{effective_shear_modulus(p, m)!r} {self.cfg.contact.damping_alpha!r} "
+                f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r}"
+                + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
+        variables = [("body_z", f"f_{ident}[1]"), ("body_vz", f"f_{ident}[2]"), ("body_force", f"f_{ident}[3]")]
+        variables += [(name, f"f_{ident}[{i}]") for name, i in (roles or {}).items()]
+        if sets_zref:
+            variables.append(("zref", f"f_{ident}[1]"))
+        return {"id": ident, "args": args, "vars": variables}
+
+    def disc(self, comp: Compaction, z: str, roles: dict[str, int] | None = None) -> dict:
+        """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder."""
+        shape = f"disc {self.cfg.container.radius_m!r} {comp.thickness_m!r}"
+        return self.body(comp.name, shape, comp.mass_kg, z, -comp.initial_speed_m_s, material=comp.material,
+                         roles=roles)
 
 
-# ---- the four stages ------------------------------------------------------------------------
+def body_sums(active: list[str]) -> dict[str, str]:
+    """Deck expressions summed over the bodies present in a phase (settling, energy audit)."""
+    def total(fmt: str) -> str:
+        return "+".join(fmt.format(b) for b in active) or "0"
+    return {"body_speed": total("abs(f_{}[2])"), "body_ke": total("f_{}[13]"), "body_pe": total("f_{}[14]")}
+
+
+def mark_active_bodies(phases: list[dict], persistent: list[dict]) -> None:
+    """Each phase learns which bodies are present while it runs."""
+    active = [b["id"] for b in persistent]
+    for p in phases:
+        if p["body_on"] and p["body_on"]["id"] not in active:
+            active.append(p["body_on"]["id"])
+        p["sums"] = body_sums(active)
+        if p["body_off"]:
+            active.remove(p["body_off"]["id"])
+
+
+# ---- the stages every chain shares: dry drop and compaction by a disc ------------------------
 
 def drop_phases(scene: Scene, parent: dict) -> list[dict]:
     c = scene.cfg.drop
-    return [scene.phase(1, "drop", "dry particles fall and settle (report 4.2.1)", c.min_time_s,
+    return [scene.phase(1, "drop", "dry particles fall and settle (report 4.2.1, 4.3.1)", c.min_time_s,
                         c.max_time_s, [FINAL_RESTART])]
 
 
-def compact_phases(scene: Scene, parent: dict) -> list[dict]:
-    c = scene.cfg.compact
+def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = None) -> list[dict]:
+    """Drops of the compaction disc from its lift height (report 4.2.2, 4.3.2); the LWD lid is
+    removed afterwards, the DCP surcharge stays on the bed; then the bed settles."""
+    c = scene.cfg.compaction()
     check = scene.check_steps * scene.dt
-    # the lid needs to fall the lift height and rebound before settling can be judged
-    min_time = 2.0 * free_fall_time(c.lid_lift_m) + 2.0 * check
+    # the disc needs to fall the lift height and rebound before settling can be judged
+    min_time = 2.0 * free_fall_time(c.lift_m) + 2.0 * check
     phases = []
     for i in range(1, c.impacts + 1):
-        start = "c_surface" if i == 1 else "f_lid[1]"
-        p = scene.phase(i, f"impact{i}", f"lid drop {i} (report 4.2.2)", min_time, c.impact_time_s,
-                        [f"impact_{i}.restart"])
-        p["body_on"] = scene.body("lid", scene.cfg.container.radius_m, c.lid_thickness_m, c.lid_mass_kg,
-                                  f"$({start}+{c.lid_lift_m!r})", -c.lid_initial_speed_m_s)
+        start = "c_surface" if i == 1 else f"f_{c.name}[1]"
+        p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
+                        c.impact_time_s, [f"impact_{i}.restart"])
+        p["body_on"] = scene.disc(c, f"$({start}+{c.lift_m!r})", roles)
         phases.append(p)
-    phases[-1]["body_off"] = "lid"
-    phases.append(scene.phase(c.impacts + 1, "settle", "lid removed, bed settles", 2.0 * check,
-                              max(c.settle_time_s, 2.0 * check), [FINAL_RESTART]))
+    what = f"{c.name} left on the bed, bed settles" if c.stays else f"{c.name} removed, bed settles"
+    if not c.stays:
+        phases[-1]["body_off"] = phases[-1]["body_on"]
+    phases.append(scene.phase(c.impacts + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
+                              [FINAL_RESTART]))
     return phases
 
 
-def plate_phases(scene: Scene, parent: dict) -> list[dict]:
-    c = scene.cfg.plate
-    check = scene.check_steps * scene.dt
-    p = scene.phase(1, "plate", "plate released from rest on the surface (report 4.2.3)",
-                    2.0 * free_fall_time(c.release_gap_m) + 2.0 * check, c.max_time_s, [FINAL_RESTART])
-    p["body_on"] = scene.plate(f"$(c_surface+{c.release_gap_m!r})")
-    return [p]
-
-
-def plate_at_end(scene: Scene, parent: dict) -> list[dict]:
-    # z is restored from the restart file (same fix ID); the number here is the recorded end state
-    return [scene.plate(repr(parent["results"]["plate_z_m"]))]
-
-
-def load_phases(scene: Scene, parent: dict) -> list[dict]:
-    c = scene.cfg.load
-    pulse = c.rise_time_s + c.fall_time_s
-    phases = []
-    for i in range(1, c.impacts + 1):
-        restarts = [f"impact_{i}.restart"] + ([FINAL_RESTART] if i == c.impacts else [])
-        p = scene.phase(i, f"impact{i}", f"LWD load pulse {i} (report 4.2.4)", pulse, c.impact_time_s,
-                        restarts)
-        p["load"] = {"peak": c.peak_force_n, "rise": c.rise_time_s, "fall": c.fall_time_s,
-                     "t0": "$(time:%.12g)", "z0": "$(v_body_z:%.12g)"}
-        phases.append(p)
-    return phases
-
-
-def compact_results(cfg: LwdConfig, events: list[dict], history) -> dict:
-    """Per lid impact: solid fraction below the lid and lid height (report 4.2.2)."""
-    impacts = events[:-1]  # the last phase is the settling after the lid is removed
+def compact_results(cfg: ChainConfig, events: list[dict], history) -> dict:
+    """Per impact: solid fraction below the disc and its height (report 4.2.2, 4.3.2)."""
+    impacts = events[:-1]  # the last phase is the settling
     return {"solid_fraction_per_impact": [e["solid_fraction"] for e in impacts],
-            "lid_z_per_impact_m": [e["body_z_m"] for e in impacts]}
+            "disc_z_per_impact_m": [e["body_z_m"] for e in impacts]}
 
 
-def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
-    return {"plate_z_m": events[-1]["body_z_m"]}
-
-
-def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
-    """Peak deflection per impact, Delta and E_LWD (report 4.2.4, eq. 6)."""
-    c = cfg.load
-    peaks = analysis.peak_deflections_um(history, list(range(1, c.impacts + 1)))
-    delta = analysis.delta_um(peaks, c.averaged_impacts)
-    e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
-                               c.plate_rigidity_factor)
-    return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
-                e_lwd_mpa=e_lwd)
-
-
-STAGES: dict[str, Stage] = {
-    "lwd-drop": Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="lwd-drop.lmp.j2"),
-    "lwd-compact": Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("compact",), compact_phases,
-                         results=compact_results),
-    "lwd-plate": Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("compact", "plate"), plate_phases,
-                       bodies_at_end=plate_at_end, results=plate_results,
-                       surface_radius=lambda cfg: cfg.plate.radius_m),
-    "lwd-load": Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("compact", "plate", "load"), load_phases,
-                      bodies_at_end=plate_at_end, inherits_bodies=True, results=load_results,
-                      surface_radius=lambda cfg: cfg.plate.radius_m),
-}
-CHAINS = {"lwd": ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]}
+def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
+    """The triangular load pulse of report 4.2.4 / 4.3.4, starting at t0."""
+    return {"peak": peak, "rise": rise, "fall": fall, "t0": t0, "z0": z0, "vars": []}
 
 
 # ---- manifests ------------------------------------------------------------------------------
 
-def stage_inputs(cfg: LwdConfig, stage: Stage) -> dict:
+def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
     full = as_dict(cfg)
     return {k: full[k] for k in stage.sections}
 
@@ -220,7 +235,7 @@ def manifest(stage_dir: Path) -> dict | None:
     return read_json(path) if path.exists() else None
 
 
-def check_parent(rundir: Path, stage: Stage, cfg: LwdConfig) -> dict:
+def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> dict:
     """The parent's manifest, after checking it is complete, unedited and made with these inputs."""
     if stage.parent is None:
         return {}
@@ -269,14 +284,20 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["data_file"] = "particles.data"
     else:
         fill = (own or parent)["results"]["surface_m"]
-        ctx["zcap"] = 1.5 * fill + cfg.compact.lid_lift_m + 2.0 * rmax
+        ctx["zcap"] = 1.5 * fill + cfg.compaction().lift_m + 2.0 * rmax
         ctx["parent_restart"] = FINAL_RESTART if extend_s else f"../{stage.parent}/{FINAL_RESTART}"
+    # what carries over from the state we start from: its bodies (same fix IDs, restored from
+    # the restart) and its stage-level variables
     if extend_s:
         ctx["persistent_bodies"] = stage.bodies_at_end(scene, own)
+        ctx["stage_vars"] = stage.stage_vars(scene, own)
         ctx["phases"] = [extension_phase(stage, scene, own, extend_s)]
     else:
-        ctx["persistent_bodies"] = stage.bodies_at_end(scene, parent) if stage.inherits_bodies else []
+        before = STAGES[stage.parent] if stage.inherits_bodies else None
+        ctx["persistent_bodies"] = before.bodies_at_end(scene, parent) if before else []
+        ctx["stage_vars"] = before.stage_vars(scene, parent) if before else []
         ctx["phases"] = stage.phases(scene, parent)
+    mark_active_bodies(ctx["phases"], ctx["persistent_bodies"])
     files[DECK] = render(stage.template if not extend_s else "chained.lmp.j2", ctx)
     return files
 
@@ -284,19 +305,18 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
 def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> dict:
     """Continue the stage's last phase for ``seconds`` (PFC: restore; cycle N; save)."""
     last = own["events"][-1]
-    restarts = [FINAL_RESTART]
     p = scene.phase(last["phase"], "extend", f"extension of {last['tag']} by {seconds} s", seconds, seconds,
-                    restarts, fixed=True)
-    if stage.name == "lwd-load":
-        c = scene.cfg.load
-        p["restarts"] = [f"impact_{last['phase']}.restart", FINAL_RESTART]
-        p["load"] = {"peak": c.peak_force_n, "rise": c.rise_time_s, "fall": c.fall_time_s,
-                     "t0": repr(last["t_start_s"]), "z0": repr(last["body_z_start_m"])}
+                    [FINAL_RESTART], fixed=True)
+    if stage.pulse is not None:
+        # the impact goes on: its load keeps its start time (zero after the pulse), its restart
+        # is rewritten
+        p["restarts"] = [f"{stage.impact_restart}_{last['phase']}.restart", FINAL_RESTART]
+        p["load"] = stage.pulse(scene, repr(last["t_start_s"]), repr(last["body_z_start_m"]))
     return p
 
 
-def suspended_particles(cfg: LwdConfig, half_width: float) -> tuple[str, float]:
-    """LAMMPS data file of the suspended packing (report 4.2.1) and the column height."""
+def suspended_particles(cfg: ChainConfig, half_width: float) -> tuple[str, float]:
+    """LAMMPS data file of the suspended packing (report 4.2.1, 4.3.1) and the column height."""
     m = cfg.mixture
     rng = np.random.default_rng(cfg.numerics.seed)
     radii = sample_radii(rng, m.counts(), m.radii_m, m.polydispersity)
@@ -316,7 +336,11 @@ def suspended_particles(cfg: LwdConfig, half_width: float) -> tuple[str, float]:
     return "\n".join(lines) + "\n", s.column_height_m
 
 
-def stage_results(stage: Stage, cfg: LwdConfig, events: list[dict], history) -> dict:
+def stage_scene(stage: Stage, cfg: ChainConfig) -> Scene:
+    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None)
+
+
+def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -> dict:
     """The stage's key numbers, from the deck's own events and its history."""
     last = events[-1]
     res = {"surface_m": last["surface_m"], "solid_fraction": last["solid_fraction"],
@@ -324,9 +348,9 @@ def stage_results(stage: Stage, cfg: LwdConfig, events: list[dict], history) -> 
     return dict(res, **stage.results(cfg, events, history))
 
 
-def run_stage(rundir: Path, name: str, cfg: LwdConfig, launch: engine.Launch, extend_s: float = 0.0) -> StageResult:
+def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float = 0.0) -> StageResult:
     stage = STAGES[name]
-    scene = Scene(cfg)
+    scene = stage_scene(stage, cfg)
     parent = check_parent(rundir, stage, cfg)
     final_dir = rundir / name
     own = manifest(final_dir)
@@ -352,13 +376,16 @@ def run_stage(rundir: Path, name: str, cfg: LwdConfig, launch: engine.Launch, ex
         write_json(work / "stage.json", dict(own or {}, **status))
         engine.run_deck(name, work, DECK, launch)
         wall = time.time() - started
-        history = outputs.parse_history(work)
+        history = outputs.parse_history(work, stage.test)
         bad = analysis.check_finite(history)
         if bad:
             raise InstabilityError(f"stage {name}: {bad} became NaN or infinite near t = "
                                    f"{history['time_s'].iloc[-1]:.6g} s; lower numerics.timestep_s")
         outputs.write_history_csv(work, history)
         events = outputs.parse_events(work)
+        results = stage_results(stage, cfg, events, history)
+        if results.get("unstable"):
+            raise InstabilityError(f"stage {name}: {results['unstable']}")
         man = {
             "stage": name, "status": "complete", "parent": stage.parent,
             "parent_final_restart_sha256": parent.get("final_restart_sha256"),
@@ -370,20 +397,35 @@ def run_stage(rundir: Path, name: str, cfg: LwdConfig, launch: engine.Launch, ex
             "launch": launch.describe(), "events": events,
             "wall_time_s": wall + ((own or {}).get("wall_time_s", 0.0) if extend_s else 0.0),
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],
-            "results": stage_results(stage, cfg, events, history),
+            "results": results,
         }
         write_json(work / "stage.json", man)
         _swap_in(work, final_dir)
-    except LammpsRunError as exc:
+    except (LammpsRunError, InstabilityError) as exc:
         # keep what LAMMPS wrote for the user, beside (not over) the last good stage directory
         failed = rundir / f"{name}.failed"
         shutil.rmtree(failed, ignore_errors=True)
         work.rename(failed)
+        if isinstance(exc, InstabilityError):
+            raise InstabilityError(f"{exc} (outputs kept in {failed})") from None
+        cause = unstable_cause(exc.error_line)
+        if cause:
+            raise InstabilityError(f"stage {name}: {cause} (the log is in {failed / 'log.lammps'})") from None
         raise LammpsRunError(name, exc.error_line, str(failed / "log.lammps")) from None
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
     return StageResult(name, final_dir, man)
+
+
+def unstable_cause(error_line: str) -> str | None:
+    """The DESIGN 5 instabilities LAMMPS stops on: an overlap guard, or particles lost from the box."""
+    if "unstable:" in error_line:
+        return error_line.split("ERROR:", 1)[-1].strip()
+    if "Lost atoms" in error_line:
+        return (f"particles left the container ({error_line.split('ERROR:', 1)[-1].strip()}); "
+                "lower the time step")
+    return None
 
 
 def _swap_in(work: Path, final_dir: Path) -> None:

@@ -1,7 +1,17 @@
 /* granlab/body: see fix_granlab_body.h for what and why.
 
-   fix ID group granlab/body disc R H mass M z Z [vz V]
-       hertz Eeff Geff alpha mu gravity g [load v_name] [fixed yes|no]
+   fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip
+       mass M z Z [vz V] [axis X Y] hertz Eeff Geff alpha mu gravity g
+       [load v_name] [fixed yes|no] [guard F] [floor Zf]
+   fix_modify ID hammer M Rface Eh alpha speed | hammer off
+
+   z is the bottom face of a disc, the lowest point of the cone's tip. The
+   hammer (report Appendix B) is armed touching the anvil, moving down at
+   speed (its free-fall speed after the drop height); its Hertz contact with
+   the anvil uses Rface and the steel-steel modulus Eh, the memo's damping
+   with alpha and the pair's reduced mass, and its force is the load.
+   floor: the run stops with an error when z falls below Zf (the cone-rod
+   reaching the container base makes the test meaningless).
 
    Eeff and Geff are the body-particle effective moduli of memo eq. 15 (one
    particle material per group); the fix uses R_eff = particle radius and
@@ -39,9 +49,12 @@ inline void cross3(const double *a, const double *b, double *c)
 }    // namespace
 
 FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), rdisc(-1.0), thick(-1.0), mass(-1.0), gravity(0.0), zbody(0.0),
-    vzbody(0.0), eeff(-1.0), geff(-1.0), alpha(-1.0), mu(-1.0), fixed(0), load_var(nullptr),
-    load_ivar(-1), hist(nullptr), fload(0.0), ncontact(0.0), maxoverlap(0.0), dt(0.0)
+    Fix(lmp, narg, arg), shape(-1), rdisc(-1.0), thick(-1.0), rrod(-1.0), theta(-1.0), rtip(-1.0),
+    ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
+    alpha(-1.0), mu(-1.0), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
+    ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0),
+    dt(0.0), hammer_on(0),
+    hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0)
 {
   int have_z = 0;
   int iarg = 3;
@@ -51,9 +64,31 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
   while (iarg < narg) {
     if (strcmp(arg[iarg], "disc") == 0) {
       need(2);
+      shape = DISC;
       rdisc = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       thick = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
       iarg += 3;
+    } else if (strcmp(arg[iarg], "cone") == 0) {
+      need(3);
+      shape = CONE;
+      rrod = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      theta = 0.5 * utils::numeric(FLERR, arg[iarg + 2], false, lmp) * M_PI / 180.0;
+      rtip = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      iarg += 4;
+    } else if (strcmp(arg[iarg], "axis") == 0) {
+      need(2);
+      ax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      ay = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      iarg += 3;
+    } else if (strcmp(arg[iarg], "floor") == 0) {
+      need(1);
+      floor = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      has_floor = 1;
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "guard") == 0) {
+      need(1);
+      guard = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "mass") == 0) {
       need(1);
       mass = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -92,7 +127,11 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, "fix granlab/body: unknown keyword {}", arg[iarg]);
     }
   }
-  if (rdisc <= 0.0 || thick <= 0.0) error->all(FLERR, "fix granlab/body: disc R H must be > 0");
+  if (shape < 0) error->all(FLERR, "fix granlab/body: give a shape, disc R H or cone Rrod apex_deg Rtip");
+  if (shape == DISC && (rdisc <= 0.0 || thick <= 0.0))
+    error->all(FLERR, "fix granlab/body: disc R H must be > 0");
+  if (shape == CONE && (rrod <= 0.0 || rtip <= 0.0 || rtip >= rrod || theta <= 0.0 || theta >= 0.5 * M_PI))
+    error->all(FLERR, "fix granlab/body: cone needs Rrod > Rtip > 0 and 0 < apex_deg < 180");
   if (mass <= 0.0) error->all(FLERR, "fix granlab/body: mass must be > 0");
   if (!have_z) error->all(FLERR, "fix granlab/body: z (bottom-face height) is required");
   if (eeff <= 0.0 || geff <= 0.0 || alpha < 0.0 || mu < 0.0)
@@ -102,9 +141,11 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
 
   restart_global = 1;
   restart_peratom = 1;
-  time_integrate = 1;
+  // the body's own coordinate is integrated here; the atoms stay with nve/sphere, so the fix
+  // does not claim them (time_integrate = 1 would warn "integrated more than once")
+  time_integrate = 0;
   vector_flag = 1;
-  size_vector = 8;
+  size_vector = 14;
   global_freq = 1;
   extvector = 0;
 
@@ -116,10 +157,11 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
 
   if (comm->me == 0)
     utils::logmesg(lmp,
-                   "granlab/body {}: disc R={} H={} m={} z={} vz={} Eeff={} Geff={} alpha={} "
-                   "mu={} g={} load={} fixed={}\n",
-                   id, rdisc, thick, mass, zbody, vzbody, eeff, geff, alpha, mu, gravity,
-                   load_var ? load_var : "none", fixed);
+                   "granlab/body {}: {} R={} H={} apex={} Rtip={} axis=({},{}) m={} z={} vz={} "
+                   "Eeff={} Geff={} alpha={} mu={} g={} load={} fixed={} guard={}\n",
+                   id, shape == DISC ? "disc" : "cone", shape == DISC ? rdisc : rrod, thick,
+                   2.0 * theta * 180.0 / M_PI, rtip, ax, ay, mass, zbody, vzbody, eeff, geff, alpha,
+                   mu, gravity, load_var ? load_var : "none", fixed, guard);
 }
 
 FixGranlabBody::~FixGranlabBody()
@@ -156,51 +198,160 @@ double FixGranlabBody::total_vertical_force() const
   return fbody[2] - mass * gravity - fload;
 }
 
-// velocity Verlet for the body, in step with nve/sphere for the particles
+// velocity Verlet for the body (and hammer), in step with nve/sphere for the particles
 void FixGranlabBody::initial_integrate(int)
 {
-  if (fixed) return;
-  vzbody += 0.5 * dt * total_vertical_force() / mass;
-  zbody += dt * vzbody;
+  if (hammer_on) hvz += 0.5 * dt * (fload / hmass - gravity);
+  if (!fixed) {
+    vzbody += 0.5 * dt * total_vertical_force() / mass;
+    zbody += dt * vzbody;
+  }
+  if (hammer_on) hgap += dt * (hvz - (fixed ? 0.0 : vzbody));
 }
 
 void FixGranlabBody::final_integrate()
 {
+  if (hammer_on) hvz += 0.5 * dt * (fload / hmass - gravity);
   if (fixed) return;
   vzbody += 0.5 * dt * total_vertical_force() / mass;
+  work -= fload * vzbody * dt;    // the load pushes down: work = -F vz dt
 }
 
-/* Closest point c on the solid disc to the point x; returns the signed
-   distance (negative when x lies inside the disc), c is on the surface. */
-double FixGranlabBody::closest_point(const double *x, double *c) const
+/* Hammer on anvil: Hertz + the memo's d^(1/4) damping (DESIGN 2) with the
+   reduced mass of hammer and body; compression only. */
+double FixGranlabBody::hammer_force() const
+{
+  if (!hammer_on || hgap >= 0.0) return 0.0;
+  const double d = -hgap;
+  const double ddot = (fixed ? 0.0 : vzbody) - hvz;    // overlap rate
+  const double meff = fixed ? hmass : hmass * mass / (hmass + mass);
+  const double gn = halpha * sqrt(meff * hkn);
+  const double f = hkn * d * sqrt(d) + gn * sqrt(sqrt(d)) * ddot;
+  return f > 0.0 ? f : 0.0;
+}
+
+int FixGranlabBody::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "hammer") != 0) return 0;
+  if (narg >= 2 && strcmp(arg[1], "off") == 0) {
+    hammer_on = 0;
+    return 2;
+  }
+  if (narg < 6) error->all(FLERR, "fix_modify {} hammer needs M Rface Eh alpha speed, or off", id);
+  hmass = utils::numeric(FLERR, arg[1], false, lmp);
+  const double rface = utils::numeric(FLERR, arg[2], false, lmp);
+  const double eh = utils::numeric(FLERR, arg[3], false, lmp);
+  halpha = utils::numeric(FLERR, arg[4], false, lmp);
+  const double speed = utils::numeric(FLERR, arg[5], false, lmp);
+  if (hmass <= 0.0 || rface <= 0.0 || eh <= 0.0 || halpha < 0.0)
+    error->all(FLERR, "fix_modify {} hammer: M, Rface, Eh must be > 0 and alpha >= 0", id);
+  hkn = 4.0 / 3.0 * sqrt(rface) * eh;    // memo eq. 14 with the face curvature
+  hgap = 0.0;
+  hvz = (fixed ? 0.0 : vzbody) - speed;
+  hammer_on = 1;
+  if (comm->me == 0)
+    utils::logmesg(lmp, "granlab/body {}: hammer M={} Rface={} Eh={} alpha={} at {} m/s\n", id, hmass,
+                   rface, eh, halpha, speed);
+  return 6;
+}
+
+/* Signed distance from the point x to the body surface (negative inside),
+   the outward normal nout at the closest surface point, and the surface's
+   radius of curvature rbody for the contact law (0 = a wall face: R_eff is
+   the particle radius; DESIGN 2). */
+double FixGranlabBody::surface(const double *x, double *nout, double &rbody) const
+{
+  const double p[3] = {x[0] - ax, x[1] - ay, x[2]};
+  const double rho = sqrt(p[0] * p[0] + p[1] * p[1]);
+  rbody = 0.0;
+  return shape == DISC ? disc_surface(p, rho, nout) : cone_surface(p, rho, nout, rbody);
+}
+
+double FixGranlabBody::disc_surface(const double *p, double rho, double *nout) const
 {
   const double ztop = zbody + thick;
-  const double rho = sqrt(x[0] * x[0] + x[1] * x[1]);
-  const int inside = rho < rdisc && x[2] > zbody && x[2] < ztop;
-  if (!inside) {
-    const double rc = rho < rdisc ? rho : rdisc;
-    const double s = rho > 0.0 ? rc / rho : 0.0;
-    c[0] = s * x[0];
-    c[1] = s * x[1];
-    c[2] = x[2] < zbody ? zbody : (x[2] > ztop ? ztop : x[2]);
-    const double d[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
-    return sqrt(dot3(d, d));
+  const double er[2] = {rho > 0.0 ? p[0] / rho : 1.0, rho > 0.0 ? p[1] / rho : 0.0};
+  if (rho < rdisc && p[2] > zbody && p[2] < ztop) {    // inside: nearest face
+    const double dbottom = p[2] - zbody, dtop = ztop - p[2], dside = rdisc - rho;
+    nout[0] = nout[1] = nout[2] = 0.0;
+    if (dbottom <= dtop && dbottom <= dside) {
+      nout[2] = -1.0;
+      return -dbottom;
+    }
+    if (dtop <= dside) {
+      nout[2] = 1.0;
+      return -dtop;
+    }
+    nout[0] = er[0];
+    nout[1] = er[1];
+    return -dside;
   }
-  const double dbottom = x[2] - zbody, dtop = ztop - x[2], dside = rdisc - rho;
-  c[0] = x[0];
-  c[1] = x[1];
-  c[2] = x[2];
-  if (dbottom <= dtop && dbottom <= dside) {
-    c[2] = zbody;
-    return -dbottom;
+  const double rc = rho < rdisc ? rho : rdisc;
+  const double c[3] = {rc * er[0], rc * er[1], p[2] < zbody ? zbody : (p[2] > ztop ? ztop : p[2])};
+  double d[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+  const double dist = sqrt(dot3(d, d));
+  if (dist > 0.0) {
+    for (int k = 0; k < 3; k++) nout[k] = d[k] / dist;
+  } else {
+    nout[0] = nout[1] = 0.0;
+    nout[2] = p[2] <= zbody ? -1.0 : 1.0;
   }
-  if (dtop <= dside) {
-    c[2] = ztop;
-    return -dtop;
+  return dist;
+}
+
+/* Cone-rod profile in the (rho, z) half-plane (report 4.3.3): tip sphere of
+   centre zc = z + rtip, tangent to the cone of half-angle theta whose apex
+   lies at za = zc - rtip / sin(theta); the cone meets the rod at
+   zb = za + rrod / tan(theta). t is the coordinate along the cone's
+   generatrix from the apex: t < t1 is the sphere's, t1..t2 the cone's. */
+double FixGranlabBody::cone_surface(const double *p, double rho, double *nout, double &rbody) const
+{
+  const double st = sin(theta), ct = cos(theta);
+  const double zc = zbody + rtip;
+  const double za = zc - rtip / st;
+  const double zb = za + rrod * ct / st;
+  const double t = rho * st + (p[2] - za) * ct;
+  const double t1 = rtip * ct / st, t2 = rrod / st;
+  const double er[2] = {rho > 0.0 ? p[0] / rho : 1.0, rho > 0.0 ? p[1] / rho : 0.0};
+  if (t < t1) {    // tip sphere: normal along the line of centres
+    const double d[3] = {p[0], p[1], p[2] - zc};
+    const double dist = sqrt(dot3(d, d));
+    if (dist > 0.0) {
+      for (int k = 0; k < 3; k++) nout[k] = d[k] / dist;
+    } else {
+      nout[0] = nout[1] = 0.0;
+      nout[2] = -1.0;
+    }
+    rbody = rtip;
+    return dist - rtip;
   }
-  c[0] = rdisc * x[0] / rho;
-  c[1] = rdisc * x[1] / rho;
-  return -dside;
+  if (t <= t2) {    // cone face: normal perpendicular to the cone surface
+    nout[0] = ct * er[0];
+    nout[1] = ct * er[1];
+    nout[2] = -st;
+    return rho * ct - (p[2] - za) * st;
+  }
+  if (p[2] >= zb) {    // rod
+    nout[0] = er[0];
+    nout[1] = er[1];
+    nout[2] = 0.0;
+    return rho - rrod;
+  }
+  // the rim where cone meets rod
+  const double d[3] = {p[0] - rrod * er[0], p[1] - rrod * er[1], p[2] - zb};
+  const double dist = sqrt(dot3(d, d));
+  for (int k = 0; k < 3; k++) nout[k] = dist > 0.0 ? d[k] / dist : 0.0;
+  return dist;
+}
+
+// quick rejection: the particle cannot touch the body's bounding cylinder
+int FixGranlabBody::out_of_reach(const double *x, double r) const
+{
+  const double dx = x[0] - ax, dy = x[1] - ay;
+  const double reach = (shape == DISC ? rdisc : rrod) + r;
+  if (dx * dx + dy * dy >= reach * reach) return 1;
+  if (x[2] + r <= zbody) return 1;
+  return shape == DISC && x[2] - r >= zbody + thick;    // the rod reaches up through the box
 }
 
 void FixGranlabBody::contact_forces()
@@ -210,37 +361,26 @@ void FixGranlabBody::contact_forces()
   double *radius = atom->radius, *rmass = atom->rmass;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double ztop = zbody + thick;
 
   double fsum[3] = {0.0, 0.0, 0.0};
-  double count = 0.0, dmax = 0.0;
+  double count = 0.0, dmax[2] = {0.0, 0.0};
 
   for (int i = 0; i < nlocal; i++) {
     double *h = hist[i];
     const double r = radius[i];
-    if (!(mask[i] & groupbit) || x[i][2] - r >= ztop || x[i][2] + r <= zbody ||
-        x[i][0] * x[i][0] + x[i][1] * x[i][1] >= (rdisc + r) * (rdisc + r)) {
+    if (!(mask[i] & groupbit) || out_of_reach(x[i], r)) {
       h[0] = h[1] = h[2] = h[3] = 0.0;
       continue;
     }
-    double c[3];
-    const double dist = closest_point(x[i], c);
+    double nout[3], rbody;
+    const double dist = surface(x[i], nout, rbody);
     const double delta = r - dist;    // normal overlap, memo eq. 1 and 8
     if (delta <= 0.0) {
       h[0] = h[1] = h[2] = h[3] = 0.0;    // memo eq. 11: zeroed when a gap forms
       continue;
     }
     // n: unit normal from the particle centre towards the body
-    double n[3];
-    if (dist > 1e-12 * r) {
-      for (int k = 0; k < 3; k++) n[k] = (c[k] - x[i][k]) / dist;
-    } else {
-      n[0] = n[1] = 0.0;
-      n[2] = 1.0;
-    }
-    if (dist < 0.0) {
-      for (int k = 0; k < 3; k++) n[k] = -n[k];
-    }
+    const double n[3] = {-nout[0], -nout[1], -nout[2]};
     // relative velocity of the body w.r.t. the particle at the contact point,
     // which sits mid-way in the overlap: arm a = r - delta/2 (memo eqs. 1, 3-5)
     const double arm = r - 0.5 * delta;
@@ -254,9 +394,10 @@ void FixGranlabBody::contact_forces()
     double us[3];
     for (int k = 0; k < 3; k++) us[k] = udot[k] - udn * n[k];
 
-    // Hill law coefficients, memo eqs. 14-17 (R_eff = r, m_eff = particle mass)
+    // Hill law coefficients, memo eqs. 14-17 (m_eff = particle mass; R_eff = r
+    // for a face, r rtip / (r + rtip) on the cone's tip sphere)
     const double m = rmass[i];
-    const double sr = sqrt(r);
+    const double sr = sqrt(rbody > 0.0 ? r * rbody / (r + rbody) : r);
     const double kn = 4.0 / 3.0 * sr * eeff;
     const double kt = 8.0 * sr * geff;
     const double gn = alpha * sqrt(m * kn);
@@ -324,23 +465,43 @@ void FixGranlabBody::contact_forces()
     h[2] = xi[2];
     h[3] = 1.0;
     count += 1.0;
-    if (delta > dmax) dmax = delta;
+    if (delta > dmax[0]) dmax[0] = delta;
+    if (delta / r > dmax[1]) dmax[1] = delta / r;
   }
 
+  double dall[2];
   MPI_Allreduce(fsum, fbody, 3, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&count, &ncontact, 1, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(&dmax, &maxoverlap, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(dmax, dall, 2, MPI_DOUBLE, MPI_MAX, world);
+  maxoverlap = dall[0];
+  maxfraction = dall[1];
+  if (has_floor && zbody < floor)
+    error->all(FLERR,
+               "granlab/body {}: reached the container base (z = {:.4g} m < {} m) at step {}: the bed "
+               "is too shallow for this test; add particles (mixture.count) or use fewer blows",
+               id, zbody, floor, update->ntimestep);
+  if (guard > 0.0 && maxfraction > guard)
+    error->all(FLERR,
+               "granlab/body {}: unstable: a particle overlaps the body by {:.3g} of its radius at "
+               "step {} (limit {}); lower the time step",
+               id, maxfraction, update->ntimestep, guard);
 }
 
 void FixGranlabBody::post_force(int)
 {
   dt = update->dt;
   contact_forces();
-  fload = load_ivar >= 0 ? input->variable->compute_equal(load_ivar) : 0.0;
+  if (hammer_on)
+    fload = hammer_force();
+  else
+    fload = load_ivar >= 0 ? input->variable->compute_equal(load_ivar) : 0.0;
 }
 
-// 1 z of the bottom face, 2 vz, 3-5 contact force on the body (z, x, y),
-// 6 applied load (N, downward), 7 contact count, 8 largest overlap
+// 1 z (disc bottom face, cone tip), 2 vz, 3-5 contact force on the body
+// (z, x, y), 6 applied load (N, downward), 7 contact count, 8 largest
+// overlap (m), 9 largest overlap / particle radius, 10 work of the load (J),
+// 11 hammer gap (m), 12 hammer vz, 13 kinetic energy of body and hammer,
+// 14 their potential energy m g z
 double FixGranlabBody::compute_vector(int n)
 {
   switch (n) {
@@ -352,17 +513,25 @@ double FixGranlabBody::compute_vector(int n)
     case 5: return fload;
     case 6: return ncontact;
     case 7: return maxoverlap;
+    case 8: return maxfraction;
+    case 9: return work;
+    case 10: return hammer_on ? hgap : 0.0;
+    case 11: return hammer_on ? hvz : 0.0;
+    case 12: return 0.5 * mass * vzbody * vzbody + (hammer_on ? 0.5 * hmass * hvz * hvz : 0.0);
+    case 13: return gravity * (mass * zbody + (hammer_on ? hmass * (zbody + hgap) : 0.0));
   }
   return 0.0;
 }
 
+static constexpr int NGLOBAL = 9;    // z, vz, work, hammer: on, M, kn, alpha, gap, vz
+
 void FixGranlabBody::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    double list[2] = {zbody, vzbody};
-    int size = 2 * sizeof(double);
+    double list[NGLOBAL] = {zbody, vzbody, work, (double) hammer_on, hmass, hkn, halpha, hgap, hvz};
+    int size = NGLOBAL * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 2, fp);
+    fwrite(list, sizeof(double), NGLOBAL, fp);
   }
 }
 
@@ -371,8 +540,16 @@ void FixGranlabBody::restart(char *buf)
   auto *list = (double *) buf;
   zbody = list[0];
   vzbody = list[1];
+  work = list[2];
+  hammer_on = (int) list[3];
+  hmass = list[4];
+  hkn = list[5];
+  halpha = list[6];
+  hgap = list[7];
+  hvz = list[8];
   if (comm->me == 0)
-    utils::logmesg(lmp, "granlab/body {}: restored z={} vz={} from restart\n", id, zbody, vzbody);
+    utils::logmesg(lmp, "granlab/body {}: restored z={} vz={} hammer={} from restart\n", id, zbody, vzbody,
+                   hammer_on);
 }
 
 void FixGranlabBody::grow_arrays(int nmax)

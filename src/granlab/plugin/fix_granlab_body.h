@@ -1,13 +1,15 @@
 /* granlab: a rigid body with mass that moves vertically (lid, LWD plate,
-   later the DCP surcharge and cone-rod), driven by gravity, an applied load
-   and its Hill-law contacts with the particles (report Appendix D, DESIGN 2).
+   DCP surcharge and cone-rod), driven by gravity, an applied load (or a
+   falling hammer on its anvil) and its Hill-law contacts with the particles
+   (report Appendix D, DESIGN 2).
 
    Why a plugin fix and not fix rigid or a moving granular wall:
    - LAMMPS granular walls have infinite mass and follow prescribed paths
      only (lammps issue 5087); a load- and contact-driven wall is not there.
    - a rigid body of atoms under fix rigid gives a bumpy surface, not the
      report's exact flat disc, and its contact mass would be the body mass.
-   This fix keeps the exact analytic shape (a solid disc: flat faces and rim),
+   This fix keeps the exact analytic shape (a solid disc: flat faces and rim;
+   or the DCP cone-rod: rod, cone and tip sphere, report 4.3.3),
    the memo's contact kinematics and sliding rule, its own per-atom
    tangential history (migrates with atoms, written to restart files) and the
    body state (position, velocity) in the restart file. */
@@ -30,6 +32,7 @@ class FixGranlabBody : public Fix {
   void post_force(int) override;
   void final_integrate() override;
   double compute_vector(int) override;
+  int modify_param(int, char **) override;
 
   void write_restart(FILE *) override;
   void restart(char *) override;
@@ -47,11 +50,17 @@ class FixGranlabBody : public Fix {
  private:
   static constexpr int NHIST = 4;    // xi_x, xi_y, xi_z, in-contact flag
 
-  // shape: solid disc of radius rdisc and thickness thick, axis x=y=0,
-  // bottom face at z (the body's tracked position)
+  enum Shape { DISC, CONE };
+  // disc: solid disc of radius rdisc and thickness thick, bottom face at z.
+  // cone: rod of radius rrod above a cone of half-angle theta and the same
+  // base radius, blunted by a tip sphere of radius rtip tangent to the cone;
+  // z is the lowest point of the tip. Both have a vertical axis at (ax, ay).
+  int shape;
   double rdisc, thick;
+  double rrod, theta, rtip;
+  double ax, ay;
   double mass, gravity;
-  double zbody, vzbody;              // bottom-face height, vertical velocity
+  double zbody, vzbody;              // tracked height, vertical velocity
   double eeff, geff, alpha, mu;      // body-particle contact (DESIGN 2)
   int fixed;                         // 1 = held in place (reaction measured)
   char *load_var;
@@ -60,10 +69,23 @@ class FixGranlabBody : public Fix {
   double **hist;                     // per-atom tangential history
   double fbody[3];                   // summed contact force on the body
   double fload;                      // applied downward load (N)
-  double ncontact, maxoverlap;
+  double ncontact, maxoverlap, maxfraction;
+  double guard;                      // stop when overlap/radius exceeds this (0 = off)
+  double floor;                      // stop when z falls below this (has_floor)
+  int has_floor;
+  double work;                       // work done on the body by the load (J)
   double dt;
 
-  double closest_point(const double *x, double *c) const;
+  // falling hammer on the anvil (report Appendix B): a second vertical mass
+  // in Hertz contact with the body; gap = hammer face - anvil top
+  int hammer_on;
+  double hmass, hkn, halpha, hgap, hvz;
+
+  double surface(const double *x, double *nout, double &rbody) const;
+  double disc_surface(const double *p, double rho, double *nout) const;
+  double cone_surface(const double *p, double rho, double *nout, double &rbody) const;
+  int out_of_reach(const double *x, double r) const;
+  double hammer_force() const;
   void contact_forces();
   double total_vertical_force() const;
 };

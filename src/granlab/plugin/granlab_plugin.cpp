@@ -3,6 +3,7 @@
    declared here. GRANLAB_LAMMPS_VERSION is passed by granlab's build. */
 
 #include "fix_granlab_body.h"
+#include "fix_granlab_guard.h"
 
 using namespace LAMMPS_NS;
 
@@ -30,16 +31,30 @@ static Fix *body_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixGranlabBody(lmp, argc, argv);
 }
 
-extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+static Fix *guard_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGranlabGuard(lmp, argc, argv);
+}
+
+static void register_fix(void *lmp, void *handle, void *regfunc, const char *name, const char *info,
+                         lammpsplugin_factory2 *creator)
 {
   lammpsplugin_t plugin;
-  auto register_plugin = (lammpsplugin_regfunc) regfunc;
   plugin.version = GRANLAB_LAMMPS_VERSION;
   plugin.style = "fix";
-  plugin.name = "granlab/body";
-  plugin.info = "granlab rigid body with mass moving vertically (lid, plate)";
+  plugin.name = name;
+  plugin.info = info;
   plugin.author = "granlab developers";
-  plugin.creator.v2 = (lammpsplugin_factory2 *) &body_creator;
+  plugin.creator.v2 = creator;
   plugin.handle = handle;
-  (*register_plugin)(&plugin, lmp);
+  (*(lammpsplugin_regfunc) regfunc)(&plugin, lmp);
+}
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  register_fix(lmp, handle, regfunc, "granlab/body",
+               "granlab rigid body with mass moving vertically (lid, plate, surcharge, cone-rod)",
+               (lammpsplugin_factory2 *) &body_creator);
+  register_fix(lmp, handle, regfunc, "granlab/guard", "granlab particle overlap guard",
+               (lammpsplugin_factory2 *) &guard_creator);
 }

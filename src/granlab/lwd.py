@@ -1,0 +1,94 @@
+"""The LWD chain (report 4.2, Appendix C.3): drop, compact (lid), plate, load (6 impacts)."""
+
+from __future__ import annotations
+
+from . import analysis
+from .config import LwdConfig
+from .numerics import free_fall_time
+from .stages import (BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_phases, compact_results,
+                     drop_phases, register, triangle)
+
+
+def plate(scene: Scene, z: str) -> dict:
+    c = scene.cfg.plate
+    return scene.body("plate", f"disc {c.radius_m!r} {c.thickness_m!r}", c.mass_kg, z, 0.0, load=True)
+
+
+def plate_phases(scene: Scene, parent: dict) -> list[dict]:
+    c = scene.cfg.plate
+    check = scene.check_steps * scene.dt
+    p = scene.phase(1, "plate", "plate released from rest on the surface (report 4.2.3)",
+                    2.0 * free_fall_time(c.release_gap_m) + 2.0 * check, c.max_time_s, [FINAL_RESTART])
+    p["body_on"] = plate(scene, f"$(c_surface+{c.release_gap_m!r})")
+    return [p]
+
+
+def plate_at_end(scene: Scene, parent: dict) -> list[dict]:
+    # z is restored from the restart file (same fix ID); the number here is the recorded end state
+    return [plate(scene, repr(parent["results"]["plate_z_m"]))]
+
+
+def pulse(scene: Scene, t0: str, z0: str = "$(v_body_z:%.12g)") -> dict:
+    c = scene.cfg.load
+    return dict(triangle(c.peak_force_n, c.rise_time_s, c.fall_time_s, t0, z0),
+                vars=[("deflection_um", "(v_z0-v_body_z)*1.0e6")])
+
+
+def load_phases(scene: Scene, parent: dict) -> list[dict]:
+    c = scene.cfg.load
+    phases = []
+    for i in range(1, c.impacts + 1):
+        restarts = [f"impact_{i}.restart"] + ([FINAL_RESTART] if i == c.impacts else [])
+        p = scene.phase(i, f"impact{i}", f"LWD load pulse {i} (report 4.2.4)", c.rise_time_s + c.fall_time_s,
+                        c.impact_time_s, restarts)
+        p["load"] = pulse(scene, "$(time:%.12g)")
+        phases.append(p)
+    return phases
+
+
+def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+    return {"plate_z_m": events[-1]["body_z_m"]}
+
+
+def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+    """Peak deflection per impact, Delta and E_LWD (report 4.2.4, eq. 6)."""
+    c = cfg.load
+    peaks = analysis.peak_deflections_um(history, list(range(1, c.impacts + 1)))
+    delta = analysis.delta_um(peaks, c.averaged_impacts)
+    e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
+                               c.plate_rigidity_factor)
+    return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
+                e_lwd_mpa=e_lwd)
+
+
+def summary(res: dict, cfg: LwdConfig) -> dict:
+    """The LWD chain's key numbers (report Table 13 quantities)."""
+    out: dict = {}
+    if "lwd-drop" in res:
+        out["fill_height_after_drop_m"] = res["lwd-drop"]["surface_m"]
+        out["solid_fraction_after_drop"] = res["lwd-drop"]["solid_fraction"]
+    if "lwd-compact" in res:
+        # report 4.2.2: fill height and solid fraction below the lid at the end of the last impact
+        out["fill_height_m"] = res["lwd-compact"]["disc_z_per_impact_m"][-1]
+        out["solid_fraction"] = {"after_compaction": res["lwd-compact"]["solid_fraction_per_impact"][-1]}
+        out["surface_after_lid_removal_m"] = res["lwd-compact"]["surface_m"]
+        out["solid_fraction_per_lid_impact"] = res["lwd-compact"]["solid_fraction_per_impact"]
+    if "lwd-plate" in res:
+        out.setdefault("solid_fraction", {})["after_plate"] = res["lwd-plate"]["solid_fraction"]
+    if "lwd-load" in res:
+        for k in ("peak_deflections_um", "delta_um", "e_lwd_mpa"):
+            out[k] = res["lwd-load"][k]
+        out["plate_stress_mpa"] = cfg.plate_stress_pa / 1e6
+    return out
+
+
+CHAIN = ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]
+register(
+    Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2"),
+    Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("compact",), compact_phases, results=compact_results),
+    Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("compact", "plate"), plate_phases,
+          bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m),
+    Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("compact", "plate", "load"), load_phases,
+          bodies_at_end=plate_at_end, inherits_bodies=True, results=load_results,
+          surface_radius=lambda cfg: cfg.plate.radius_m, pulse=pulse),
+)

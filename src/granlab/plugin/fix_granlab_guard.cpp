@@ -1,0 +1,85 @@
+/* granlab/guard: see fix_granlab_guard.h.
+
+   fix ID all granlab/guard N limit */
+
+#include "fix_granlab_guard.h"
+
+#include "atom.h"
+#include "error.h"
+#include "force.h"
+#include "neigh_list.h"
+#include "pair.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+FixGranlabGuard::FixGranlabGuard(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), limit(0.0), last(0.0), peak(0.0)
+{
+  if (narg != 5) error->all(FLERR, "fix granlab/guard: expected N limit");
+  nevery = utils::inumeric(FLERR, arg[3], false, lmp);
+  limit = utils::numeric(FLERR, arg[4], false, lmp);
+  if (nevery <= 0 || limit <= 0.0) error->all(FLERR, "fix granlab/guard: N and limit must be > 0");
+  vector_flag = 1;
+  size_vector = 2;
+  global_freq = 1;
+  extvector = 0;
+}
+
+int FixGranlabGuard::setmask()
+{
+  return END_OF_STEP;
+}
+
+void FixGranlabGuard::init()
+{
+  if (!force->pair) error->all(FLERR, "fix granlab/guard needs a pair style");
+}
+
+void FixGranlabGuard::setup(int)
+{
+  check();
+}
+
+void FixGranlabGuard::end_of_step()
+{
+  check();
+}
+
+void FixGranlabGuard::check()
+{
+  NeighList *list = force->pair->list;
+  if (!list) return;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  double worst = 0.0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsum = radius[i] + radius[j];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= rsum * rsum) continue;
+      const double frac = (rsum - sqrt(r2)) / (radius[i] < radius[j] ? radius[i] : radius[j]);
+      if (frac > worst) worst = frac;
+    }
+  }
+  MPI_Allreduce(&worst, &last, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (last > peak) peak = last;
+  if (last > limit)
+    error->all(FLERR,
+               "granlab/guard: unstable: two particles overlap by {:.3g} of the smaller radius at step "
+               "{} (limit {}); lower the time step",
+               last, update->ntimestep, limit);
+}
+
+double FixGranlabGuard::compute_vector(int n)
+{
+  return n == 0 ? last : peak;
+}

@@ -1,0 +1,169 @@
+"""The DCP chain on a tiny scene: surcharge, cone-rod, blows, DPI (report 4.3, Appendix C.4)."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from granlab import analysis, engine
+from granlab.config import load_config
+from granlab.errors import ConfigError, InstabilityError, StageOrderError
+from granlab.outputs import read_hdf5
+from granlab.runs import run_chain, stage
+from conftest import TINY_DCP, granlab_cli
+
+LAUNCH = engine.Launch()
+
+
+@pytest.fixture(scope="module")
+def tiny_dcp(tmp_path_factory):
+    cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,))
+    rundir = tmp_path_factory.mktemp("tinydcp") / "dcp run"
+    run_chain(rundir, "dcp", cfg, LAUNCH, "demo", progress=lambda m: None)
+    return rundir, cfg
+
+
+def copy_to_cone(src, dst):
+    for name in ("dcp-drop", "dcp-compact", "dcp-cone"):
+        shutil.copytree(src / name, dst / name)
+    shutil.copy(src / "config.json", dst / "config.json")
+
+
+def test_summary_has_fill_height_solid_fraction_penetrations_and_dpi(tiny_dcp):
+    rundir, cfg = tiny_dcp
+    s = json.loads((rundir / "summary.json").read_text())
+    assert s["test"] == "dcp"
+    assert 0.05 < s["fill_height_m"] < 0.2
+    assert 0.4 < s["solid_fraction"]["after_compaction"] < 0.7
+    assert s["initial_penetration_mm"] > 0
+    assert len(s["penetrations_mm"]) == cfg.blows.blows
+    assert s["dpi_mm"] == pytest.approx(np.mean(s["penetrations_mm"]))
+
+
+def test_surcharge_stays_on_the_bed_and_moves_freely(tiny_dcp):
+    rundir, _ = tiny_dcp
+    h = read_hdf5(rundir / "history.h5")
+    compact_end = h["dcp-compact"]["surcharge_z_m"].iloc[-1]
+    cone = h["dcp-cone"]
+    assert cone["surcharge_z_m"].iloc[0] == pytest.approx(compact_end, abs=1e-4)  # carried over
+    assert cone["surcharge_z_m"].max() - cone["surcharge_z_m"].min() > 1e-5     # not held in place
+    assert np.abs(cone["surcharge_vz_m_s"]).max() > 1e-4
+    # solid fraction below the surcharge (report 4.3.2)
+    assert cone["solid_fraction"].iloc[-1] > 0.3
+
+
+def test_cone_is_released_at_the_base_of_the_surcharge(tiny_dcp):
+    rundir, _ = tiny_dcp
+    cone = json.loads((rundir / "dcp-cone" / "stage.json").read_text())["results"]
+    compact = json.loads((rundir / "dcp-compact" / "stage.json").read_text())["results"]
+    assert cone["tip_release_z_m"] == pytest.approx(compact["surcharge_z_m"], abs=1e-9)
+    assert cone["initial_penetration_mm"] == pytest.approx(
+        (cone["tip_release_z_m"] - cone["cone_tip_z_m"]) * 1e3, rel=1e-9)
+
+
+def test_penetration_per_blow_is_the_tip_drop_over_the_blow(tiny_dcp):
+    rundir, cfg = tiny_dcp
+    res = json.loads((rundir / "dcp-load" / "stage.json").read_text())["results"]
+    h = read_hdf5(rundir / "history.h5")["dcp-load"]
+    for blow, pen in enumerate(res["penetrations_mm"], start=1):
+        rows = h[h["phase"] == blow]
+        # the recorded history agrees with the deck's own start and end positions (the last
+        # history sample may fall a little before the end of the blow)
+        assert (rows["penetration_mm"].iloc[-1] - rows["penetration_mm"].iloc[0]) == pytest.approx(pen, abs=0.05)
+    cone = json.loads((rundir / "dcp-cone" / "stage.json").read_text())["results"]
+    total = (cone["cone_tip_z_m"] - res["cone_tip_z_m"]) * 1e3
+    assert sum(res["penetrations_mm"]) == pytest.approx(total, abs=1e-6)
+
+
+def test_dpi_is_the_mean_penetration_per_blow():
+    events = [{"body_z_start_m": 0.30, "body_z_m": 0.28}, {"body_z_start_m": 0.28, "body_z_m": 0.27}]
+    pen = analysis.penetrations_mm(events)
+    assert pen == pytest.approx([20.0, 10.0])
+    assert analysis.dpi_mm(pen) == pytest.approx(15.0)
+
+
+def test_each_blow_leaves_a_restart(tiny_dcp):
+    rundir, cfg = tiny_dcp
+    for i in range(1, cfg.blows.blows + 1):
+        assert (rundir / "dcp-load" / f"blow_{i}.restart").exists()
+
+
+def test_the_pulse_is_sampled_finely_and_its_impulse_is_the_triangle(tiny_dcp):
+    rundir, cfg = tiny_dcp
+    res = json.loads((rundir / "dcp-load" / "stage.json").read_text())["results"]
+    h = read_hdf5(rundir / "history.h5")["dcp-load"]
+    pulse = h[(h["phase"] == 1) & (h["load_n"] > 0)]
+    assert len(pulse) >= 50
+    b = cfg.blows
+    for impulse in res["impulse_n_s"]:
+        assert impulse == pytest.approx(0.5 * b.peak_force_n * (b.rise_time_s + b.fall_time_s), rel=1e-3)
+    assert max(res["peak_force_n"]) == pytest.approx(b.peak_force_n, rel=0.01)
+
+
+def test_blow_timestep_is_chosen_below_the_chain_timestep(tiny_dcp):
+    rundir, _ = tiny_dcp
+    load = json.loads((rundir / "dcp-load" / "stage.json").read_text())
+    cone = json.loads((rundir / "dcp-cone" / "stage.json").read_text())
+    assert load["timestep_s"] < cone["timestep_s"]
+    assert load["timestep_source"] == "auto"
+
+
+def test_a_blow_with_a_far_too_large_timestep_is_stopped_as_unstable(tmp_path, tiny_dcp):
+    src, cfg = tiny_dcp
+    copy_to_cone(src, tmp_path)
+    cfg2, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=("blows.timestep_s=4e-5",))
+    with pytest.warns(UserWarning, match="safe step"):
+        with pytest.raises(InstabilityError, match="unstable|left the container|NaN|energy"):
+            stage(tmp_path, "dcp-load", cfg2, LAUNCH, None)
+    assert (tmp_path / "dcp-load.failed" / "log.lammps").exists()
+    assert not (tmp_path / "dcp-load").exists()
+
+
+def test_one_blow_converges_in_the_timestep(tmp_path, tiny_dcp):
+    """DESIGN 5 / issue 3: the cone's penetration over the first 12 ms of a blow (the pulse and the
+    main push) at dt and dt/2 agree within 3 % (measured: 0.2 % down to dt/8). Later in a blow the
+    tip's path through a few particles is chaotic: dt, dt/2, dt/4, dt/8 then scatter without a
+    trend, so the end-of-blow value of one trajectory is not a dt test (benchmarks/dcp_timestep.py)."""
+    src, cfg = tiny_dcp
+    dt = json.loads((src / "dcp-load" / "stage.json").read_text())["timestep_s"]
+    pen = {}
+    for label, step in (("dt", dt), ("half", dt / 2)):
+        copy_to_cone(src, tmp_path / label)
+        sets = ("blows.blows=1", "blows.blow_time_s=0.012", "blows.min_time_s=0.012", f"blows.timestep_s={step!r}")
+        c, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=sets)
+        pen[label] = stage(tmp_path / label, "dcp-load", c, LAUNCH, None).manifest["results"]["penetrations_mm"][0]
+    assert pen["dt"] > 1.0
+    assert pen["half"] == pytest.approx(pen["dt"], rel=0.03)
+
+
+def test_hammer_blow_reports_its_force_history(tmp_path, tiny_dcp):
+    src, _ = tiny_dcp
+    copy_to_cone(src, tmp_path)
+    cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=("blows.model='hammer'", "blows.blows=1"))
+    res = stage(tmp_path, "dcp-load", cfg, LAUNCH, None).manifest["results"]
+    h = read_hdf5(tmp_path / "history.h5")["dcp-load"]
+    on = h[h["load_n"] > 0]
+    b = cfg.blows
+    momentum = b.hammer_mass_kg * math.sqrt(2 * 9.81 * b.hammer_drop_m)
+    # the hammer is stopped at least and at most bounced back elastically
+    assert momentum * 0.9 < res["impulse_n_s"][0] < 2.0 * momentum
+    assert len(on) > 50 and res["peak_force_n"][0] > 1e4
+    # the hammer is part of the system: the energy audit does not count its work as input
+    assert res["energy_excess_j"][0] < 1.0
+
+
+def test_dcp_stage_out_of_order_is_refused(tmp_path):
+    proc = granlab_cli("stage", "dcp-load", "--run", str(tmp_path / "r"), "--config", str(TINY_DCP))
+    assert proc.returncode == StageOrderError.exit_code
+    assert "needs dcp-cone, which is missing" in proc.stderr
+
+
+def test_dcp_stage_in_an_lwd_run_directory_is_refused(tmp_path):
+    (tmp_path / "config.json").write_text(json.dumps({"test": "lwd", "preset": "demo", "data": {}}))
+    proc = granlab_cli("stage", "dcp-drop", "--run", str(tmp_path))
+    assert proc.returncode == ConfigError.exit_code
+    assert "holds a LWD chain" in proc.stderr
