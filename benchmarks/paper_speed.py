@@ -1,16 +1,18 @@
 """Speed benchmark: granlab stages against bare LAMMPS on the same particles, same dt, same run.
 
-Scene 'paper-lwd' (report Appendix C.3: 14662 Class 5 particles in a 0.26 m cylinder). For each
+Scenes 'paper-lwd' (report Appendix C.3: 14662 Class 5 particles in a 0.26 m cylinder) and
+'paper-dcp' (Appendix C.4: 17476 particles in a 0.15 m cylinder), --test lwd|dcp. For each
 measured stage, granlab runs with the report's fixed durations capped at --sim-time seconds;
 bare LAMMPS then runs the same particles (the same data file or parent restart) with plain
 pair granular, the same fixed walls, nve/sphere and gravity, no bodies and no monitors, for the
 same number of steps. Prints wall time, wall time per simulated second and particle-steps/s.
 
     python benchmarks/paper_speed.py --run /tmp/bench --sim-time 0.01
-    python benchmarks/paper_speed.py --run /tmp/bench --parent runs/paper --np 2
+    python benchmarks/paper_speed.py --test dcp --run /tmp/bench --parent runs/dcp-paper --np 2
 
-With --parent, the lid stage is measured on the settled bed of an existing paper run (its
-lwd-drop stage is copied), with that run's configuration.
+With --parent, the compaction stage (LWD lid, DCP surcharge) is measured on the settled bed of
+an existing paper run (its drop stage is copied), with that run's configuration; for the DCP,
+when the parent has dcp-compact too, the cone stage is measured on its compacted bed as well.
 """
 
 from __future__ import annotations
@@ -59,18 +61,30 @@ def main() -> None:
     ap.add_argument("--sim-time", type=float, default=0.01, help="simulated seconds per measured stage")
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--parent", type=Path, default=None, help="paper run whose settled drop to start from")
+    ap.add_argument("--test", choices=["lwd", "dcp"], default="lwd")
     args = ap.parse_args()
     t = args.sim_time
-    lid = ("compact.impacts=1", f"compact.impact_time_s={t}", f"compact.settle_time_s={t / 10}")
-    measured = [("lwd-drop", "read_data particles.data"), ("lwd-compact", "read_restart ../lwd-drop/final.restart")]
+    test = args.test
+    section = "compact" if test == "lwd" else "surcharge"
+    disc = (f"{section}.impacts=1", f"{section}.impact_time_s={t}", f"{section}.settle_time_s={t / 10}")
+    cone = (f"cone.min_time_s={t}", f"cone.max_time_s={t}")   # runs exactly t (caps clip the minimum)
+    measured = [(f"{test}-drop", "read_data particles.data"),
+                (f"{test}-compact", f"read_restart ../{test}-drop/final.restart")]
+    fixed = ("settle.fixed_durations=true",)
     if args.parent:
         args.run.mkdir(parents=True, exist_ok=True)
-        shutil.copytree(args.parent / "lwd-drop", args.run / "lwd-drop", dirs_exist_ok=True)
-        cfg = resolve_config(args.parent, None, (), lid)
+        shutil.copytree(args.parent / f"{test}-drop", args.run / f"{test}-drop", dirs_exist_ok=True)
+        # the parent's settle section must stay as it was (the copied stages are checked against it)
+        cfg = resolve_config(args.parent, test, None, (), disc + (cone if test == "dcp" else ()))
         measured = measured[1:]
+        if test == "dcp" and (args.parent / "dcp-compact" / "stage.json").exists():
+            # the cone on the parent's own compacted bed (its surcharge stays)
+            shutil.copytree(args.parent / "dcp-compact", args.run / "dcp-compact", dirs_exist_ok=True)
+            cfg = resolve_config(args.parent, test, None, (), cone)
+            measured = [("dcp-cone", "read_restart ../dcp-compact/final.restart")]
     else:
-        sets = ("settle.fixed_durations=true", f"drop.max_time_s={t}", "drop.min_time_s=0.0") + lid
-        cfg, _ = load_config("lwd", "paper", sets=sets)
+        sets = fixed + (f"drop.max_time_s={t}", "drop.min_time_s=0.0") + disc
+        cfg, _ = load_config(test, "paper", sets=sets)
     scene = Scene(cfg)
     launch = engine.Launch(np=args.np)
     rows = []
@@ -92,7 +106,7 @@ def main() -> None:
                      "bare_wall_s": bare_wall, "granlab_s_per_sim_s": g_wall / sim,
                      "bare_s_per_sim_s": bare_wall / sim, "granlab_particle_steps_per_s": n * steps / g_wall,
                      "bare_particle_steps_per_s": n * steps / bare_wall, "overhead": g_wall / bare_wall - 1.0})
-    print(f"scene paper-lwd: {cfg.mixture.count} particles, dt = {scene.dt:.4g} s, {launch.describe()}")
+    print(f"scene paper-{test}: {cfg.mixture.count} particles, dt = {scene.dt:.4g} s, {launch.describe()}")
     print(f"{'stage':<12} {'sim s':>7} {'granlab wall s':>15} {'bare wall s':>12} {'granlab s/sim-s':>16} "
           f"{'bare s/sim-s':>13} {'granlab p-steps/s':>18} {'bare p-steps/s':>15} {'overhead':>9}")
     for r in rows:

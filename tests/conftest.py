@@ -65,3 +65,13 @@ def granlab_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProc
 @pytest.fixture(scope="session")
 def plugin() -> str:
     return str(plugin_path())
+
+
+def run_tiny_chain(tmp_path_factory, test: str, stage_file: Path, dirname: str):
+    """A whole chain of the demo preset with a tiny-scene stage file laid over it."""
+    from granlab.config import load_config
+    from granlab.runs import run_chain
+    cfg, _ = load_config(test, "demo", files=(stage_file,))
+    rundir = tmp_path_factory.mktemp(f"tiny{test}") / dirname
+    run_chain(rundir, test, cfg, engine.Launch(), "demo", progress=lambda m: None)
+    return rundir, cfg

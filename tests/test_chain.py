@@ -13,17 +13,14 @@ from granlab.config import load_config
 from granlab.errors import LammpsRunError, StageOrderError
 from granlab.outputs import read_hdf5
 from granlab.runs import run_chain, stage
-from conftest import TINY, granlab_cli
+from conftest import TINY, granlab_cli, run_tiny_chain
 
 LAUNCH = engine.Launch()
 
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
-    cfg, _ = load_config("lwd", "demo", files=(TINY,))
-    rundir = tmp_path_factory.mktemp("tiny") / "run dir"
-    run_chain(rundir, "lwd", cfg, LAUNCH, "demo", progress=lambda m: None)
-    return rundir, cfg
+    return run_tiny_chain(tmp_path_factory, "lwd", TINY, "run dir")
 
 
 def test_chain_writes_the_summary_fields(tiny_run):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 
 import pytest
@@ -77,3 +78,35 @@ def test_cli_refuses_bad_input_with_exit_code_2_before_running(tmp_path):
 def test_every_key_has_units_documented():
     rows = describe(LwdConfig)
     assert all(r["units"] for r in rows if not isinstance(r["default"], bool)), rows
+
+
+def test_dcp_paper_preset_holds_every_default_of_appendix_c4():
+    cfg, _ = load_config("dcp", "paper")
+    assert cfg.container.radius_m == 0.075 and cfg.mixture.count == 17476
+    assert cfg.mixture.radii_m == (0.011, 0.0065, 0.0035)
+    s = cfg.surcharge
+    assert (s.mass_kg, s.lift_m, s.impact_time_s, s.impacts, s.settle_time_s, s.material) == (
+        16.86, 0.02, 0.25, 6, 0.5, "particle")
+    # 600 mm of granite at solid fraction 0.6 over the cylinder (report 4.3.2)
+    assert s.mass_kg == pytest.approx(0.6 * 0.6 * 2650 * math.pi * 0.075**2, rel=1e-3)
+    c = cfg.cone
+    assert (c.rod_radius_m, c.apex_angle_deg, c.tip_radius_m, c.mass_kg, c.max_time_s) == (0.01, 60, 0.001, 13, 1.8)
+    b = cfg.blows
+    assert (b.model, b.peak_force_n, b.rise_time_s, b.fall_time_s, b.blow_time_s, b.blows) == (
+        "triangle", 105e3, 5e-5, 5e-5, 1.5, 5)
+    assert (b.hammer_mass_kg, b.hammer_drop_m) == (8.0, 0.575)
+
+
+@pytest.mark.parametrize("assignment,message", [
+    ("cone.tip_radius_m=0.02", "cone.tip_radius_m = 0.02 must be smaller than cone.rod_radius_m"),
+    ("cone.rod_radius_m=0.08", "must lie inside container.radius_m"),
+    ("cone.axis_x_m=0.07", "must lie inside container.radius_m"),
+    ("blows.model='spring'", "blows.model: expected one of 'triangle', 'hammer'"),
+    ("blows.blow_time_s=5e-5", "blows.blow_time_s = 5e-05 s must cover the pulse"),
+    ("surcharge.material='wood'", "surcharge.material: expected one of 'particle', 'wall'"),
+    ("blows.blows=0", "blows.blows = 0 is out of range"),
+    ("compact.lid_mass_kg=15", "compact: unknown key"),
+])
+def test_bad_dcp_values_are_refused_with_the_key_and_allowed_range(assignment, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_config("dcp", "paper", sets=(assignment,))

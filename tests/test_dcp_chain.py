@@ -13,18 +13,15 @@ from granlab import analysis, engine
 from granlab.config import load_config
 from granlab.errors import ConfigError, InstabilityError, StageOrderError
 from granlab.outputs import read_hdf5
-from granlab.runs import run_chain, stage
-from conftest import TINY_DCP, granlab_cli
+from granlab.runs import stage
+from conftest import TINY_DCP, granlab_cli, run_tiny_chain
 
 LAUNCH = engine.Launch()
 
 
 @pytest.fixture(scope="module")
 def tiny_dcp(tmp_path_factory):
-    cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,))
-    rundir = tmp_path_factory.mktemp("tinydcp") / "dcp run"
-    run_chain(rundir, "dcp", cfg, LAUNCH, "demo", progress=lambda m: None)
-    return rundir, cfg
+    return run_tiny_chain(tmp_path_factory, "dcp", TINY_DCP, "dcp run")
 
 
 def copy_to_cone(src, dst):

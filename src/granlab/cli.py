@@ -65,9 +65,19 @@ def cmd_plugin(args) -> int:
 
 def cmd_params(args) -> int:
     from .config import CONFIGS, describe
-    for row in describe(CONFIGS[args.test]):
-        print(f"{row['key']:<38} {row['default']!s:<24} {row['units']:<7} {row['pfc']}")
+    print(params_table(describe(CONFIGS[args.test])) if args.markdown else "\n".join(
+        f"{r['key']:<38} {r['default']!s:<24} {r['units']:<7} {r['pfc']}" for r in describe(CONFIGS[args.test])))
     return 0
+
+
+def params_table(rows: list[dict]) -> str:
+    """The README's parameter table (Markdown)."""
+    def default(v) -> str:
+        return ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else (f"{v:g}" if isinstance(v, float) else str(v))
+    lines = ["| key | default | units | allowed | PFC macro (Appendix C) |", "|---|---|---|---|---|"]
+    lines += [f"| `{r['key']}` | {default(r['default'])} | {r['units']} | {r['range']} | "
+              f"{'`' + r['pfc'] + '`' if r['pfc'] else ''} |" for r in rows]
+    return "\n".join(lines)
 
 
 def cmd_render(args) -> int:
@@ -109,6 +119,7 @@ def parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("params", help="list every configuration key with its default, units and PFC name")
     p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
+    p.add_argument("--markdown", action="store_true", help="as the README's Markdown table")
     p.set_defaults(func=cmd_params)
     return ap
 

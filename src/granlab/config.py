@@ -226,6 +226,12 @@ class BlowSection:
     timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="0 = chosen for the blow (DESIGN 5)")
 
 
+def check_pulse(section: str, rise: float, fall: float, cap_key: str, cap: float) -> None:
+    if rise + fall > cap:
+        raise ConfigError(f"{section}.{cap_key} = {cap:g} s must cover the pulse (rise_time_s + fall_time_s "
+                          f"= {rise + fall:g} s)")
+
+
 @dataclass(frozen=True)
 class ChainConfig:
     """What both test chains share: materials, mixture, container, numerics and the dry drop."""
@@ -295,8 +301,7 @@ class LwdConfig(ChainConfig):
         if self.load.averaged_impacts > self.load.impacts:
             raise ConfigError(f"load.averaged_impacts = {self.load.averaged_impacts} must be <= "
                               f"load.impacts = {self.load.impacts}")
-        if self.load.rise_time_s + self.load.fall_time_s > self.load.impact_time_s:
-            raise ConfigError("load.impact_time_s must cover the pulse (rise_time_s + fall_time_s)")
+        check_pulse("load", self.load.rise_time_s, self.load.fall_time_s, "impact_time_s", self.load.impact_time_s)
 
     def compaction(self) -> Compaction:
         c = self.compact
@@ -328,8 +333,7 @@ class DcpConfig(ChainConfig):
             raise ConfigError(f"cone.tip_radius_m = {c.tip_radius_m} must be smaller than "
                               f"cone.rod_radius_m = {c.rod_radius_m}")
         b = self.blows
-        if b.rise_time_s + b.fall_time_s > b.blow_time_s:
-            raise ConfigError("blows.blow_time_s must cover the pulse (rise_time_s + fall_time_s)")
+        check_pulse("blows", b.rise_time_s, b.fall_time_s, "blow_time_s", b.blow_time_s)
         if c.min_time_s > c.max_time_s:
             raise ConfigError("cone.min_time_s must be <= cone.max_time_s")
 
@@ -505,7 +509,7 @@ def describe(cls: type, where: str = "") -> list[dict]:
             rows += describe(f.default_factory, key)
         else:
             m = f.metadata
-            rng = ("|".join(m["choices"]) if m.get("choices") else _range_text(dict(m)).replace(" in ", "", 1))
+            rng = (" / ".join(m["choices"]) if m.get("choices") else _range_text(dict(m)).replace(" in ", "", 1))
             rows.append({"key": key, "default": f.default, "units": m.get("units", ""),
                          "range": rng, "pfc": m.get("pfc", ""),
                          "doc": m.get("doc", "")})

@@ -9,7 +9,7 @@ from .config import DcpConfig
 from .contact import effective_modulus
 from .numerics import GRAVITY, TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
 from .stages import (BASE_SECTIONS, FINAL_RESTART, Scene, Stage, chain_timestep, compact_phases,
-                     compact_results, drop_phases, register, triangle)
+                     compact_results, drop_phases, drop_summary, register, triangle)
 
 SURCHARGE_ROLES = {"surcharge_z": 1, "surcharge_vz": 2}
 CONE_ROLES = {"cone_z": 1, "cone_vz": 2, "cone_force": 3, "load_work": 10}
@@ -156,10 +156,7 @@ def load_results(cfg: DcpConfig, events: list[dict], history) -> dict:
 
 def summary(res: dict, cfg: DcpConfig) -> dict:
     """The DCP chain's key numbers (report Table 14 quantities)."""
-    out: dict = {}
-    if "dcp-drop" in res:
-        out["fill_height_after_drop_m"] = res["dcp-drop"]["surface_m"]
-        out["solid_fraction_after_drop"] = res["dcp-drop"]["solid_fraction"]
+    out = drop_summary(res, "dcp")
     if "dcp-compact" in res:
         # report 4.3.2, Table 14: fill height (the surcharge's base) and solid fraction below it
         out["fill_height_m"] = res["dcp-compact"]["surcharge_z_m"]

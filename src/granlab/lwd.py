@@ -6,7 +6,7 @@ from . import analysis
 from .config import LwdConfig
 from .numerics import free_fall_time
 from .stages import (BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_phases, compact_results,
-                     drop_phases, register, triangle)
+                     drop_phases, drop_summary, register, triangle)
 
 
 def plate(scene: Scene, z: str) -> dict:
@@ -63,10 +63,7 @@ def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
 
 def summary(res: dict, cfg: LwdConfig) -> dict:
     """The LWD chain's key numbers (report Table 13 quantities)."""
-    out: dict = {}
-    if "lwd-drop" in res:
-        out["fill_height_after_drop_m"] = res["lwd-drop"]["surface_m"]
-        out["solid_fraction_after_drop"] = res["lwd-drop"]["solid_fraction"]
+    out = drop_summary(res, "lwd")
     if "lwd-compact" in res:
         # report 4.2.2: fill height and solid fraction below the lid at the end of the last impact
         out["fill_height_m"] = res["lwd-compact"]["disc_z_per_impact_m"][-1]

@@ -211,6 +211,13 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
     return phases
 
 
+def drop_summary(res: dict, test: str) -> dict:
+    """Fill height and solid fraction after the dry drop (report 4.2.1, 4.3.1)."""
+    drop = res.get(f"{test}-drop")
+    return {"fill_height_after_drop_m": drop["surface_m"],
+            "solid_fraction_after_drop": drop["solid_fraction"]} if drop else {}
+
+
 def compact_results(cfg: ChainConfig, events: list[dict], history) -> dict:
     """Per impact: solid fraction below the disc and its height (report 4.2.2, 4.3.2)."""
     impacts = events[:-1]  # the last phase is the settling
