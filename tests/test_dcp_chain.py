@@ -164,3 +164,44 @@ def test_dcp_stage_in_an_lwd_run_directory_is_refused(tmp_path):
     proc = granlab_cli("stage", "dcp-drop", "--run", str(tmp_path))
     assert proc.returncode == ConfigError.exit_code
     assert "holds a LWD chain" in proc.stderr
+
+
+def test_lammps_stops_named_as_instabilities_are_explained():
+    from granlab.stages import unstable_cause
+    halt = "ERROR: Fix halt condition for fix-id leak met on step 1200 with value 1 (src/fix_halt.cpp:1)"
+    assert "left the container" in unstable_cause(halt)
+    assert "overlap" in unstable_cause("ERROR: granlab/guard: unstable: two particles overlap by 0.2")
+    assert "left the container" in unstable_cause("ERROR: Lost atoms: original 240 current 239")
+    assert unstable_cause("ERROR: Unknown command: foo") is None
+
+
+def test_a_particle_outside_the_container_stops_the_run(tmp_path):
+    # DESIGN 5: particles leaving the container are detected (the leak halt or lost atoms)
+    from granlab.chains import STAGES
+    from granlab.errors import LammpsRunError
+    from granlab.stages import prepare, stage_scene, unstable_cause
+    cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,))
+    drop = STAGES["dcp-drop"]
+    files = prepare(drop, stage_scene(drop, cfg), {})
+    lines = files["particles.data"].splitlines()
+    row = lines.index("Atoms # sphere") + 2
+    fields = lines[row].split()
+    fields[4], fields[5] = "0.03", "0.0"  # centre 5 mm outside the 25 mm cylinder
+    lines[row] = " ".join(fields)
+    files["particles.data"] = "\n".join(lines) + "\n"
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    with pytest.raises(LammpsRunError) as exc:
+        engine.run_deck("dcp-drop", tmp_path, "deck.lmp", LAUNCH)
+    assert "left the container" in unstable_cause(exc.value.error_line)
+
+
+def test_blows_run_split_over_two_mpi_ranks(tmp_path, tiny_dcp):
+    src, _ = tiny_dcp
+    copy_to_cone(src, tmp_path)
+    cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=("blows.blows=1", "blows.blow_time_s=0.012",
+                                                                "blows.min_time_s=0.012"))
+    man = stage(tmp_path, "dcp-load", cfg, engine.Launch(np=2), None).manifest
+    assert man["launch"].startswith("mpiexec -n 2")
+    assert man["results"]["impulse_n_s"][0] == pytest.approx(5.25, rel=1e-3)
+    assert man["results"]["penetrations_mm"][0] > 1.0

@@ -11,6 +11,7 @@ and restarts intact. The chains themselves (phases, bodies, results) live in
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 import tempfile
@@ -26,7 +27,7 @@ from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import render
 from .errors import InstabilityError, LammpsRunError, StageOrderError
-from .mixture import sample_radii, suspend
+from .mixture import column_height, sample_radii, suspend
 from .numerics import GRAVITY, TimestepChoice, choose_timestep, free_fall_speed, free_fall_time
 from .plugin import plugin_path
 from .rundir import atomic_write_text, diff_keys, read_json, sha256_file, write_json
@@ -146,7 +147,7 @@ class Scene:
         p = self.cfg.particle.material()
         m = self.material(material)
         guard = self.cfg.numerics.max_overlap_fraction
-        args = (f"{shape} mass {mass!r} z {z} vz {vz!r} hertz {effective_modulus(p, m)!r} "
+        args = (f"{shape} mass {mass!r} vz {vz!r} hertz {effective_modulus(p, m)!r} "
                 f"{effective_shear_modulus(p, m)!r} {self.cfg.contact.damping_alpha!r} "
                 f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r}"
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
@@ -154,7 +155,7 @@ class Scene:
         variables += [(name, f"f_{ident}[{i}]") for name, i in (roles or {}).items()]
         if sets_zref:
             variables.append(("zref", f"f_{ident}[1]"))
-        return {"id": ident, "args": args, "vars": variables}
+        return {"id": ident, "args": args, "z": z, "vars": variables}
 
     def disc(self, comp: Compaction, z: str, roles: dict[str, int] | None = None) -> dict:
         """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder."""
@@ -277,20 +278,24 @@ class StageResult:
 
 
 def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
-            own: dict | None = None) -> dict[str, str]:
-    """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests)."""
+            own: dict | None = None, resume: int = 0) -> dict[str, str]:
+    """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests).
+
+    ``resume = k`` continues a killed run of the stage after its k-th phase, from that phase's
+    restart in the stage's own directory."""
     cfg = scene.cfg
     files: dict[str, str] = {}
     ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
-               surface_radius=stage.surface_radius(cfg), history_mode="append" if extend_s else "file")
+               surface_radius=stage.surface_radius(cfg),
+               history_mode="append" if extend_s or resume else "file")
     rmax = cfg.mixture.max_radius_m
     half = cfg.container.radius_m + 2.0 * rmax
-    if stage.parent is None and not extend_s:
+    if stage.parent is None and not extend_s and not resume:
         files["particles.data"], column = suspended_particles(cfg, half)
         ctx["zcap"] = column + 2.0 * rmax
         ctx["data_file"] = "particles.data"
     else:
-        fill = (own or parent)["results"]["surface_m"]
+        fill = (own or parent)["results"]["surface_m"] if (own or parent) else suspended_column(cfg)
         ctx["zcap"] = 1.5 * fill + cfg.compaction().lift_m + 2.0 * rmax
         ctx["parent_restart"] = FINAL_RESTART if extend_s else f"../{stage.parent}/{FINAL_RESTART}"
     # what carries over from the state we start from: its bodies (same fix IDs, restored from
@@ -305,8 +310,34 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["stage_vars"] = before.stage_vars(scene, parent) if before else []
         ctx["phases"] = stage.phases(scene, parent)
     mark_active_bodies(ctx["phases"], ctx["persistent_bodies"])
-    files[DECK] = render(stage.template if not extend_s else "chained.lmp.j2", ctx)
+    if resume:
+        done = ctx["phases"][:resume]
+        ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
+        ctx["parent_restart"] = done[-1]["restarts"][0]
+        ctx["phases"] = ctx["phases"][resume:]
+        if stage.parent is None:
+            ctx["zcap"] = suspended_column(cfg) + 2.0 * rmax
+    files[DECK] = render(stage.template if not (extend_s or resume) else "chained.lmp.j2", ctx)
     return files
+
+
+def bodies_after(phases: list[dict], persistent: list[dict]) -> list[dict]:
+    """The bodies present after these phases (each as last defined): they carry on from a restart."""
+    active = {b["id"]: b for b in persistent}
+    for p in phases:
+        if p["body_on"]:
+            active[p["body_on"]["id"]] = p["body_on"]
+        if p["body_off"]:
+            active.pop(p["body_off"]["id"], None)
+    # their state (z, vz, history) comes from the restart; z here is only a placeholder
+    return [dict(b, z="0.0") for b in active.values()]
+
+
+def suspended_column(cfg: ChainConfig) -> float:
+    """Height of the suspended column of the drop (report 4.2.1; the drop's splash height)."""
+    m = cfg.mixture
+    return column_height(sample_radii(np.random.default_rng(cfg.numerics.seed), m.counts(), m.radii_m,
+                                      m.polydispersity), cfg.container.radius_m, cfg.drop.suspended_solid_fraction)
 
 
 def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> dict:
@@ -369,20 +400,25 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
             raise StageOrderError(f"--extend: stage {name} was made with different parameters: "
                                   f"{'; '.join(changed[:5])}")
     rundir.mkdir(parents=True, exist_ok=True)
+    inputs = stage_inputs(cfg, stage)
+    resumed = None if extend_s else resume_point(rundir, stage, scene, parent, inputs)
     for stale in rundir.glob(f".{name}.*"):  # scratch left by a killed run of this stage
-        shutil.rmtree(stale, ignore_errors=True)
-    work = Path(tempfile.mkdtemp(dir=rundir, prefix=f".{name}."))
+        if resumed is None or stale != resumed[0]:
+            shutil.rmtree(stale, ignore_errors=True)
+    work, done, spent = resumed or (Path(tempfile.mkdtemp(dir=rundir, prefix=f".{name}.")), 0, 0.0)
     try:
         if extend_s:
             shutil.copytree(final_dir, work, dirs_exist_ok=True)
-        files = prepare(stage, scene, parent, extend_s, own)
+        files = prepare(stage, scene, parent, extend_s, own, resume=done)
         for fname, text in files.items():
             atomic_write_text(work / fname, text)
         started = time.time()
-        status = {"stage": name, "status": "running", "started": started, "launch": launch.describe()}
+        status = {"stage": name, "status": "running", "started": started, "launch": launch.describe(),
+                  "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"),
+                  "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done}
         write_json(work / "stage.json", dict(own or {}, **status))
         engine.run_deck(name, work, DECK, launch)
-        wall = time.time() - started
+        wall = time.time() - started + spent
         history = outputs.parse_history(work, stage.test)
         bad = analysis.check_finite(history)
         if bad:
@@ -404,6 +440,7 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
             "launch": launch.describe(), "events": events,
             "wall_time_s": wall + ((own or {}).get("wall_time_s", 0.0) if extend_s else 0.0),
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],
+            "resumed_after_phases": done,
             "results": results,
         }
         write_json(work / "stage.json", man)
@@ -425,10 +462,53 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
     return StageResult(name, final_dir, man)
 
 
+def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict,
+                 inputs: dict) -> tuple[Path, int, float] | None:
+    """A killed run of this stage that can continue: its scratch directory, the number of phases
+    (impacts, blows) it completed with their restarts, and the wall time it had spent.
+
+    Only a run with the same inputs and parent restart qualifies; its events and history are
+    cut back to the end of the last completed phase (whatever came after is recomputed)."""
+    phases = stage.phases(scene, parent)
+    for work in sorted(rundir.glob(f".{stage.name}.*")):
+        rec = read_json(work / "stage.json") if (work / "stage.json").exists() else {}
+        if (rec.get("status") != "running" or rec.get("extend") or rec.get("inputs") != inputs
+                or rec.get("parent_final_restart_sha256") != parent.get("final_restart_sha256")):
+            continue
+        events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []
+        done = 0
+        for phase, _ in zip(phases, events):
+            # a phase that evaluates variables once (the cone's release height) is not resumed past
+            if phase["defines"] or not (work / phase["restarts"][0]).exists():
+                break
+            done += 1
+        if done == 0:
+            continue
+        t_end = json.loads(events[done - 1])["t_end_s"]
+        atomic_write_text(work / "events.jsonl", "\n".join(events[:done]) + "\n")
+        cut_history(work / "history.txt", t_end)
+        restart = work / phases[done - 1]["restarts"][0]
+        spent = rec.get("wall_before_s", 0.0) + max(0.0, restart.stat().st_mtime - rec.get("started", 0.0))
+        return work, done, spent
+    return None
+
+
+def cut_history(path: Path, t_end: float) -> None:
+    """Keep the title and the complete history rows up to t_end (the rest is recomputed)."""
+    lines = path.read_text().splitlines()
+    width = len(lines[0].lstrip("# ").split()) if lines else 0
+    keep = [ln for ln in lines if ln.startswith("#") or
+            (len(ln.split()) == width and float(ln.split()[1]) <= t_end + 1e-12)]
+    atomic_write_text(path, "\n".join(keep) + "\n")
+
+
 def unstable_cause(error_line: str) -> str | None:
     """The DESIGN 5 instabilities LAMMPS stops on: an overlap guard, or particles lost from the box."""
     if "unstable:" in error_line:
         return error_line.split("ERROR:", 1)[-1].strip()
+    if "halt condition for fix-id leak" in error_line:
+        return ("particles left the container through its wall or base "
+                f"({error_line.split('ERROR:', 1)[-1].strip()}); lower the time step")
     if "Lost atoms" in error_line:
         return (f"particles left the container ({error_line.split('ERROR:', 1)[-1].strip()}); "
                 "lower the time step")

@@ -1,0 +1,40 @@
+"""A stage killed with kill -9 between impacts continues from its last impact restart."""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from conftest import TINY_DCP
+
+
+def test_killed_compaction_resumes_after_its_last_completed_impact(tmp_path):
+    run = tmp_path / "run"
+    subprocess.run([sys.executable, "-m", "granlab", "stage", "dcp-drop", "--run", str(run), "--config",
+                    str(TINY_DCP)], check=True, capture_output=True)
+    cmd = [sys.executable, "-m", "granlab", "stage", "dcp-compact", "--run", str(run)]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 300
+        while not glob.glob(f"{run}/.dcp-compact.*/impact_1.restart"):
+            assert proc.poll() is None and time.time() < deadline
+            time.sleep(0.1)
+        time.sleep(0.3)  # into the second impact
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert not (run / "dcp-compact").exists()
+    subprocess.run(cmd, check=True, capture_output=True)
+    man = json.loads((run / "dcp-compact" / "stage.json").read_text())
+    assert man["status"] == "complete"
+    assert man["resumed_after_phases"] >= 1
+    assert [e["phase"] for e in man["events"]] == [1, 2, 3]  # 2 drops and the settling, once each
+    assert not glob.glob(f"{run}/.dcp-compact.*")
+    times = [float(line.split()[1]) for line in (run / "dcp-compact" / "history.txt").read_text().splitlines()
+             if not line.startswith("#")]
+    assert times == sorted(times)  # the cut history continues without a repeated stretch
