@@ -49,17 +49,22 @@ def main() -> None:
     rows = []
     for f in args.factors:
         work = args.run / f"dt-{f:g}"
-        shutil.rmtree(work, ignore_errors=True)
-        work.mkdir(parents=True)
-        for name in ("dcp-drop", "dcp-compact", "dcp-cone"):
-            shutil.copytree(args.parent / name, work / name)
-        shutil.copy(args.parent / "config.json", work / "config.json")
-        cfg = resolve_config(work, "dcp", None, (), (f"blows.timestep_s={dt * f!r}",))
-        res = stage(work, "dcp-load", cfg, engine.Launch(np=args.np), None)
-        r = res.manifest["results"]
+        done = work / "dcp-load" / "stage.json"
+        if done.exists() and json.loads(done.read_text())["timestep_s"] == dt * f:
+            man = json.loads(done.read_text())  # measured by an earlier call: reused
+            cfg = resolve_config(work, "dcp", None, (), ())
+        else:
+            shutil.rmtree(work, ignore_errors=True)
+            work.mkdir(parents=True)
+            for name in ("dcp-drop", "dcp-compact", "dcp-cone"):
+                shutil.copytree(args.parent / name, work / name)
+            shutil.copy(args.parent / "config.json", work / "config.json")
+            cfg = resolve_config(work, "dcp", None, (), (f"blows.timestep_s={dt * f!r}",))
+            man = stage(work, "dcp-load", cfg, engine.Launch(np=args.np), None).manifest
+        r = man["results"]
         early = early_penetrations(read_hdf5(work / "history.h5")["dcp-load"], cfg.blows.blows)
         rows.append({"factor": f, "dt_s": dt * f, "penetrations_mm": r["penetrations_mm"], "dpi_mm": r["dpi_mm"],
-                     "early_mm": early, "wall_s": res.manifest["wall_time_s"],
+                     "early_mm": early, "wall_s": man["wall_time_s"],
                      "end_reasons": r["end_reasons"]})
     print(f"DCP blow time-step study on {args.parent} (initial penetration "
           f"{base['results']['initial_penetration_mm']:.2f} mm), chosen dt = {dt:.4g} s")

@@ -168,3 +168,27 @@ def test_cone_reaching_the_container_base_stops_the_run(tmp_path, plugin):
     body = f"cone {ROD} {APEX} {TIP} mass 13 z 0.001 hertz {EEFF} {GEFF} 0.07 0.3 gravity 9.81 floor 0.0"
     with pytest.raises(Exception, match="reached the container base"):
         run_lammps(free_body(plugin, body, 100000, 1e-6), tmp_path)
+
+
+def test_a_particle_touching_cone_and_surcharge_feels_each_without_coupling_them(tmp_path, plugin):
+    # report 4.3.3: the cone-rod meets only particles. A particle pressed against both the cone
+    # face and the surcharge's base gets the sum of the two contact forces, and the cone's
+    # reaction is the same with or without the surcharge there.
+    za = -TIP / math.sin(THETA) + TIP
+    t, delta = 0.012, 2e-5
+    face = np.array([t * math.sin(THETA), 0.0, za + t * math.cos(THETA)])
+    nout = np.array([math.cos(THETA), 0.0, -math.sin(THETA)])
+    pos = face + (R - delta) * nout
+    disc = (f"fix surcharge all granlab/body disc 0.075 0.02 mass 16.86 z {pos[2] + R - 1e-5} "
+            f"hertz {EEFF} {GEFF} 0.07 0.3 gravity 0 fixed yes")
+    forces = {}
+    for label, extra in (("cone", ""), ("both", disc)):
+        lmp = run_lammps(one_particle(plugin, pos, 0.0, extra_fix=extra), tmp_path)
+        forces[label] = (np.array(lmp.numpy.extract_atom("f")[0], dtype=float),
+                         np.array([lmp.extract_fix("cone", 0, 1, k) for k in (3, 4, 2)]))
+        if label == "both":
+            disc_reaction = np.array([lmp.extract_fix("surcharge", 0, 1, k) for k in (3, 4, 2)])
+        lmp.close()
+    np.testing.assert_allclose(forces["both"][1], forces["cone"][1], rtol=1e-12)   # cone unchanged
+    assert disc_reaction[2] > 0  # the particle does press on the surcharge
+    np.testing.assert_allclose(forces["both"][0], -(forces["both"][1] + disc_reaction), rtol=1e-9)
