@@ -111,6 +111,9 @@ class Scene:
             "history_steps": self.history_steps,
             "guard_steps": max(1, round(GUARD_INTERVAL_S / self.dt)),
             "guard_limit": n.max_overlap_fraction,
+            # particles in flight this close above the bed still count for its surface: a body
+            # placed there (a lifted lid, a plate) must not start inside one
+            "surface_band": 4.0 * cfg.mixture.max_radius_m + cfg.compaction().lift_m,
             "tol_height_rate": cfg.settle.height_rate_m_s,
             "tol_velocity_rate": cfg.settle.velocity_rate_m_s2,
             "tol_body_speed": cfg.settle.body_speed_m_s,

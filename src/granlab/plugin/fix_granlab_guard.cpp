@@ -7,6 +7,7 @@
 #include "atom.h"
 #include "error.h"
 #include "force.h"
+#include "memory.h"
 #include "neigh_list.h"
 #include "pair.h"
 #include "update.h"
@@ -18,7 +19,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixGranlabGuard::FixGranlabGuard(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), limit(0.0), last(0.0), peak(0.0)
+    Fix(lmp, narg, arg), limit(0.0), touching(nullptr), last(0.0), peak(0.0)
 {
   if (narg != 5) error->all(FLERR, "fix granlab/guard: expected N limit");
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
@@ -28,6 +29,19 @@ FixGranlabGuard::FixGranlabGuard(LAMMPS *lmp, int narg, char **arg) :
   size_vector = 2;
   global_freq = 1;
   extvector = 0;
+  peratom_flag = 1;
+  size_peratom_cols = 0;
+  peratom_freq = 1;
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  for (int i = 0; i < atom->nlocal; i++) touching[i] = 0.0;
+  vector_atom = touching;
+}
+
+FixGranlabGuard::~FixGranlabGuard()
+{
+  atom->delete_callback(id, Atom::GROW);
+  memory->destroy(touching);
 }
 
 int FixGranlabGuard::setmask()
@@ -56,6 +70,8 @@ void FixGranlabGuard::check()
   if (!list) return;
   double **x = atom->x;
   double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) touching[i] = 0.0;
   double worst = 0.0;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -66,6 +82,8 @@ void FixGranlabGuard::check()
       const double rsum = radius[i] + radius[j];
       const double r2 = dx * dx + dy * dy + dz * dz;
       if (r2 >= rsum * rsum) continue;
+      touching[i] = 1.0;
+      if (j < nlocal) touching[j] = 1.0;    // newton off: a ghost j is seen by its owner too
       const double frac = (rsum - sqrt(r2)) / (radius[i] < radius[j] ? radius[i] : radius[j]);
       if (frac > worst) worst = frac;
     }
@@ -82,4 +100,37 @@ void FixGranlabGuard::check()
 double FixGranlabGuard::compute_vector(int n)
 {
   return n == 0 ? last : peak;
+}
+
+void FixGranlabGuard::grow_arrays(int nmax)
+{
+  memory->grow(touching, nmax, "granlab/guard:touching");
+  vector_atom = touching;
+}
+
+void FixGranlabGuard::copy_arrays(int i, int j, int)
+{
+  touching[j] = touching[i];
+}
+
+void FixGranlabGuard::set_arrays(int i)
+{
+  touching[i] = 0.0;
+}
+
+int FixGranlabGuard::pack_exchange(int i, double *buf)
+{
+  buf[0] = touching[i];
+  return 1;
+}
+
+int FixGranlabGuard::unpack_exchange(int nlocal, double *buf)
+{
+  touching[nlocal] = buf[0];
+  return 1;
+}
+
+double FixGranlabGuard::memory_usage()
+{
+  return (double) atom->nmax * sizeof(double);
 }

@@ -3,7 +3,9 @@
    a fraction of the smaller radius from the pair style's own neighbour list
    (no extra neighbour build) and stops the run with an error naming the step
    when it exceeds the limit. Its vector: 1 the value at the last check,
-   2 the largest value since the fix was defined. */
+   2 the largest value since the fix was defined. Per atom: 1 when the
+   particle touched another particle at the last check, so that a bed
+   surface can leave out particles in flight (DESIGN 5: splashes). */
 
 #ifndef GRANLAB_FIX_GUARD_H
 #define GRANLAB_FIX_GUARD_H
@@ -15,14 +17,22 @@ namespace LAMMPS_NS {
 class FixGranlabGuard : public Fix {
  public:
   FixGranlabGuard(class LAMMPS *, int, char **);
+  ~FixGranlabGuard() override;
   int setmask() override;
   void init() override;
   void setup(int) override;
   void end_of_step() override;
   double compute_vector(int) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  double memory_usage() override;
 
  private:
   double limit;
+  double *touching;
   double last, peak;
   void check();
 };
