@@ -6,6 +6,7 @@ import json
 import math
 import shutil
 
+import numpy as np
 import pytest
 
 from granlab import engine
@@ -147,3 +148,31 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
         res = stage(tmp_path, name, cfg, two, None)
         assert "2 by 1 by 1 MPI processor grid" in (res.stage_dir / "log.lammps").read_text()
     assert res.manifest["results"]["disc_z_per_impact_m"][0] > 0
+
+
+def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
+    """DESIGN 5: a splash must not keep a settled bed 'moving'. A layer of particles at rest on
+    the base and one particle thrown up at 1 m/s (in the air for 0.2 s): the drop phase ends
+    settled long before the particle lands (the old all-particle mean moved at 1/N m/s)."""
+    from granlab.chains import STAGES
+    from granlab.outputs import parse_events
+    from granlab.stages import prepare, stage_scene
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    drop = STAGES["lwd-drop"]
+    files = prepare(drop, stage_scene(drop, cfg), {})
+    head = files["particles.data"].split("Atoms # sphere")[0]
+    head = head.replace(f"{cfg.mixture.count} atoms", "37 atoms")
+    r = 0.004
+    layer = [(x, y) for x in np.arange(-0.024, 0.025, 0.008) for y in np.arange(-0.024, 0.025, 0.008)
+             if x * x + y * y < 0.026**2][:36]
+    atoms = [f"{i + 1} 1 {2 * r!r} 2650.0 {float(x)!r} {float(y)!r} {r * 0.9999!r}" for i, (x, y) in enumerate(layer)]
+    atoms.append(f"37 1 {2 * r!r} 2650.0 0.0 0.0 0.03")
+    vel = [f"{i + 1} 0 0 0 0 0 0" for i in range(36)] + ["37 0 0 1.0 0 0 0"]
+    files["particles.data"] = (head + "Atoms # sphere\n\n" + "\n".join(atoms) + "\n\nVelocities\n\n"
+                               + "\n".join(vel) + "\n")
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    engine.run_deck("lwd-drop", tmp_path, "deck.lmp", LAUNCH)
+    end = parse_events(tmp_path)[0]
+    assert end["reason"] == "settled"
+    assert end["t_end_s"] < 0.1  # the thrown particle lands after about 0.2 s
