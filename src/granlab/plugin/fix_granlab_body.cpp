@@ -469,10 +469,14 @@ void FixGranlabBody::contact_forces()
     if (delta / r > dmax[1]) dmax[1] = delta / r;
   }
 
-  double dall[2];
-  MPI_Allreduce(fsum, fbody, 3, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(&count, &ncontact, 1, MPI_DOUBLE, MPI_SUM, world);
+  // two reductions per step (sums, maxima): every one is a synchronisation of all ranks
+  double sums[4] = {fsum[0], fsum[1], fsum[2], count}, sall[4], dall[2];
+  MPI_Allreduce(sums, sall, 4, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(dmax, dall, 2, MPI_DOUBLE, MPI_MAX, world);
+  fbody[0] = sall[0];
+  fbody[1] = sall[1];
+  fbody[2] = sall[2];
+  ncontact = sall[3];
   maxoverlap = dall[0];
   maxfraction = dall[1];
   if (has_floor && zbody < floor)
