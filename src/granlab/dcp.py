@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 
 from . import analysis
 from .config import DcpConfig
 from .contact import effective_modulus
-from .numerics import GRAVITY, TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
-from .stages import (BASE_SECTIONS, FINAL_RESTART, Scene, Stage, chain_timestep, compact_phases,
-                     compact_results, drop_phases, drop_summary, register, triangle)
+from .numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
+from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, chain_timestep,
+                     compact_phases, compact_results, drop_phases, drop_summary, register, triangle)
 
 SURCHARGE_ROLES = {"surcharge_z": 1, "surcharge_vz": 2}
 CONE_ROLES = {"cone_z": 1, "cone_vz": 2, "cone_force": 3, "load_work": 10}
@@ -91,7 +90,7 @@ def load_timestep(cfg: DcpConfig) -> TimestepChoice:
                          cfg.numerics.steps_per_contact, chain_timestep(cfg).dt_s, b.timestep_s)
 
 
-def pulse(scene: Scene, t0: str, z0: str = "$(v_body_z:%.12g)") -> dict | None:
+def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> dict | None:
     b = scene.cfg.blows
     if b.model == "hammer":
         return None  # the hammer of an extended blow has long left the anvil

@@ -5,7 +5,7 @@ from __future__ import annotations
 from . import analysis
 from .config import LwdConfig
 from .numerics import free_fall_time
-from .stages import (BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_phases, compact_results,
+from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_phases, compact_results,
                      drop_phases, drop_summary, register, triangle)
 
 
@@ -28,7 +28,7 @@ def plate_at_end(scene: Scene, parent: dict) -> list[dict]:
     return [plate(scene, repr(parent["results"]["plate_z_m"]))]
 
 
-def pulse(scene: Scene, t0: str, z0: str = "$(v_body_z:%.12g)") -> dict:
+def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> dict:
     c = scene.cfg.load
     return dict(triangle(c.peak_force_n, c.rise_time_s, c.fall_time_s, t0, z0),
                 vars=[("deflection_um", "(v_z0-v_body_z)*1.0e6")])

@@ -232,6 +232,9 @@ def compact_results(cfg: ChainConfig, events: list[dict], history) -> dict:
             "disc_z_per_impact_m": [e["body_z_m"] for e in impacts]}
 
 
+BODY_Z_NOW = "$(v_body_z:%.12g)"  # the body's height when the deck reaches this line
+
+
 def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
     """The triangular load pulse of report 4.2.4 / 4.3.4, starting at t0."""
     return {"peak": peak, "rise": rise, "fall": fall, "t0": t0, "z0": z0, "vars": []}
@@ -301,8 +304,10 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["zcap"] = column + 2.0 * rmax
         ctx["data_file"] = "particles.data"
     else:
-        fill = (own or parent)["results"]["surface_m"] if (own or parent) else suspended_column(cfg)
-        ctx["zcap"] = 1.5 * fill + cfg.compaction().lift_m + 2.0 * rmax
+        start = own or parent
+        # splash height: above the settled bed, or (resuming the drop itself) above its column
+        ctx["zcap"] = (1.5 * start["results"]["surface_m"] + cfg.compaction().lift_m if start
+                       else suspended_column(cfg)) + 2.0 * rmax
         ctx["parent_restart"] = FINAL_RESTART if extend_s else f"../{stage.parent}/{FINAL_RESTART}"
     # what carries over from the state we start from: its bodies (same fix IDs, restored from
     # the restart) and its stage-level variables
@@ -321,8 +326,6 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
         ctx["parent_restart"] = done[-1]["restarts"][0]
         ctx["phases"] = ctx["phases"][resume:]
-        if stage.parent is None:
-            ctx["zcap"] = suspended_column(cfg) + 2.0 * rmax
     files[DECK] = render(stage.template if not (extend_s or resume) else "chained.lmp.j2", ctx)
     return files
 
