@@ -38,3 +38,31 @@ def test_killed_compaction_resumes_after_its_last_completed_impact(tmp_path):
     times = [float(line.split()[1]) for line in (run / "dcp-compact" / "history.txt").read_text().splitlines()
              if not line.startswith("#")]
     assert times == sorted(times)  # the cut history continues without a repeated stretch
+
+
+def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "granlab", "stage", "dcp-drop", "--run", str(run), "--config", str(TINY_DCP),
+           "--set", "numerics.checkpoint_interval_s=0.02", "--set", "drop.min_time_s=0.2"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 300
+        while not glob.glob(f"{run}/.dcp-drop.*/checkpoint.json"):
+            assert proc.poll() is None and time.time() < deadline
+            time.sleep(0.05)
+        checkpoint = json.loads(open(glob.glob(f"{run}/.dcp-drop.*/checkpoint.json")[0]).read())
+        time.sleep(0.5)  # past the checkpoint
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert not (run / "dcp-drop").exists()
+    subprocess.run(cmd, check=True, capture_output=True)
+    man = json.loads((run / "dcp-drop" / "stage.json").read_text())
+    assert man["status"] == "complete"
+    assert man["resumed_at_s"] >= checkpoint["t_s"] > 0.0
+    assert [e["phase"] for e in man["events"]] == [1]
+    assert man["events"][0]["t_start_s"] == 0.0 and man["events"][0]["t_end_s"] >= 0.2
+    assert not glob.glob(f"{run}/dcp-drop/checkpoint*") and not glob.glob(f"{run}/.dcp-drop.*")
+    times = [float(line.split()[1]) for line in (run / "dcp-drop" / "history.txt").read_text().splitlines()
+             if not line.startswith("#")]
+    assert times == sorted(times) and times[0] < checkpoint["t_s"] < times[-1]

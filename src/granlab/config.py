@@ -117,6 +117,9 @@ class NumericsSection:
                                      doc="interval between history samples")
     max_overlap_fraction: float = spec(0.1, 0, 1.0, open_low=True, units="-",
                                        doc="stop as unstable beyond this overlap / particle radius")
+    checkpoint_interval_s: float = spec(0.05, 0.0, 100.0, units="s",
+                                        doc="a settling phase (the drop) writes a restart this often, "
+                                            "so a killed run resumes inside it; 0 = off")
 
 
 @dataclass(frozen=True)

@@ -137,7 +137,7 @@ class Scene:
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
                 "max_checks": max(1, math.ceil((cap - min_time) / check)), "restarts": restarts,
                 "body_on": None, "body_off": None, "load": None, "hammer": None, "fine": None,
-                "defines": [], **extra}
+                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, **extra}
 
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
@@ -242,9 +242,14 @@ def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
 
 # ---- manifests ------------------------------------------------------------------------------
 
+# settings that change how a run is kept, not its results: not part of a stage's inputs
+NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
+
+
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
     full = as_dict(cfg)
-    return {k: full[k] for k in stage.sections}
+    return {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())}
+            for k in stage.sections}
 
 
 def manifest(stage_dir: Path) -> dict | None:
@@ -287,19 +292,21 @@ class StageResult:
 
 
 def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
-            own: dict | None = None, resume: int = 0) -> dict[str, str]:
+            own: dict | None = None, resume: int = 0, checkpoint: dict | None = None) -> dict[str, str]:
     """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests).
 
     ``resume = k`` continues a killed run of the stage after its k-th phase, from that phase's
-    restart in the stage's own directory."""
+    restart in the stage's own directory; with ``checkpoint`` (a checkpoint.json record) from
+    inside phase k + 1."""
     cfg = scene.cfg
     files: dict[str, str] = {}
     ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
                surface_radius=stage.surface_radius(cfg),
-               history_mode="append" if extend_s or resume else "file")
+               history_mode="append" if extend_s or resume or checkpoint else "file")
     rmax = cfg.mixture.max_radius_m
     half = cfg.container.radius_m + 2.0 * rmax
-    if stage.parent is None and not extend_s and not resume:
+    restarted = bool(extend_s or resume or checkpoint)
+    if stage.parent is None and not restarted:
         files["particles.data"], column = suspended_particles(cfg, half)
         ctx["zcap"] = column + 2.0 * rmax
         ctx["data_file"] = "particles.data"
@@ -321,13 +328,39 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["stage_vars"] = before.stage_vars(scene, parent) if before else []
         ctx["phases"] = stage.phases(scene, parent)
     mark_active_bodies(ctx["phases"], ctx["persistent_bodies"])
-    if resume:
+    mark_checkpoints(ctx["phases"], scene)
+    if resume or checkpoint:
         done = ctx["phases"][:resume]
         ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
-        ctx["parent_restart"] = done[-1]["restarts"][0]
+        ctx["parent_restart"] = checkpoint["restart"] if checkpoint else done[-1]["restarts"][0]
         ctx["phases"] = ctx["phases"][resume:]
-    files[DECK] = render(stage.template if not (extend_s or resume) else "chained.lmp.j2", ctx)
+        if checkpoint:
+            ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
+    files[DECK] = render(stage.template if not restarted else "chained.lmp.j2", ctx)
     return files
+
+
+def checkpointable(p: dict) -> bool:
+    """A settling phase whose state is all in a restart: no body placed, no load, nothing evaluated
+    once at its start (the drop, the settling after compaction)."""
+    return not (p["fixed"] or p["body_on"] or p["body_off"] or p["load"] or p["hammer"] or p["fine"]
+                or p["defines"])
+
+
+def mark_checkpoints(phases: list[dict], scene: Scene) -> None:
+    every = scene.cfg.numerics.checkpoint_interval_s
+    for p in phases:
+        if every > 0 and checkpointable(p):
+            p["checkpoint"] = {"every": max(1, round(every / (scene.check_steps * scene.dt))), "previous": None}
+
+
+def resumed_phase(p: dict, ck: dict, scene: Scene) -> dict:
+    """Phase p continued from its checkpoint: what is left of its minimum time and of its checks;
+    it keeps its start time and body height for its event."""
+    elapsed = scene.steps(ck["t_s"] - ck["t_start_s"])
+    return dict(p, min_steps=max(0, p["min_steps"] - elapsed), max_checks=max(1, p["max_checks"] - ck["checks"]),
+                checkpoint=dict(p["checkpoint"], previous=ck["restart"]),
+                t_start=repr(ck["t_start_s"]), z_start=repr(ck["body_z_start_m"]))
 
 
 def bodies_after(phases: list[dict], persistent: list[dict]) -> list[dict]:
@@ -412,19 +445,21 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
     inputs = stage_inputs(cfg, stage)
     resumed = None if extend_s else resume_point(rundir, stage, scene, parent, inputs)
     for stale in rundir.glob(f".{name}.*"):  # scratch left by a killed run of this stage
-        if resumed is None or stale != resumed[0]:
+        if resumed is None or stale != resumed.work:
             shutil.rmtree(stale, ignore_errors=True)
-    work, done, spent = resumed or (Path(tempfile.mkdtemp(dir=rundir, prefix=f".{name}.")), 0, 0.0)
+    resumed = resumed or ResumePoint(Path(tempfile.mkdtemp(dir=rundir, prefix=f".{name}.")), 0, 0.0, None)
+    work, done, spent = resumed.work, resumed.done, resumed.spent_s
     try:
         if extend_s:
             shutil.copytree(final_dir, work, dirs_exist_ok=True)
-        files = prepare(stage, scene, parent, extend_s, own, resume=done)
+        files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=resumed.checkpoint)
         for fname, text in files.items():
             atomic_write_text(work / fname, text)
         started = time.time()
         status = {"stage": name, "status": "running", "started": started, "launch": launch.describe(),
                   "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"),
-                  "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done}
+                  "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
+                  "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}
         write_json(work / "stage.json", dict(own or {}, **status))
         engine.run_deck(name, work, DECK, launch)
         wall = time.time() - started + spent
@@ -450,6 +485,7 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
             "wall_time_s": wall + ((own or {}).get("wall_time_s", 0.0) if extend_s else 0.0),
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],
             "resumed_after_phases": done,
+            "resumed_at_s": status["resumed_at_s"],
             "results": results,
         }
         write_json(work / "stage.json", man)
@@ -471,10 +507,16 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
     return StageResult(name, final_dir, man)
 
 
-def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict,
-                 inputs: dict) -> tuple[Path, int, float] | None:
-    """A killed run of this stage that can continue: its scratch directory, the number of phases
-    (impacts, blows) it completed with their restarts, and the wall time it had spent.
+@dataclass(frozen=True)
+class ResumePoint:
+    work: Path               # the killed run's scratch directory
+    done: int                # phases (impacts, blows) it completed, with their restarts
+    spent_s: float           # wall time it had spent up to the state resumed from
+    checkpoint: dict | None  # a checkpoint inside phase done + 1, if it wrote one
+
+
+def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs: dict) -> ResumePoint | None:
+    """A killed run of this stage that can continue from its last completed phase or checkpoint.
 
     Only a run with the same inputs and parent restart qualifies; its events and history are
     cut back to the end of the last completed phase (whatever came after is recomputed)."""
@@ -491,14 +533,20 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict,
             if phase["defines"] or not (work / phase["restarts"][0]).exists():
                 break
             done += 1
-        if done == 0:
+        ck = read_json(work / "checkpoint.json") if (work / "checkpoint.json").exists() else None
+        if ck:
+            ck["restart"] = f"checkpoint_{ck['step']}.restart"  # as the deck names it
+        if not (ck and done < len(phases) and ck["phase"] == phases[done]["index"]
+                and (work / ck["restart"]).exists()):
+            ck = None
+        if done == 0 and ck is None:
             continue
-        t_end = json.loads(events[done - 1])["t_end_s"]
-        atomic_write_text(work / "events.jsonl", "\n".join(events[:done]) + "\n")
+        t_end = ck["t_s"] if ck else json.loads(events[done - 1])["t_end_s"]
+        atomic_write_text(work / "events.jsonl", "".join(e + "\n" for e in events[:done]))
         cut_history(work / "history.txt", t_end)
-        restart = work / phases[done - 1]["restarts"][0]
+        restart = work / (ck["restart"] if ck else phases[done - 1]["restarts"][0])
         spent = rec.get("wall_before_s", 0.0) + max(0.0, restart.stat().st_mtime - rec.get("started", 0.0))
-        return work, done, spent
+        return ResumePoint(work, done, spent, ck)
     return None
 
 
