@@ -86,7 +86,21 @@ def cmd_render(args) -> int:
     stage = STAGES[args.name]
     cfg = _cfg(args, stage.test)
     parent = check_parent(args.run, stage, cfg)
-    print(prepare(stage, stage_scene(stage, cfg), parent)["deck.lmp"])
+    print(prepare(stage, stage_scene(stage, cfg, args.run), parent)["deck.lmp"])
+    return 0
+
+
+def cmd_moisture(args) -> int:
+    """What the [moisture] section of a run becomes in pair granlab/hill (Models I-III)."""
+    from .chains import CHAINS
+    from .stages import stage_scene
+    cfg = _cfg(args, args.test)
+    scene = stage_scene(STAGES[CHAINS[args.test][1]], cfg, args.run)
+    m = scene.moisture
+    print(json.dumps({"model": cfg.moisture.model, "pair_style": scene.common["pair_style"],
+                      "reach_m": m.reach_m if m else 0.0,
+                      "particle_friction": (m.friction if m else None) or cfg.contact.friction_particle,
+                      "how": scene.common["moisture_note"]}, indent=2))
     return 0
 
 
@@ -112,6 +126,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("name", choices=sorted(STAGES))
     _config_args(p)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("moisture", help="print the moisture term a run's stages after the drop use")
+    p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
+    _config_args(p)
+    p.set_defaults(func=cmd_moisture)
 
     p = sub.add_parser("plugin", help="plugin tools")
     p.add_argument("action", choices=["path"], help="path: build if needed, print the library path")

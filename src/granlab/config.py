@@ -56,6 +56,54 @@ class ContactSection:
     friction_particle: float = spec(0.4, 0.0, 10.0, units="-", pfc="hlg_fric_bb")
     friction_wall: float = spec(0.3, 0.0, 10.0, units="-", pfc="hlg_fric_bw")
     damping_alpha: float = spec(0.07, 0.0, 2.0, units="-", pfc="hlg_dcon")
+    pair_style: str = spec("auto", units="-", choices=("auto", "granular", "hill"),
+                           doc="particle contacts: auto = LAMMPS granular when dry, granlab/hill with moisture")
+
+
+MOISTURE_MODELS = ("none", "exponential", "liquid_bridge", "suction", "hybrid")
+
+
+@dataclass(frozen=True)
+class MoistureSection:
+    """Moisture between particles from compaction on (report Chapters 5-7, DESIGN 2)."""
+
+    model: str = spec("none", units="-", choices=MOISTURE_MODELS,
+                      doc="exponential: PFC form; liquid_bridge: Model I; suction: Model II; hybrid: Model III")
+    fmax_n: float = spec(0.0, 0.0, 1e6, units="N", pfc="hlg_Fmax", doc="exponential: force at contact")
+    rm_m: float = spec(0.0, 0.0, 1.0, units="m", pfc="hlg_Rm", doc="exponential: decay length; 0 = volume-averaged radius")
+    scr_m: float = spec(0.0, 0.0, 1.0, units="m", pfc="hlg_Scr", doc="exponential: critical half separation")
+    tau_kpa: float = spec(0.0, 0.0, 1e5, units="kPa",
+                          doc="suction, hybrid: tau_DEM,eq; 0 = from the Model II inputs below")
+    moisture_volumetric: float = spec(0.0, 0.0, 1.0, units="-", doc="Model II: volumetric moisture w_v")
+    silt_pct: float = spec(0.0, 0.0, 100.0, units="%", doc="Model II: silt in the sand-silt-clay fines")
+    clay_pct: float = spec(0.0, 0.0, 100.0, units="%", doc="Model II: clay")
+    organic_pct: float = spec(0.0, 0.0, 100.0, units="%", doc="Model II: organic matter")
+    bulk_density_g_cm3: float = spec(1.59, 0.0, 3.0, open_low=True, units="g/cm3",
+                                     doc="Model II: bulk density (1.59 reproduces report Table 4)")
+    suction_scale: float = spec(5.0, 0.0, 1e3, open_low=True, units="-",
+                                doc="Model II: R_DEM / R_prototype (report eq. 18)")
+    friction_fines: float = spec(0.0, 0.0, 10.0, units="-",
+                                 doc="hybrid (Model III): particle friction standing for the fines; 0 = contact.friction_particle")
+    moisture_gravimetric: float = spec(0.0, 0.0, 1.0, units="-", doc="Model I: gravimetric moisture w_g")
+    surface_tension_n_m: float = spec(7.56, 0.0, 1e4, units="N/m",
+                                      doc="Model I: gamma_DEM (report eq. 13: 7.56 = 10 mm model, 1 mm prototype)")
+    contact_angle_rad: float = spec(0.0, 0.0, 1.5, units="rad", doc="Model I: contact angle")
+    bridge_volume_m3: float = spec(0.0, 0.0, 1e-3, units="m3",
+                                   doc="Model I: volume per bridge; 0 = from moisture_gravimetric and the dropped bed")
+
+    def check(self) -> None:
+        need = {"exponential": ("fmax_n", "scr_m"), "liquid_bridge": (), "suction": (), "hybrid": ()}
+        for key in need.get(self.model, ()):
+            if getattr(self, key) <= 0.0:
+                raise ConfigError(f"moisture.{key}: must be > 0 for moisture.model = '{self.model}'")
+        if self.model in ("suction", "hybrid") and self.tau_kpa <= 0.0 and self.moisture_volumetric <= 0.0:
+            raise ConfigError(f"moisture.model = '{self.model}': give moisture.tau_kpa (> 0) or the Model II "
+                              "inputs (moisture.moisture_volumetric > 0, silt_pct, clay_pct, ...)")
+        if self.model == "liquid_bridge" and self.bridge_volume_m3 <= 0.0 and self.moisture_gravimetric <= 0.0:
+            raise ConfigError("moisture.model = 'liquid_bridge': give moisture.bridge_volume_m3 (> 0) or "
+                              "moisture.moisture_gravimetric (> 0)")
+        if self.silt_pct + self.clay_pct > 100.0:
+            raise ConfigError("moisture.silt_pct + moisture.clay_pct must be <= 100 (the rest is sand)")
 
 
 @dataclass(frozen=True)
@@ -248,10 +296,12 @@ class ChainConfig:
     numerics: NumericsSection = field(default_factory=NumericsSection)
     settle: SettleSection = field(default_factory=SettleSection)
     drop: DropSection = field(default_factory=DropSection)
+    moisture: MoistureSection = field(default_factory=MoistureSection)
 
     def check(self) -> None:
         """Checks that involve more than one key."""
         self.mixture.check()
+        self.moisture.check()
         rc = self.container.radius_m
         if self.mixture.max_radius_m * 2.0 >= rc:
             raise ConfigError(f"mixture.radii_m: the largest particle (radius {self.mixture.max_radius_m:.4g} m "

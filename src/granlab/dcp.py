@@ -175,11 +175,11 @@ def summary(res: dict, cfg: DcpConfig) -> dict:
 CHAIN = ["dcp-drop", "dcp-compact", "dcp-cone", "dcp-load"]
 register(
     Stage("dcp-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2"),
-    Stage("dcp-compact", "dcp-drop", BASE_SECTIONS + ("surcharge",), compact_phases_dcp,
+    Stage("dcp-compact", "dcp-drop", BASE_SECTIONS + ("moisture", "surcharge"), compact_phases_dcp,
           bodies_at_end=compact_at_end, results=compact_results_dcp),
-    Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("surcharge", "cone"), cone_phases,
+    Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("moisture", "surcharge", "cone"), cone_phases,
           bodies_at_end=cone_at_end, inherits_bodies=True, results=cone_results, stage_vars=release_vars),
-    Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("surcharge", "cone", "blows"), load_phases,
+    Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("moisture", "surcharge", "cone", "blows"), load_phases,
           bodies_at_end=cone_at_end, inherits_bodies=True, results=load_results, timestep=load_timestep,
           pulse=pulse, impact_restart="blow", stage_vars=release_vars),
 )

@@ -27,7 +27,9 @@ from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import render
 from .errors import InstabilityError, LammpsRunError, StageOrderError
+from .errors import ConfigError
 from .mixture import column_height, sample_radii, suspend
+from .moisture import pair_moisture
 from .numerics import GRAVITY, TimestepChoice, choose_timestep, free_fall_speed, free_fall_time
 from .plugin import plugin_path
 from .rundir import atomic_write_text, diff_keys, read_json, sha256_file, write_json
@@ -86,6 +88,8 @@ class Scene:
 
     cfg: ChainConfig
     timestep: TimestepChoice | None = None
+    moist: bool = False                  # moisture on (every stage after the dry drop)
+    bed: Callable[[], tuple] | None = None   # (radii, positions) of the dropped bed, for Model I
     dt: float = 0.0
     common: dict = field(default_factory=dict)
 
@@ -94,16 +98,20 @@ class Scene:
         p, w = cfg.particle.material(), cfg.wall.material()
         self.timestep = self.timestep or chain_timestep(cfg)
         self.dt = self.timestep.dt_s
-        pp = lammps_coeffs(p, p, cfg.contact.damping_alpha, cfg.contact.friction_particle)
         pw = lammps_coeffs(p, w, cfg.contact.damping_alpha, cfg.contact.friction_wall)
         n = cfg.numerics
         self.check_steps = max(1, round(n.check_interval_s / self.dt))
         self.history_steps = max(1, round(n.history_interval_s / self.dt))
+        self.moisture = pair_moisture(cfg.moisture, self.radii(), self.dropped_bed) if self.moist else None
+        pair_style, pair_args = self.contact_law()
+        reach = self.moisture.reach_m if self.moisture else 0.0
         self.common = {
             "granlab_version": __version__,
             "dt": self.dt,
-            "skin": n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m,
-            "pair_args": pp.pair_args(),
+            "skin": (n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m) + reach,
+            "pair_style": pair_style,
+            "pair_args": pair_args,
+            "moisture_note": self.moisture.note if self.moisture else "none (dry)",
             "wall_args": pw.pair_args(),
             "container_radius": cfg.container.radius_m,
             "gravity": GRAVITY,
@@ -121,9 +129,32 @@ class Scene:
             "tol_velocity_rate": cfg.settle.velocity_rate_m_s2,
             "tol_body_speed": cfg.settle.body_speed_m_s,
             "done_marker": engine.DONE_MARKER,
+            "bed_dump": BED_DUMP,
             "history_title": outputs.history_title(cfg.test),
             "history_print": outputs.history_print(cfg.test),
         }
+
+    def radii(self) -> np.ndarray:
+        m = self.cfg.mixture
+        return sample_radii(np.random.default_rng(self.cfg.numerics.seed), m.counts(), m.radii_m, m.polydispersity)
+
+    def dropped_bed(self) -> tuple:
+        if self.bed is None:
+            raise ConfigError("moisture.model = 'liquid_bridge' with moisture.moisture_gravimetric needs the "
+                              "dropped bed (run the drop stage first) or moisture.bridge_volume_m3")
+        return self.bed()
+
+    def contact_law(self) -> tuple[str, str]:
+        """pair_style and pair_coeff of the particle contacts (DESIGN 1-2): LAMMPS granular for a
+        dry stage unless granlab/hill is asked for; granlab/hill whenever moisture is on."""
+        cfg = self.cfg
+        p = cfg.particle.material()
+        friction = (self.moisture.friction if self.moisture else None) or cfg.contact.friction_particle
+        if self.moisture is None and cfg.contact.pair_style != "hill":
+            return "granular", lammps_coeffs(p, p, cfg.contact.damping_alpha, friction).pair_args()
+        style = "granlab/hill" + (f" moisture {self.moisture.args}" if self.moisture else "")
+        return style, (f"{effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} "
+                       f"{cfg.contact.damping_alpha!r} {friction!r}")
 
     def steps(self, seconds: float) -> int:
         return max(0, math.ceil(seconds / self.dt - 1e-9))
@@ -246,10 +277,16 @@ def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
 NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 
 
+# keys added after runs existed: left out at their default, so that older dry runs stay valid
+LATER_DEFAULTS = {"contact": {"pair_style": "auto"}}
+
+
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
     full = as_dict(cfg)
-    return {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())}
-            for k in stage.sections}
+    sections = [k for k in stage.sections if k != "moisture" or cfg.moisture.model != "none"]
+    return {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())
+                and LATER_DEFAULTS.get(k, {}).get(key, object()) != v}
+            for k in sections}
 
 
 def manifest(stage_dir: Path) -> dict | None:
@@ -416,8 +453,31 @@ def suspended_particles(cfg: ChainConfig, half_width: float) -> tuple[str, float
     return "\n".join(lines) + "\n", s.column_height_m
 
 
-def stage_scene(stage: Stage, cfg: ChainConfig) -> Scene:
-    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None)
+BED_DUMP = "bed.dump"   # every stage's final particles: id radius x y z (Model I, viewing)
+
+
+def read_bed(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Radii and positions of a stage's final particles (its bed.dump; for a stage made before
+    granlab wrote one, from its final restart)."""
+    if not path.exists():
+        restart = path.parent / FINAL_RESTART
+        if not restart.exists():
+            raise StageOrderError(f"{path} is missing: rerun the stage {path.parent.name}")
+        with tempfile.TemporaryDirectory() as tmp:
+            deck = (f"atom_style sphere\nread_restart {str(restart)!r}\nwrite_dump all custom bed.dump id radius "
+                    f"x y z modify sort id\nprint \"{engine.DONE_MARKER}\"\n")
+            (Path(tmp) / DECK).write_text(deck)
+            engine.run_deck("bed", Path(tmp), DECK, engine.Launch(np=2))
+            return read_bed(Path(tmp) / BED_DUMP)
+    rows = np.loadtxt(path, skiprows=9, ndmin=2)
+    return rows[:, 1], rows[:, 2:5]
+
+
+def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> Scene:
+    """The scene of a stage: its own time step (blows), moisture after the dry drop."""
+    drop = rundir / f"{stage.test}-drop" / BED_DUMP if rundir is not None else None
+    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.parent is not None,
+                 bed=(lambda: read_bed(drop)) if drop is not None else None)
 
 
 def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -> dict:
@@ -430,8 +490,8 @@ def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -
 
 def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float = 0.0) -> StageResult:
     stage = STAGES[name]
-    scene = stage_scene(stage, cfg)
     parent = check_parent(rundir, stage, cfg)
+    scene = stage_scene(stage, cfg, rundir)
     final_dir = rundir / name
     own = manifest(final_dir)
     if extend_s:

@@ -4,6 +4,8 @@
 
 #include "fix_granlab_body.h"
 #include "fix_granlab_guard.h"
+#include "fix_granlab_hill_history.h"
+#include "pair_granlab_hill.h"
 
 using namespace LAMMPS_NS;
 
@@ -36,17 +38,33 @@ static Fix *guard_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixGranlabGuard(lmp, argc, argv);
 }
 
-static void register_fix(void *lmp, void *handle, void *regfunc, const char *name, const char *info,
-                         lammpsplugin_factory2 *creator)
+static Fix *hill_history_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGranlabHillHistory(lmp, argc, argv);
+}
+
+static Pair *hill_creator(LAMMPS *lmp)
+{
+  return new PairGranlabHill(lmp);
+}
+
+static lammpsplugin_t describe(void *handle, const char *style, const char *name, const char *info)
 {
   lammpsplugin_t plugin;
   plugin.version = GRANLAB_LAMMPS_VERSION;
-  plugin.style = "fix";
+  plugin.style = style;
   plugin.name = name;
   plugin.info = info;
   plugin.author = "granlab developers";
-  plugin.creator.v2 = creator;
   plugin.handle = handle;
+  return plugin;
+}
+
+static void register_fix(void *lmp, void *handle, void *regfunc, const char *name, const char *info,
+                         lammpsplugin_factory2 *creator)
+{
+  lammpsplugin_t plugin = describe(handle, "fix", name, info);
+  plugin.creator.v2 = creator;
   (*(lammpsplugin_regfunc) regfunc)(&plugin, lmp);
 }
 
@@ -57,4 +75,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
                (lammpsplugin_factory2 *) &body_creator);
   register_fix(lmp, handle, regfunc, "granlab/guard", "granlab particle overlap guard",
                (lammpsplugin_factory2 *) &guard_creator);
+  register_fix(lmp, handle, regfunc, "granlab/hill/history", "contact history of pair granlab/hill",
+               (lammpsplugin_factory2 *) &hill_history_creator);
+  lammpsplugin_t pair = describe(handle, "pair", "granlab/hill",
+                                 "granlab's contact law: Hertz-Mindlin, Tsuji damping, moisture (report Appendix D)");
+  pair.creator.v1 = (lammpsplugin_factory1 *) &hill_creator;
+  (*(lammpsplugin_regfunc) regfunc)(&pair, lmp);
 }

@@ -1,0 +1,98 @@
+"""Cost per step of pair granlab/hill against pair granular on a compacted bed (issue 4).
+
+Reads a stage's final restart (default: the paper LWD bed after compaction, 14662 Class 5
+particles) and runs the same steps with: pair granular (dry), granlab/hill dry, and granlab/hill
+with each moisture form (Model III suction, the PFC exponential example, a liquid bridge). Same
+walls, nve/sphere, gravity, dt and skin (plus the moisture reach). Prints total and pair time
+per step (from the LAMMPS timer breakdown), the ratio to pair granular and the neighbour count.
+
+    python benchmarks/hill_speed.py --restart runs/paper/lwd-compact/final.restart --steps 2000
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+from granlab import engine
+from granlab.config import load_config, with_overrides, as_dict
+from granlab.plugin import plugin_path
+from granlab.stages import Scene
+
+VARIANTS = {
+    "granular (dry)": {"contact": {"pair_style": "granular"}},
+    "hill dry": {"contact": {"pair_style": "hill"}},
+    "hill suction 250 kPa": {"moisture": {"model": "hybrid", "tau_kpa": 250.0}},
+    "hill exponential (PFC 8 %)": {"moisture": {"model": "exponential", "fmax_n": 0.225111633,
+                                                "scr_m": 0.001064675}},
+    "hill bridge (PFC 8 % volume)": {"moisture": {"model": "liquid_bridge", "bridge_volume_m3": (2 * 0.001064675) ** 3}},
+}
+
+
+def deck(scene: Scene, restart: Path, steps: int) -> str:
+    c = scene.common
+    return f"""units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+comm_modify vel yes
+processors * * 1
+plugin load {plugin_path()}
+read_restart {restart}
+timestep {c['dt']!r}
+neighbor {c['skin']!r} bin
+neigh_modify delay 0 every 1 check yes
+pair_style {c['pair_style']}
+pair_coeff 1 1 {c['pair_args']}
+fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
+fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
+fix integrate all nve/sphere
+fix gravity all gravity {c['gravity']!r} vector 0 0 -1
+thermo 1000
+run 200
+run {steps}
+"""
+
+
+def timings(log: str) -> tuple[float, float, float]:
+    """Loop time, pair time (s) and neighbours per atom of the last run in a LAMMPS log."""
+    last = log.rsplit("Loop time of", 1)[1]
+    loop = float(last.split()[0])
+    pair = float(re.search(r"^Pair\s*\|\s*([\d.eE+-]+)", last, re.M).group(1))
+    neigh = float(re.search(r"Ave neighs/atom = ([\d.eE+-]+)", last).group(1))
+    return loop, pair, neigh
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--restart", type=Path, default=Path("runs/paper/lwd-compact/final.restart"))
+    ap.add_argument("--preset", default="paper")
+    ap.add_argument("--test", default="lwd")
+    ap.add_argument("--steps", type=int, default=2000)
+    a = ap.parse_args()
+    base, _ = load_config(a.test, a.preset)
+    restart = a.restart.resolve()
+    rows = []
+    for name, change in VARIANTS.items():
+        data = as_dict(base)
+        for section, keys in change.items():
+            data[section] = dict(data[section], **keys)
+        cfg, _ = with_overrides(a.test, data)
+        scene = Scene(cfg, moist=True)
+        with tempfile.TemporaryDirectory() as tmp:
+            (Path(tmp) / "in.lmp").write_text(deck(scene, restart, a.steps))
+            subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=tmp,
+                           env=engine.engine_env(), check=True)
+            loop, pair, neigh = timings((Path(tmp) / "log.lammps").read_text())
+        rows.append((name, loop / a.steps * 1e3, pair / a.steps * 1e3, neigh, scene.common["skin"]))
+        print(f"{name:30s} {rows[-1][1]:8.3f} ms/step  pair {rows[-1][2]:8.3f} ms/step  "
+              f"x{rows[-1][2] / rows[0][2]:5.2f}  neighbours/atom {neigh:6.1f}  skin {rows[-1][4] * 1e3:.2f} mm",
+              flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,84 @@
+"""Moisture on the demo LWD scene (issue 4): Model III trends (report Figs. 57/58) against the
+seed-to-seed scatter, and pair granlab/hill against pair granular on the dry chain.
+
+Each seed gets one dry drop, shared by its members (copied into each member's run directory,
+so the chain skips it). Members run in parallel worker processes (--jobs). Prints one table:
+member, seed, surface height after plate placement, solid fraction, Delta, E_LWD, wall time.
+
+    python benchmarks/moisture_demo.py --run /tmp/moisture-demo --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+SEEDS = (20140601, 20140602, 20140603)
+MEMBERS = {  # name: (--set overrides, seeds it runs on)
+    "dry granular": ((), SEEDS[:1]),
+    "dry hill": (("contact.pair_style=hill",), SEEDS[:1]),
+    "III mu 0.4 tau 250": (("moisture.model=hybrid", "moisture.tau_kpa=250", "moisture.friction_fines=0.4"), SEEDS),
+    "III mu 0.4 tau 27.5": (("moisture.model=hybrid", "moisture.tau_kpa=27.5", "moisture.friction_fines=0.4"),
+                            SEEDS[:1]),
+    "III mu 0.2 tau 250": (("moisture.model=hybrid", "moisture.tau_kpa=250", "moisture.friction_fines=0.2"),
+                           SEEDS[:1]),
+}
+
+
+def granlab(*args: str) -> None:
+    subprocess.run([sys.executable, "-m", "granlab", *args], check=True, capture_output=True, text=True)
+
+
+def drop(root: Path, seed: int, pair_style: str) -> Path:
+    base = root / f"drop-{seed}-{pair_style}"
+    if not (base / "lwd-drop" / "stage.json").exists():
+        granlab("stage", "lwd-drop", "--run", str(base), "--preset", "demo", "--set", f"numerics.seed={seed}",
+                "--set", f"contact.pair_style={pair_style}")
+    return base / "lwd-drop"
+
+
+def member(root: Path, name: str, sets: tuple[str, ...], seed: int) -> dict:
+    run = root / f"{name.replace(' ', '_')}-{seed}"
+    style = "hill" if "contact.pair_style=hill" in sets else "auto"
+    if not (run / "lwd-drop").exists():
+        run.mkdir(parents=True, exist_ok=True)
+        shutil.copytree(drop(root, seed, style), run / "lwd-drop")
+    started = time.time()
+    args = ["run", "lwd", "--run", str(run), "--preset", "demo", "--set", f"numerics.seed={seed}"]
+    for s in sets:
+        args += ["--set", s]
+    granlab(*args)
+    summary = json.loads((run / "summary.json").read_text())
+    plate = json.loads((run / "lwd-plate" / "stage.json").read_text())["results"]
+    return {"member": name, "seed": seed, "surface_m": plate["surface_m"], "solid_fraction": plate["solid_fraction"],
+            "delta_um": summary["delta_um"], "e_lwd_mpa": summary["e_lwd_mpa"], "wall_s": time.time() - started}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run", type=Path, required=True, help="directory for the members' runs")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    a.run.mkdir(parents=True, exist_ok=True)
+    for seed in SEEDS:  # the drops first (shared), then the members
+        drop(a.run, seed, "auto")
+    drop(a.run, SEEDS[0], "hill")
+    work = [(name, sets, seed) for name, (sets, seeds) in MEMBERS.items() for seed in seeds]
+    with ThreadPoolExecutor(a.jobs) as pool:
+        rows = list(pool.map(lambda w: member(a.run, *w), work))
+    print(f"{'member':22s} {'seed':>9s} {'surface m':>10s} {'solid fr':>9s} {'Delta um':>9s} {'E_LWD MPa':>10s} "
+          f"{'wall s':>7s}")
+    for r in rows:
+        print(f"{r['member']:22s} {r['seed']:9d} {r['surface_m']:10.5f} {r['solid_fraction']:9.4f} "
+              f"{r['delta_um']:9.2f} {r['e_lwd_mpa']:10.1f} {r['wall_s']:7.0f}")
+    (a.run / "moisture_demo.json").write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()

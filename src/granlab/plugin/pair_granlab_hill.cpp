@@ -1,0 +1,360 @@
+/* granlab/hill: see pair_granlab_hill.h. Per contact (DESIGN 2, memo eqs. 1-15):
+   delta = Ri + Rj - r; kn = 4/3 sqrt(Reff) Eeff, kt = 8 sqrt(Reff) Geff,
+   gn = alpha sqrt(meff kn), gt = alpha sqrt(meff kt);
+   Fn = kn delta^3/2 + gn delta^1/4 delta' - Fm (Fm: moisture, eq. 10);
+   Ft from the effective tangential overlap xi (eq. 11-12), Coulomb limit
+   mu Fn on the net Fn, 0 in tension. Contact point at the middle of the
+   overlap (memo eq. 1): lever arms R - delta/2. */
+
+#include "pair_granlab_hill.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_granlab_hill_history.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static const char *const FORMS[] = {"none", "exponential", "suction", "bridge"};
+
+PairGranlabHill::PairGranlabHill(LAMMPS *lmp) :
+    Pair(lmp), moisture(NONE), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
+    gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), maxrad(0.0), history(nullptr)
+{
+  single_enable = 1;
+  restartinfo = 0;    // every granlab deck redefines its pair style
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;
+  beyond_contact = 1;
+}
+
+PairGranlabHill::~PairGranlabHill()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(e_eff);
+    memory->destroy(g_eff);
+    memory->destroy(alpha);
+    memory->destroy(mu);
+  }
+}
+
+void PairGranlabHill::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(e_eff, n, n, "pair:e_eff");
+  memory->create(g_eff, n, n, "pair:g_eff");
+  memory->create(alpha, n, n, "pair:alpha");
+  memory->create(mu, n, n, "pair:mu");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+}
+
+void PairGranlabHill::settings(int narg, char **arg)
+{
+  moisture = NONE;
+  if (narg == 0) return;
+  if (strcmp(arg[0], "moisture") != 0 || narg < 2)
+    error->all(FLERR, "pair granlab/hill: expected 'moisture none | exponential Fmax Rm Scr | suction tau | "
+               "bridge V theta gamma'");
+  const std::string form = arg[1];
+  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
+  if (form == "none" && narg == 2) {
+    moisture = NONE;
+  } else if (form == "exponential" && narg == 5) {
+    moisture = EXPONENTIAL;
+    fmax = num(2), rm = num(3), scr = num(4);
+    if (fmax < 0.0 || rm <= 0.0 || scr < 0.0)
+      error->all(FLERR, "pair granlab/hill: exponential moisture needs Fmax >= 0, Rm > 0, Scr >= 0");
+  } else if (form == "suction" && narg == 3) {
+    moisture = SUCTION;
+    tau = num(2);
+    if (tau < 0.0) error->all(FLERR, "pair granlab/hill: suction tau must be >= 0 (Pa)");
+  } else if (form == "bridge" && narg == 5) {
+    moisture = BRIDGE;
+    volume = num(2), theta = num(3), gamma = num(4);
+    if (volume <= 0.0 || theta < 0.0 || theta >= 0.5 * M_PI || gamma < 0.0)
+      error->all(FLERR, "pair granlab/hill: bridge needs V > 0 (m3), 0 <= theta < pi/2 (rad), gamma >= 0 (N/m)");
+  } else {
+    error->all(FLERR, "pair granlab/hill: unknown or incomplete moisture form '{}'", form);
+  }
+}
+
+void PairGranlabHill::coeff(int narg, char **arg)
+{
+  if (narg != 6) error->all(FLERR, "pair_coeff granlab/hill: expected I J E_eff G_eff alpha mu");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  const double e = utils::numeric(FLERR, arg[2], false, lmp);
+  const double g = utils::numeric(FLERR, arg[3], false, lmp);
+  const double a = utils::numeric(FLERR, arg[4], false, lmp);
+  const double m = utils::numeric(FLERR, arg[5], false, lmp);
+  if (e <= 0.0 || g <= 0.0 || a < 0.0 || m < 0.0)
+    error->all(FLERR, "pair_coeff granlab/hill: needs E_eff > 0, G_eff > 0, alpha >= 0, mu >= 0");
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      e_eff[i][j] = e, g_eff[i][j] = g, alpha[i][j] = a, mu[i][j] = m;
+      setflag[i][j] = 1;
+    }
+}
+
+void PairGranlabHill::init_style()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "pair granlab/hill needs atom_style sphere");
+  if (comm->ghost_velocity == 0) error->all(FLERR, "pair granlab/hill needs 'comm_modify vel yes'");
+  if (force->newton_pair) error->all(FLERR, "pair granlab/hill needs 'newton off'");
+  neighbor->add_request(this, NeighConst::REQ_SIZE);
+
+  double mine = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) mine = MAX(mine, atom->radius[i]);
+  MPI_Allreduce(&mine, &maxrad, 1, MPI_DOUBLE, MPI_MAX, world);
+
+  // the moisture term acts up to its reach beyond contact: the size-based list holds pairs up
+  // to the skin beyond contact, and rebuilds keep the reach covered (see the history fix)
+  const double reach = moisture_reach(maxrad);
+  if (reach > 0.0 && neighbor->skin <= reach)
+    error->all(FLERR, "pair granlab/hill: neighbor skin {:.6g} m must exceed the moisture reach {:.6g} m "
+               "(granlab adds it to the skin)", neighbor->skin, reach);
+
+  history = dynamic_cast<FixGranlabHillHistory *>(modify->get_fix_by_id("GRANLAB_HILL_HISTORY"));
+  if (!history)
+    history = dynamic_cast<FixGranlabHillHistory *>(
+        modify->add_fix("GRANLAB_HILL_HISTORY all granlab/hill/history"));
+  if (!history) error->all(FLERR, "pair granlab/hill: cannot create its history fix");
+  history->set_trigger(reach > 0.0 ? 0.5 * (neighbor->skin - reach) : 0.0);
+
+  if (comm->me == 0)
+    utils::logmesg(lmp, "granlab/hill: moisture {} (Fmax {} N, Rm {} m, Scr {} m, tau {} Pa, V {} m3, "
+                   "theta {} rad, gamma {} N/m); reach {} m beyond contact, skin {} m\n",
+                   FORMS[moisture], fmax, rm, scr, tau, volume, theta, gamma, reach, neighbor->skin);
+}
+
+double PairGranlabHill::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0) error->all(FLERR, "pair granlab/hill: pair_coeff {} {} is missing", i, j);
+  e_eff[j][i] = e_eff[i][j], g_eff[j][i] = g_eff[i][j], alpha[j][i] = alpha[i][j], mu[j][i] = mu[i][j];
+  // binning and ghost cut-off: the largest touching pair (the reach is in the skin)
+  return 2.0 * maxrad;
+}
+
+double PairGranlabHill::moisture_reach(double rmax) const
+{
+  switch (moisture) {
+    case EXPONENTIAL: return fmax > 0.0 ? 2.0 * scr : 0.0;
+    case SUCTION: return tau > 0.0 ? rmax : 0.0;    // gap 2s < R0, R0 <= rmax
+    case BRIDGE: return gamma > 0.0 ? (1.0 + 0.5 * theta) * cbrt(volume) : 0.0;    // Lian et al. 1993
+    default: return 0.0;
+  }
+}
+
+// Liquid bridge force at half gap s >= 0 between spheres of (Derjaguin) radius r: toroidal
+// meniscus (Lian et al. 1993; report eqs. 9-11) whose volume (the toroid's, in closed form; it
+// equals report eq. 12) is V, on the branch with an open neck (r2 >= 0); both roots by bisection.
+double PairGranlabHill::bridge_force(double s, double r) const
+{
+  auto neck = [&](double phi, double &r1) {
+    r1 = (s + r * (1.0 - cos(phi))) / cos(phi + theta);
+    return r * sin(phi) - r1 * (1.0 - sin(phi + theta));
+  };
+  auto excess_volume = [&](double phi) {
+    double r1;
+    const double r2 = neck(phi, r1);
+    const double zc = s + r * (1.0 - cos(phi));    // contact line above the mid-plane
+    const double a = r1 + r2;
+    const double q = sqrt(MAX(0.0, r1 * r1 - zc * zc));
+    const double ring = M_PI * ((a * a + r1 * r1) * zc - zc * zc * zc / 3.0 -
+                                a * (zc * q + r1 * r1 * asin(MIN(1.0, zc / r1))));
+    const double h = r * (1.0 - cos(phi));
+    return 2.0 * (ring - M_PI * h * h * (3.0 * r - h) / 3.0) - volume;
+  };
+  auto bisect = [](auto fn, double lo, double hi) {
+    for (int it = 0; it < 64; it++) {
+      const double mid = 0.5 * (lo + hi);
+      if (fn(mid) < 0.0) lo = mid;
+      else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  double r1;
+  double lo = 1e-6, hi = 0.5 * M_PI - theta - 1e-6;
+  if (neck(lo, r1) < 0.0) lo = bisect([&](double p) { double t; return neck(p, t); }, lo, hi);
+  if (excess_volume(lo) > 0.0) return 0.0;    // even the thinnest bridge holds more than V
+  const double r2 = neck(bisect(excess_volume, lo, hi), r1);
+  return M_PI * gamma * r2 * (r1 + r2) / r1;    // report eq. 9 (gorge method)
+}
+
+double PairGranlabHill::moisture_force(double s, double ri, double rj) const
+{
+  switch (moisture) {
+    case EXPONENTIAL:    // memo eq. 10
+      if (s < 0.0) return fmax;
+      return s < scr ? fmax * exp(-s / rm) : 0.0;
+    case SUCTION: {      // report 7.1 / 9.2: Fmax = tau pi R0^2, decay R0, while 2s < R0
+      const double r0 = 0.5 * (ri + rj);
+      const double f0 = tau * M_PI * r0 * r0;
+      if (s < 0.0) return f0;
+      return 2.0 * s < r0 ? f0 * exp(-s / r0) : 0.0;
+    }
+    case BRIDGE: {       // Model I; unequal spheres through the Derjaguin radius
+      if (2.0 * MAX(s, 0.0) >= (1.0 + 0.5 * theta) * cbrt(volume)) return 0.0;
+      return bridge_force(MAX(s, 0.0), 2.0 * ri * rj / (ri + rj));
+    }
+    default: return 0.0;
+  }
+}
+
+void PairGranlabHill::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  const bool update_history = !update->setupflag;
+  const double step = static_cast<double>(update->ntimestep);
+  const double dt = update->dt;
+
+  double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
+  double *radius = atom->radius, *rmass = atom->rmass;
+  tagint *tag = atom->tag;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double reach = moisture_reach(maxrad);
+
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const double ri = radius[i];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rj = radius[j];
+      const double radsum = ri + rj;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double lim = radsum + reach;
+      if (rsq >= lim * lim) continue;
+      const double r = sqrt(rsq);
+      const double nx = dx / r, ny = dy / r, nz = dz / r;    // from j to i
+      const double delta = radsum - r;
+      const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
+
+      if (delta <= 0.0) {    // apart: moisture only, central and attractive
+        if (fm == 0.0) continue;
+        const double fx = -fm * nx, fy = -fm * ny, fz = -fm * nz;
+        f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
+        if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
+        continue;
+      }
+      const int itype = type[i], jtype = type[j];
+      const double reff = ri * rj / radsum;
+      const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+      const double kn = 4.0 / 3.0 * sqrt(reff) * e_eff[itype][jtype];
+      const double kt = 8.0 * sqrt(reff) * g_eff[itype][jtype];
+      const double a = alpha[itype][jtype];
+      const double gn = a * sqrt(meff * kn), gt = a * sqrt(meff * kt);
+      const double sd = sqrt(delta), qd = sqrt(sd);    // delta^1/2, delta^1/4
+
+      // relative velocity of i's surface against j's at the contact point (memo eqs. 3-5)
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+      const double wx = ai * omega[i][0] + aj * omega[j][0];
+      const double wy = ai * omega[i][1] + aj * omega[j][1];
+      const double wz = ai * omega[i][2] + aj * omega[j][2];
+      const double vrx = v[i][0] - v[j][0] - (wy * nz - wz * ny);
+      const double vry = v[i][1] - v[j][1] - (wz * nx - wx * nz);
+      const double vrz = v[i][2] - v[j][2] - (wx * ny - wy * nx);
+      const double vn = vrx * nx + vry * ny + vrz * nz;    // > 0: separating
+      const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+
+      // normal: Hertz + Tsuji damping (delta' = -vn), minus moisture (memo eqs. 9-10)
+      const double fn = kn * delta * sd - gn * qd * vn - fm;
+
+      // tangential overlap from the last step, rotated with the contact plane (memo eq. 2)
+      double xi[3] = {0.0, 0.0, 0.0};
+      const double *old = history->find(i, static_cast<double>(tag[j]));
+      if (old) {
+        xi[0] = old[0], xi[1] = old[1], xi[2] = old[2];
+        const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+        if (len > 0.0) {
+          const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
+                                     (omega[i][2] + omega[j][2]) * nz) * dt;
+          double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
+          double py = xi[1] + spin * (nz * xi[0] - nx * xi[2]);
+          double pz = xi[2] + spin * (nx * xi[1] - ny * xi[0]);
+          const double along = px * nx + py * ny + pz * nz;
+          px -= along * nx, py -= along * ny, pz -= along * nz;
+          const double plen = sqrt(px * px + py * py + pz * pz);
+          const double keep = plen > 0.0 ? len / plen : 0.0;
+          xi[0] = px * keep, xi[1] = py * keep, xi[2] = pz * keep;
+        }
+      }
+      // memo eq. 11: trial force, then stick (increment) or slide (spring at the limit)
+      const double ftmax = fn > 0.0 ? mu[itype][jtype] * fn : 0.0;
+      const double ks = kt * sd, gs = gt * qd;
+      const double tx = -ks * xi[0] - gs * vtx, ty = -ks * xi[1] - gs * vty, tz = -ks * xi[2] - gs * vtz;
+      const double tmag = sqrt(tx * tx + ty * ty + tz * tz);
+      if (tmag <= ftmax) {
+        xi[0] += vtx * dt, xi[1] += vty * dt, xi[2] += vtz * dt;
+      } else {
+        const double dmax = ftmax / ks;
+        xi[0] = -dmax * tx / tmag, xi[1] = -dmax * ty / tmag, xi[2] = -dmax * tz / tmag;
+      }
+      // memo eq. 12: the force from the updated overlap, capped at the limit
+      double ftx = -ks * xi[0] - gs * vtx, fty = -ks * xi[1] - gs * vty, ftz = -ks * xi[2] - gs * vtz;
+      const double fmag = sqrt(ftx * ftx + fty * fty + ftz * ftz);
+      if (fmag > ftmax) {
+        const double scale = fmag > 0.0 ? ftmax / fmag : 0.0;
+        ftx *= scale, fty *= scale, ftz *= scale;
+      }
+      if (update_history) {
+        history->store(i, static_cast<double>(tag[j]), step, xi);
+        if (j < nlocal) {
+          const double back[3] = {-xi[0], -xi[1], -xi[2]};
+          history->store(j, static_cast<double>(tag[i]), step, back);
+        }
+      }
+
+      const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
+      // torques from the tangential force at the contact point: arm -ai n on i, +aj n on j
+      const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+      f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
+      torque[i][0] -= ai * cx, torque[i][1] -= ai * cy, torque[i][2] -= ai * cz;
+      if (j < nlocal) {
+        f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
+        torque[j][0] -= aj * cx, torque[j][1] -= aj * cy, torque[j][2] -= aj * cz;
+      }
+    }
+  }
+  if (update_history) history->purge(step);
+}
+
+// the central force of a pair at rest (tests and compute pair/local): Hertz minus moisture
+double PairGranlabHill::single(int i, int j, int itype, int jtype, double rsq, double, double,
+                               double &fforce)
+{
+  const double ri = atom->radius[i], rj = atom->radius[j];
+  const double r = sqrt(rsq), delta = ri + rj - r;
+  double fn = moisture ? -moisture_force(-0.5 * delta, ri, rj) : 0.0;
+  if (delta > 0.0) fn += 4.0 / 3.0 * sqrt(ri * rj / (ri + rj)) * e_eff[itype][jtype] * delta * sqrt(delta);
+  fforce = fn / r;
+  return 0.0;
+}
+
+void *PairGranlabHill::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "maxrad") == 0) return (void *) &maxrad;
+  return nullptr;
+}

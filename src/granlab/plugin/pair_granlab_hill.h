@@ -1,0 +1,56 @@
+/* granlab: pair style granlab/hill, the report's full contact law (DESIGN 2;
+   memo in report Appendix D, eqs. 9-12; report eqs. 7-8): Hertz normal force
+   with Tsuji damping (alpha given directly), Mindlin tangential force with the
+   memo's effective tangential overlap, and the moisture attraction inside the
+   law, so that the Coulomb limit is mu times the net normal force after it.
+
+   pair_style granlab/hill [moisture none | exponential Fmax Rm Scr
+                                       | suction tau | bridge V theta gamma]
+   pair_coeff I J E_eff G_eff alpha mu
+
+   E_eff, G_eff are the pair's effective moduli (memo eq. 15), computed by
+   granlab. Requires newton off and comm_modify vel yes. The tangential
+   history lives in fix granlab/hill/history (created here; it migrates with
+   the atoms and is written to restart files). */
+
+#ifndef GRANLAB_PAIR_HILL_H
+#define GRANLAB_PAIR_HILL_H
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairGranlabHill : public Pair {
+ public:
+  enum Moisture { NONE = 0, EXPONENTIAL, SUCTION, BRIDGE };
+
+  PairGranlabHill(class LAMMPS *);
+  ~PairGranlabHill() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void *extract(const char *, int &) override;
+
+  // attraction of a pair at half surface gap s (< 0: overlap), radii ri, rj (DESIGN 2)
+  double moisture_force(double s, double ri, double rj) const;
+  // largest full surface gap at which any pair of radii up to rmax still attracts
+  double moisture_reach(double rmax) const;
+
+ protected:
+  int moisture;
+  double fmax, rm, scr;                 // exponential form (PFC macros, memo eq. 10)
+  double tau;                           // suction (Models II/III): Fmax = tau pi R0^2
+  double volume, theta, gamma;          // liquid bridge (Model I, report eqs. 9-12)
+  double **e_eff, **g_eff, **alpha, **mu;
+  double maxrad;
+  class FixGranlabHillHistory *history;
+  void allocate();
+  double bridge_force(double s, double r) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,225 @@
+"""pair granlab/hill: the report's contact law with moisture inside it (DESIGN 2, memo eqs. 9-12)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granlab import moisture
+from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
+from conftest import run_lammps
+
+GRANITE = Material(29e9, 0.15, 2650.0)
+EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
+RI, RJ = 5e-3, 3e-3          # unequal radii
+FMAX, RM, SCR = 0.8, 6e-3, 1.0e-3
+TAU = 80.5e3
+VOLUME, THETA, GAMMA = (2 * 1.06e-3) ** 3, 0.1, 7.56
+FORMS = {
+    "exponential": (f"exponential {FMAX} {RM} {SCR}", lambda s: moisture.exponential_force(s, FMAX, RM, SCR)),
+    "suction": (f"suction {TAU}", lambda s: moisture.suction_force(s, RI, RJ, TAU)),
+    "bridge": (f"bridge {VOLUME} {THETA} {GAMMA}",
+               lambda s: moisture.bridge_force(s, RI, RJ, VOLUME, THETA, GAMMA)),
+}
+
+
+def header(plugin: str, skin: float = 8e-3) -> str:
+    return f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+comm_modify vel yes
+region box block -0.05 0.05 -0.5 3.0 -0.05 0.05
+create_box 1 box
+plugin load {plugin}
+neighbor {skin} bin
+neigh_modify delay 0 every 1 check yes
+timestep 1e-7
+"""
+
+
+def pair_row(gaps: np.ndarray, ri: float = RI, rj: float = RJ) -> str:
+    """Isolated pairs, one per gap, 0.1 m apart along y: sphere i at x = 0, j at x = ri + rj + gap."""
+    lines = []
+    for k, gap in enumerate(float(g) for g in gaps):
+        y = 0.1 * k
+        lines += [f"create_atoms 1 single 0 {y} 0", f"create_atoms 1 single {ri + rj + gap!r} {y} 0"]
+    lines += ["variable odd atom id%2", "group iside variable odd", "group jside subtract all iside",
+              f"set group iside diameter {2 * ri}", f"set group jside diameter {2 * rj}",
+              f"set group all density {GRANITE.density_kg_m3}"]
+    return "\n".join(lines) + "\n"
+
+
+def forces_on_i(lmp, n: int) -> np.ndarray:
+    f = np.array(lmp.numpy.extract_atom("f")[: 2 * n], dtype=float)
+    ids = np.array(lmp.numpy.extract_atom("id")[: 2 * n])
+    return f[np.argsort(ids)][0::2]
+
+
+GAPS = np.array([-4e-5, -1e-5, 0.0, 1e-5, 2e-4, 5e-4, 9e-4, 1.5e-3, 1.9e-3, 2.05e-3, 2.5e-3, 3.5e-3, 4.5e-3])
+
+
+def hertz(gap: float) -> float:
+    delta = max(0.0, -gap)
+    return 4.0 / 3.0 * math.sqrt(RI * RJ / (RI + RJ)) * EEFF * delta**1.5
+
+
+@pytest.mark.parametrize("form", sorted(FORMS))
+def test_force_separation_curve_equals_the_analytic_form(tmp_path, plugin, form):
+    args, analytic = FORMS[form]
+    lmp = run_lammps(header(plugin) + pair_row(GAPS) + f"""
+pair_style granlab/hill moisture {args}
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+run 0
+""", tmp_path)
+    f = forces_on_i(lmp, len(GAPS))
+    lmp.close()
+    # the force on i points towards j (+x) when attractive; Hertz pushes it away
+    expected = np.array([analytic(0.5 * g) - hertz(g) for g in GAPS])
+    assert np.count_nonzero(expected) >= 6  # the curve is sampled inside and beyond its reach
+    np.testing.assert_allclose(f[:, 0], expected, rtol=1e-9, atol=1e-12)
+    assert np.all(f[:, 1:] == 0.0)
+    assert f"granlab/hill: moisture {form}" in (tmp_path / "log.lammps").read_text()
+
+
+LEPTON = {
+    # potential energies whose -dE/dr is the attraction (0 beyond the reach)
+    "exponential": f"-2*{RM}*{FMAX}*(exp(-(r-radi-radj)/(2*{RM}))-exp(-{SCR}/{RM}))*step({2 * SCR}-(r-radi-radj))",
+    "suction": (f"-{TAU}*pi*((radi+radj)/2)^2*(radi+radj)*(exp(-(r-radi-radj)/(radi+radj))-exp(-0.5))"
+                "*step((radi+radj)/2-(r-radi-radj))"),
+}
+
+
+@pytest.mark.parametrize("form", sorted(LEPTON))
+def test_pair_lepton_sphere_gives_the_same_curve(tmp_path, plugin, form):
+    gaps = GAPS[GAPS > 0.0]
+    lmp = run_lammps(header(plugin) + pair_row(gaps) + f"""
+pair_style lepton/sphere 0.02
+pair_coeff 1 1 "{LEPTON[form].replace('pi', str(math.pi))}"
+run 0
+""", tmp_path)
+    lepton = forces_on_i(lmp, len(gaps))[:, 0]
+    lmp.close()
+    expected = np.array([FORMS[form][1](0.5 * g) for g in gaps])
+    np.testing.assert_allclose(lepton, expected, rtol=1e-9, atol=1e-12)
+
+
+def sheared_pair(tmp_path, plugin, fm: float, steps: int = 3000) -> tuple[np.ndarray, float]:
+    """Two spheres held at a fixed overlap, i sliding tangentially at 5 cm/s (no integrator):
+    the tangential overlap builds up until the pair slides."""
+    delta = 2e-5
+    lmp = run_lammps(header(plugin) + pair_row(np.array([-delta])) + f"""
+set atom 1 vy 0.05
+pair_style granlab/hill moisture exponential {fm} {RM} {SCR}
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+run {steps}
+""", tmp_path)
+    f = forces_on_i(lmp, 1)[0]
+    lmp.close()
+    return f, hertz(-delta)
+
+
+def test_coulomb_limit_is_mu_times_the_net_normal_force(tmp_path, plugin):
+    f, elastic = sheared_pair(tmp_path, plugin, fm=0.3 * hertz(-2e-5))
+    net = elastic - 0.3 * elastic
+    assert f[0] == pytest.approx(-net, rel=1e-12)          # normal: Hertz minus moisture
+    assert -f[1] == pytest.approx(0.4 * net, rel=1e-9)     # sliding at mu (Fe - Fm), not mu Fe
+
+
+def test_no_friction_when_moisture_outweighs_the_elastic_force(tmp_path, plugin):
+    f, elastic = sheared_pair(tmp_path, plugin, fm=2.0 * hertz(-2e-5))
+    assert f[0] == pytest.approx(elastic, rel=1e-12)       # net tension: the pair is pulled together
+    assert f[1] == 0.0
+
+
+def released_pair(tmp_path, plugin, gap: float, steps: int) -> np.ndarray:
+    lmp = run_lammps(header(plugin) + pair_row(np.array([gap])) + f"""
+pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR}
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+fix integrate all nve/sphere
+timestep 1e-6
+run {steps}
+""", tmp_path)
+    x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
+    lmp.close()
+    return x
+
+
+def test_moist_spheres_released_inside_rupture_come_together(tmp_path, plugin):
+    gap = 1.5 * SCR
+    x = released_pair(tmp_path, plugin, gap, steps=20000)
+    assert np.linalg.norm(x[1] - x[0]) < RI + RJ + 0.05 * gap  # they met (and bounce on each other)
+
+
+def test_moist_spheres_released_beyond_rupture_stay_put(tmp_path, plugin):
+    gap = 2.05 * SCR
+    x = released_pair(tmp_path, plugin, gap, steps=2000)
+    assert x[1][0] - x[0][0] == RI + RJ + gap and x[0][0] == 0.0
+
+
+def test_a_pulled_apart_pair_loses_its_attraction_at_the_rupture_distance(tmp_path, plugin):
+    # j moves away from i at 1 m/s from contact; no integrator for i: its force is the attraction
+    lmp = run_lammps(header(plugin) + pair_row(np.array([0.0])) + f"""
+pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR}
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+fix pull jside move linear 1.0 0 0
+timestep 1e-6
+run 0
+""", tmp_path)
+    samples = []
+    for _ in range(30):
+        lmp.command("run 100")
+        x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
+        samples.append((x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]))
+    lmp.close()
+    gap, force = np.array(samples).T
+    assert np.all(force[gap < 2 * SCR - 1e-9] > 0.0) and np.all(force[gap >= 2 * SCR] == 0.0)
+    np.testing.assert_allclose(force[gap < 2 * SCR], [FMAX * math.exp(-0.5 * g / RM) for g in gap[gap < 2 * SCR]],
+                               rtol=1e-9)
+
+
+def impact(tmp_path, plugin, pair: str, vx: float, vy: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Sphere i hits sphere j (both free) at (vx, vy); velocities and spin of i after, peak force."""
+    lmp = run_lammps(header(plugin) + pair_row(np.array([1e-6])) + f"""
+set atom 1 vx {vx} vy {vy}
+{pair}
+fix integrate all nve/sphere
+timestep 2e-8
+compute fpair all pair/local force
+variable fx equal fx[1]
+run 0
+""", tmp_path)
+    peak = 0.0
+    for _ in range(150):
+        lmp.command("run 20")
+        peak = max(peak, abs(lmp.extract_variable("fx")))
+    v = np.array(lmp.numpy.extract_atom("v")[0], dtype=float)
+    w = np.array(lmp.numpy.extract_atom("omega")[0], dtype=float)
+    lmp.close()
+    return v, w, peak
+
+
+def dry_pairs() -> tuple[str, str]:
+    granular = f"pair_style granular\npair_coeff 1 1 {lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()}"
+    hill = f"pair_style granlab/hill\npair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4"
+    return granular, hill
+
+
+def test_dry_head_on_impact_equals_pair_granular(tmp_path, plugin):
+    granular, hill = dry_pairs()
+    (vg, _, fg), (vh, _, fh) = (impact(tmp_path, plugin, p, 0.5, 0.0) for p in (granular, hill))
+    assert vg[0] < 0.4  # the impact happened (i gave momentum to j)
+    assert vh[0] == pytest.approx(vg[0], rel=1e-6) and fh == pytest.approx(fg, rel=1e-6)
+
+
+def test_dry_oblique_impact_close_to_pair_granular(tmp_path, plugin):
+    # same normal law; the tangential part differs on purpose (memo sliding rule, lever arms
+    # R - delta/2): rebound and spin agree to a few per cent
+    granular, hill = dry_pairs()
+    (vg, wg, _), (vh, wh, _) = (impact(tmp_path, plugin, p, 0.5, 0.3) for p in (granular, hill))
+    assert vh[0] == pytest.approx(vg[0], rel=1e-3)
+    assert vh[1] == pytest.approx(vg[1], rel=0.03) and wh[2] == pytest.approx(wg[2], rel=0.03)

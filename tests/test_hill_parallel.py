@@ -1,0 +1,113 @@
+"""pair granlab/hill on a small moist bed: 1 and 2 MPI ranks agree; a restart continues it."""
+
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from granlab import engine
+from granlab.contact import Material, effective_modulus, effective_shear_modulus
+
+GRANITE = Material(29e9, 0.15, 2650.0)
+EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
+MOIST = {"exponential": "exponential 0.2 0.004 0.0008", "suction": "suction 80500.0"}
+STEPS = 100
+
+
+def setup(plugin: str, form: str) -> str:
+    """A block of 512 polydisperse spheres, some touching, some within moisture reach, moving at
+    random, moisture on."""
+    return f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+comm_modify vel yes
+processors * * 1
+plugin load {plugin}
+region box block -0.03 0.03 -0.03 0.03 -0.03 0.03
+create_box 1 box
+lattice sc 0.0058 origin 0.5 0.5 0.5
+region block block -0.0232 0.0232 -0.0232 0.0232 -0.0232 0.0232 units box
+create_atoms 1 region block
+# sizes and velocities from the lattice site (atom ids and atom-style random() depend on the
+# decomposition)
+variable site atom "floor((x+0.0203)/0.0058+0.5)*64+floor((y+0.0203)/0.0058+0.5)*8+floor((z+0.0203)/0.0058+0.5)+1"
+variable d atom 0.00574+0.00008*((v_site*7919)%101)/100
+set group all diameter v_d
+set group all density 2650
+variable vx atom 0.3*(((v_site*104729)%97)/96-0.5)
+variable vy atom 0.3*(((v_site*15485863)%89)/88-0.5)
+variable vz atom 0.3*(((v_site*32452843)%83)/82-0.5)
+velocity all set v_vx v_vy v_vz
+""" + pair(form)
+
+
+def pair(form: str) -> str:
+    return f"""
+neighbor 0.0075 bin
+neigh_modify delay 0 every 1 check yes
+pair_style granlab/hill moisture {MOIST[form]}
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+fix integrate all nve/sphere
+timestep 2e-7
+"""
+
+
+DUMP = "write_dump all custom {} id x y z fx fy fz tqx tqy tqz modify sort id format float %.17g\n"
+
+
+def lmp(workdir, deck: str, np_: int = 1) -> None:
+    (workdir / "in.lmp").write_text(deck)
+    cmd = [str(engine.mpich_bin("mpiexec")), "-n", str(np_), str(engine.lmp_binary()), "-in", "in.lmp",
+           "-screen", "none", "-nocite"]
+    proc = subprocess.run(cmd, cwd=workdir, env=engine.engine_env(), capture_output=True, text=True)
+    assert proc.returncode == 0, (workdir / "log.lammps").read_text()[-2000:]
+
+
+def dump(path) -> np.ndarray:
+    """Rows id x y z f t, in lattice-site order (the particles moved far less than a spacing)."""
+    rows = np.loadtxt(path, skiprows=9)
+    site = np.round((rows[:, 1:4] + 0.0203) / 0.0058) @ np.array([64.0, 8.0, 1.0])
+    return rows[np.argsort(site)]
+
+
+@pytest.mark.parametrize("form", sorted(MOIST))
+def test_one_and_two_ranks_give_the_same_forces(tmp_path, plugin, form):
+    deck = setup(plugin, form) + f"run {STEPS}\n" + DUMP.format("forces.dump")
+    for n in (1, 2):
+        (tmp_path / str(n)).mkdir()
+        lmp(tmp_path / str(n), deck, n)
+    one, two = dump(tmp_path / "1" / "forces.dump"), dump(tmp_path / "2" / "forces.dump")
+    assert len(one) == 512
+    # same physics, different summation order: agreement to rounding grown over the run
+    scale = np.abs(one[:, 4:7]).max()
+    assert scale > 1.0
+    np.testing.assert_allclose(two[:, 1:4], one[:, 1:4], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(two[:, 4:7], one[:, 4:7], rtol=0, atol=1e-8 * scale)
+    assert "granlab/hill: moisture" in (tmp_path / "2" / "log.lammps").read_text()
+
+
+def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path, plugin):
+    (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
+    lmp(tmp_path / "a", setup(plugin, "suction") + f"run {STEPS}\nwrite_restart ../half.restart\n"
+        f"run {STEPS}\n" + DUMP.format("forces.dump"))
+    lmp(tmp_path / "b", f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+comm_modify vel yes
+plugin load {plugin}
+read_restart ../half.restart
+""" + pair("suction") + f"run {STEPS}\n" + DUMP.format("forces.dump"))
+    a, b = dump(tmp_path / "a" / "forces.dump"), dump(tmp_path / "b" / "forces.dump")
+    scale = np.abs(a[:, 4:7]).max()
+    np.testing.assert_allclose(b[:, 4:7], a[:, 4:7], rtol=0, atol=1e-8 * scale)
+    # without the restored tangential history the forces would differ far more
+    log = (tmp_path / "b" / "log.lammps").read_text()
+    assert "granlab/hill: moisture suction" in log and "tau 80500 Pa" in log
