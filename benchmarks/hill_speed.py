@@ -18,7 +18,8 @@ import tempfile
 from pathlib import Path
 
 from granlab import engine
-from granlab.config import load_config, with_overrides, as_dict
+from granlab.config import as_dict, load_config, with_overrides
+from granlab.decks import preamble
 from granlab.plugin import plugin_path
 from granlab.stages import Scene
 
@@ -34,15 +35,7 @@ VARIANTS = {
 
 def deck(scene: Scene, restart: Path, steps: int) -> str:
     c = scene.common
-    return f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-processors * * 1
-plugin load {plugin_path()}
-read_restart {restart}
+    return preamble(str(plugin_path())) + f"""read_restart {restart}
 timestep {c['dt']!r}
 neighbor {c['skin']!r} bin
 neigh_modify delay 0 every 1 check yes

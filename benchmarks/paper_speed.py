@@ -26,20 +26,14 @@ import shutil
 
 from granlab import engine
 from granlab.config import load_config
+from granlab.decks import preamble
 from granlab.runs import resolve_config, stage
 from granlab.stages import Scene
 
 
 def bare_deck(scene: Scene, read: str, steps: int) -> str:
     c = scene.common
-    return f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-processors * * 1
-{read}
+    return preamble() + f"""{read}
 timestep {c['dt']!r}
 neighbor {c['skin']!r} bin
 neigh_modify delay 0 every 1 check yes

@@ -176,3 +176,23 @@ def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
     end = parse_events(tmp_path)[0]
     assert end["reason"] == "settled"
     assert end["t_end_s"] < 0.1  # the thrown particle lands after about 0.2 s
+
+
+def test_a_moist_chain_shares_the_dry_drop_and_runs_granlab_hill(tiny_run, tmp_path):
+    # moisture off in the drop, on from compaction (report 4.2, DESIGN 2): a Model III run reuses
+    # the dry run's drop as it is
+    rundir, _ = tiny_run
+    moist = tmp_path / "moist"
+    moist.mkdir()
+    shutil.copytree(rundir / "lwd-drop", moist / "lwd-drop")
+    sets = ["--set", "moisture.model=hybrid", "--set", "moisture.tau_kpa=250", "--set", "moisture.friction_fines=0.3"]
+    proc = granlab_cli("run", "lwd", "--run", str(moist), "--config", str(TINY), *sets)
+    assert proc.returncode == 0, proc.stderr
+    assert "lwd-drop: complete, skipped" in proc.stdout + proc.stderr
+    deck = (moist / "lwd-compact" / "deck.lmp").read_text()
+    assert "pair_style      granlab/hill moisture suction 250000.0" in deck and " 0.07 0.3\n" in deck
+    assert "granlab/hill: moisture suction" in (moist / "lwd-load" / "log.lammps").read_text()
+    man = json.loads((moist / "lwd-compact" / "stage.json").read_text())
+    assert man["inputs"]["moisture"]["tau_kpa"] == 250.0
+    dry, wet = (json.loads((d / "summary.json").read_text()) for d in (rundir, moist))
+    assert wet["delta_um"] > 0 and wet["delta_um"] != dry["delta_um"]

@@ -9,6 +9,7 @@ import pytest
 
 from granlab import moisture
 from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
+from granlab.decks import preamble
 from conftest import run_lammps
 
 GRANITE = Material(29e9, 0.15, 2650.0)
@@ -26,16 +27,9 @@ FORMS = {
 
 
 def header(plugin: str, skin: float = 8e-3) -> str:
-    return f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
+    return preamble(plugin) + f"""
 region box block -0.05 0.05 -0.5 3.0 -0.05 0.05
 create_box 1 box
-plugin load {plugin}
 neighbor {skin} bin
 neigh_modify delay 0 every 1 check yes
 timestep 1e-7

@@ -9,6 +9,7 @@ import pytest
 
 from granlab import engine
 from granlab.contact import Material, effective_modulus, effective_shear_modulus
+from granlab.decks import preamble
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
@@ -19,15 +20,7 @@ STEPS = 100
 def setup(plugin: str, form: str) -> str:
     """A block of 512 polydisperse spheres, some touching, some within moisture reach, moving at
     random, moisture on."""
-    return f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-processors * * 1
-plugin load {plugin}
+    return preamble(plugin) + f"""
 region box block -0.03 0.03 -0.03 0.03 -0.03 0.03
 create_box 1 box
 lattice sc 0.0058 origin 0.5 0.5 0.5
@@ -95,16 +88,8 @@ def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
     lmp(tmp_path / "a", setup(plugin, "suction") + f"run {STEPS}\nwrite_restart ../half.restart\n"
         f"run {STEPS}\n" + DUMP.format("forces.dump"))
-    lmp(tmp_path / "b", f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-plugin load {plugin}
-read_restart ../half.restart
-""" + pair("suction") + f"run {STEPS}\n" + DUMP.format("forces.dump"))
+    lmp(tmp_path / "b", preamble(plugin) + "read_restart ../half.restart\n" + pair("suction") + f"run {STEPS}\n"
+        + DUMP.format("forces.dump"))
     a, b = dump(tmp_path / "a" / "forces.dump"), dump(tmp_path / "b" / "forces.dump")
     scale = np.abs(a[:, 4:7]).max()
     np.testing.assert_allclose(b[:, 4:7], a[:, 4:7], rtol=0, atol=1e-8 * scale)

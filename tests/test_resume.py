@@ -13,21 +13,26 @@ import time
 from conftest import TINY_DCP
 
 
+def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:
+    """Start cmd, kill -9 its process group linger_s after a file matching pattern appears."""
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 300
+        while not glob.glob(pattern):
+            assert proc.poll() is None and time.time() < deadline
+            time.sleep(0.05)
+        time.sleep(linger_s)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
 def test_killed_compaction_resumes_after_its_last_completed_impact(tmp_path):
     run = tmp_path / "run"
     subprocess.run([sys.executable, "-m", "granlab", "stage", "dcp-drop", "--run", str(run), "--config",
                     str(TINY_DCP)], check=True, capture_output=True)
     cmd = [sys.executable, "-m", "granlab", "stage", "dcp-compact", "--run", str(run)]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.time() + 300
-        while not glob.glob(f"{run}/.dcp-compact.*/impact_1.restart"):
-            assert proc.poll() is None and time.time() < deadline
-            time.sleep(0.1)
-        time.sleep(0.3)  # into the second impact
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    kill_after(cmd, f"{run}/.dcp-compact.*/impact_1.restart", 0.3)  # into the second impact
     assert not (run / "dcp-compact").exists()
     subprocess.run(cmd, check=True, capture_output=True)
     man = json.loads((run / "dcp-compact" / "stage.json").read_text())
@@ -44,17 +49,8 @@ def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
     run = tmp_path / "run"
     cmd = [sys.executable, "-m", "granlab", "stage", "dcp-drop", "--run", str(run), "--config", str(TINY_DCP),
            "--set", "numerics.checkpoint_interval_s=0.02", "--set", "drop.min_time_s=0.2"]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.time() + 300
-        while not glob.glob(f"{run}/.dcp-drop.*/checkpoint.json"):
-            assert proc.poll() is None and time.time() < deadline
-            time.sleep(0.05)
-        checkpoint = json.loads(open(glob.glob(f"{run}/.dcp-drop.*/checkpoint.json")[0]).read())
-        time.sleep(0.5)  # past the checkpoint
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    kill_after(cmd, f"{run}/.dcp-drop.*/checkpoint.json", 0.5)  # past the first checkpoint
+    checkpoint = json.loads(open(glob.glob(f"{run}/.dcp-drop.*/checkpoint.json")[0]).read())
     assert not (run / "dcp-drop").exists()
     subprocess.run(cmd, check=True, capture_output=True)
     man = json.loads((run / "dcp-drop" / "stage.json").read_text())

@@ -60,3 +60,9 @@ def environment() -> jinja2.Environment:
 
 def render(template: str, context: dict) -> str:
     return environment().get_template(template).render(**context)
+
+
+def preamble(plugin_path: str | None = None) -> str:
+    """The first lines of every granlab deck (SI units, spheres, newton off for the contact
+    histories, x-y decomposition), optionally loading the plugin: for benchmarks and tests."""
+    return render("preamble.lmp.j2", {"plugin_path": plugin_path})
