@@ -1,5 +1,5 @@
 """Moisture on the demo LWD scene (issue 4): Model III trends (report Figs. 57/58) against the
-seed-to-seed scatter, and pair granlab/hill against pair granular on the dry chain.
+seed-to-seed scatter (the dry law comparison is benchmarks/hill_vs_granular.py).
 
 Each seed gets one dry drop, shared by its members (copied into each member's run directory,
 so the chain skips it). Members run in parallel worker processes (--jobs). Prints one table:
@@ -22,7 +22,6 @@ from pathlib import Path
 SEEDS = (20140601, 20140602, 20140603)
 MEMBERS = {  # name: (--set overrides, seeds it runs on)
     "dry granular": ((), SEEDS[:1]),
-    "dry hill": (("contact.pair_style=hill",), SEEDS[:1]),
     "III mu 0.4 tau 250": (("moisture.model=hybrid", "moisture.tau_kpa=250", "moisture.friction_fines=0.4"), SEEDS),
     "III mu 0.4 tau 27.5": (("moisture.model=hybrid", "moisture.tau_kpa=27.5", "moisture.friction_fines=0.4"),
                             SEEDS[:1]),
@@ -35,20 +34,18 @@ def granlab(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "granlab", *args], check=True, capture_output=True, text=True)
 
 
-def drop(root: Path, seed: int, pair_style: str) -> Path:
-    base = root / f"drop-{seed}-{pair_style}"
+def drop(root: Path, seed: int) -> Path:
+    base = root / f"drop-{seed}-auto"
     if not (base / "lwd-drop" / "stage.json").exists():
-        granlab("stage", "lwd-drop", "--run", str(base), "--preset", "demo", "--set", f"numerics.seed={seed}",
-                "--set", f"contact.pair_style={pair_style}")
+        granlab("stage", "lwd-drop", "--run", str(base), "--preset", "demo", "--set", f"numerics.seed={seed}")
     return base / "lwd-drop"
 
 
 def member(root: Path, name: str, sets: tuple[str, ...], seed: int) -> dict:
     run = root / f"{name.replace(' ', '_')}-{seed}"
-    style = "hill" if "contact.pair_style=hill" in sets else "auto"
     if not (run / "lwd-drop").exists():
         run.mkdir(parents=True, exist_ok=True)
-        shutil.copytree(drop(root, seed, style), run / "lwd-drop")
+        shutil.copytree(drop(root, seed), run / "lwd-drop")
     started = time.time()
     args = ["run", "lwd", "--run", str(run), "--preset", "demo", "--set", f"numerics.seed={seed}"]
     for s in sets:
@@ -67,8 +64,7 @@ def main() -> None:
     a = ap.parse_args()
     a.run.mkdir(parents=True, exist_ok=True)
     for seed in SEEDS:  # the drops first (shared), then the members
-        drop(a.run, seed, "auto")
-    drop(a.run, SEEDS[0], "hill")
+        drop(a.run, seed)
     work = [(name, sets, seed) for name, (sets, seeds) in MEMBERS.items() for seed in seeds]
     with ThreadPoolExecutor(a.jobs) as pool:
         rows = list(pool.map(lambda w: member(a.run, *w), work))

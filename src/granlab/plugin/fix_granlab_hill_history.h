@@ -20,7 +20,7 @@ namespace LAMMPS_NS {
 
 class FixGranlabHillHistory : public Fix {
  public:
-  static constexpr int MAXSLOTS = 32;
+  static constexpr int MAXSLOTS = 64;    // a 12 mm particle among 3 mm ones touches ~50
   static constexpr int SLOT = 5;    // tag, step, overlap x, y, z
   static constexpr int WIDTH = 1 + SLOT * MAXSLOTS;
 

@@ -28,7 +28,7 @@ using namespace LAMMPS_NS;
 static const char *const FORMS[] = {"none", "exponential", "suction", "bridge"};
 
 PairGranlabHill::PairGranlabHill(LAMMPS *lmp) :
-    Pair(lmp), moisture(NONE), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
+    Pair(lmp), moisture(NONE), coulomb_absolute(0), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
     gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), maxrad(0.0), history(nullptr)
 {
   single_enable = 1;
@@ -67,30 +67,47 @@ void PairGranlabHill::allocate()
 void PairGranlabHill::settings(int narg, char **arg)
 {
   moisture = NONE;
-  if (narg == 0) return;
-  if (strcmp(arg[0], "moisture") != 0 || narg < 2)
-    error->all(FLERR, "pair granlab/hill: expected 'moisture none | exponential Fmax Rm Scr | suction tau | "
-               "bridge V theta gamma'");
-  const std::string form = arg[1];
+  coulomb_absolute = 0;
   auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
-  if (form == "none" && narg == 2) {
-    moisture = NONE;
-  } else if (form == "exponential" && narg == 5) {
-    moisture = EXPONENTIAL;
-    fmax = num(2), rm = num(3), scr = num(4);
-    if (fmax < 0.0 || rm <= 0.0 || scr < 0.0)
-      error->all(FLERR, "pair granlab/hill: exponential moisture needs Fmax >= 0, Rm > 0, Scr >= 0");
-  } else if (form == "suction" && narg == 3) {
-    moisture = SUCTION;
-    tau = num(2);
-    if (tau < 0.0) error->all(FLERR, "pair granlab/hill: suction tau must be >= 0 (Pa)");
-  } else if (form == "bridge" && narg == 5) {
-    moisture = BRIDGE;
-    volume = num(2), theta = num(3), gamma = num(4);
-    if (volume <= 0.0 || theta < 0.0 || theta >= 0.5 * M_PI || gamma < 0.0)
-      error->all(FLERR, "pair granlab/hill: bridge needs V > 0 (m3), 0 <= theta < pi/2 (rad), gamma >= 0 (N/m)");
-  } else {
-    error->all(FLERR, "pair granlab/hill: unknown or incomplete moisture form '{}'", form);
+  int iarg = 0;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "coulomb" && iarg + 1 < narg) {
+      const std::string how = arg[iarg + 1];
+      if (how != "signed" && how != "absolute")
+        error->all(FLERR, "pair granlab/hill: coulomb must be 'signed' (memo eq. 11) or 'absolute'");
+      coulomb_absolute = how == "absolute";
+      iarg += 2;
+      continue;
+    }
+    if (key != "moisture" || iarg + 1 >= narg)
+      error->all(FLERR, "pair granlab/hill: expected 'moisture none | exponential Fmax Rm Scr | suction tau | "
+                 "bridge V theta gamma' and/or 'coulomb signed | absolute'");
+    const std::string form = arg[iarg + 1];
+    const int left = narg - iarg - 2;
+    if (form == "none") {
+      moisture = NONE;
+      iarg += 2;
+    } else if (form == "exponential" && left >= 3) {
+      moisture = EXPONENTIAL;
+      fmax = num(iarg + 2), rm = num(iarg + 3), scr = num(iarg + 4);
+      if (fmax < 0.0 || rm <= 0.0 || scr < 0.0)
+        error->all(FLERR, "pair granlab/hill: exponential moisture needs Fmax >= 0, Rm > 0, Scr >= 0");
+      iarg += 5;
+    } else if (form == "suction" && left >= 1) {
+      moisture = SUCTION;
+      tau = num(iarg + 2);
+      if (tau < 0.0) error->all(FLERR, "pair granlab/hill: suction tau must be >= 0 (Pa)");
+      iarg += 3;
+    } else if (form == "bridge" && left >= 3) {
+      moisture = BRIDGE;
+      volume = num(iarg + 2), theta = num(iarg + 3), gamma = num(iarg + 4);
+      if (volume <= 0.0 || theta < 0.0 || theta >= 0.5 * M_PI || gamma < 0.0)
+        error->all(FLERR, "pair granlab/hill: bridge needs V > 0 (m3), 0 <= theta < pi/2 (rad), gamma >= 0 (N/m)");
+      iarg += 5;
+    } else {
+      error->all(FLERR, "pair granlab/hill: unknown or incomplete moisture form '{}'", form);
+    }
   }
 }
 
@@ -140,10 +157,15 @@ void PairGranlabHill::init_style()
   if (!history) error->all(FLERR, "pair granlab/hill: cannot create its history fix");
   history->set_trigger(reach > 0.0 ? 0.5 * (neighbor->skin - reach) : 0.0);
 
-  if (comm->me == 0)
-    utils::logmesg(lmp, "granlab/hill: moisture {} (Fmax {} N, Rm {} m, Scr {} m, tau {} Pa, V {} m3, "
-                   "theta {} rad, gamma {} N/m); reach {} m beyond contact, skin {} m\n",
-                   FORMS[moisture], fmax, rm, scr, tau, volume, theta, gamma, reach, neighbor->skin);
+  if (comm->me == 0) {
+    std::string form;
+    if (moisture == EXPONENTIAL) form = fmt::format(" Fmax {} N, Rm {} m, Scr {} m", fmax, rm, scr);
+    if (moisture == SUCTION) form = fmt::format(" tau {} Pa (Fmax = tau pi R0^2, decay R0)", tau);
+    if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
+    utils::logmesg(lmp, "granlab/hill: moisture {}{}; reach {} m beyond contact, neighbour skin {} m; "
+                   "Coulomb limit on the {} normal force\n", FORMS[moisture], form, reach, neighbor->skin,
+                   coulomb_absolute ? "absolute" : "signed net");
+  }
 }
 
 double PairGranlabHill::init_one(int i, int j)
@@ -301,7 +323,9 @@ void PairGranlabHill::compute(int eflag, int vflag)
         }
       }
       // memo eq. 11: trial force, then stick (increment) or slide (spring at the limit)
-      const double ftmax = fn > 0.0 ? mu[itype][jtype] * fn : 0.0;
+      // memo eq. 11: mu times the net normal force, none in tension ('coulomb absolute': mu |Fn|,
+      // as LAMMPS granular, for comparisons)
+      const double ftmax = coulomb_absolute ? mu[itype][jtype] * fabs(fn) : (fn > 0.0 ? mu[itype][jtype] * fn : 0.0);
       const double ks = kt * sd, gs = gt * qd;
       const double tx = -ks * xi[0] - gs * vtx, ty = -ks * xi[1] - gs * vty, tz = -ks * xi[2] - gs * vtz;
       const double tmag = sqrt(tx * tx + ty * ty + tz * tz);
