@@ -1,0 +1,358 @@
+"""Many-body part of granlab's reference kernel (DESIGN 6): spheres with translation and
+rotation, the container's base and cylinder, discs moving vertically with mass and a load
+(lid, plate, surcharge), gravity; velocity Verlet (as LAMMPS nve/sphere) or the fourth-order
+Runge-Kutta integrator DEMP-3D used (report 9.5.2).
+
+Written from DESIGN 2 and the memo (report Appendix D), vectorised with numpy, not from LAMMPS:
+Hertz normal force with Tsuji damping d^(1/4) (alpha taken directly); Mindlin tangential force
+on the effective tangential overlap xi, rotated with the contact plane and the pair's mean spin
+about the normal (memo eq. 2), incremented while sticking, set to the limit in the trial-force
+direction when sliding, zeroed when the contact opens (eq. 11-12); Coulomb limit mu Fn on the
+net normal force after the moisture attraction, 0 in tension; contact point mid-way in the
+overlap (eq. 1). Flat walls count as infinite radius and mass (R_eff, m_eff of the particle).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .. import moisture as moist
+from .cells import candidate_pairs
+
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Law:
+    """One kind of contact (particle-particle or particle-wall): memo eqs. 14-16 inputs."""
+
+    e_eff: float
+    g_eff: float
+    alpha: float
+    mu: float
+
+
+@dataclass(frozen=True)
+class Moisture:
+    """The moisture attraction between particles (DESIGN 2), s = half the surface gap."""
+
+    form: str = "none"          # none | exponential | suction | bridge
+    fmax: float = 0.0
+    rm: float = 1.0
+    scr: float = 0.0
+    tau: float = 0.0
+    volume: float = 0.0
+    theta: float = 0.0
+    gamma: float = 0.0
+
+    def reach(self, rmax: float) -> float:
+        """Largest full surface gap with attraction."""
+        return {"exponential": 2.0 * self.scr, "suction": rmax,
+                "bridge": moist.rupture_gap(self.volume, self.theta) if self.volume else 0.0}.get(self.form, 0.0)
+
+    def force(self, s: np.ndarray, ri: np.ndarray, rj: np.ndarray) -> np.ndarray:
+        if self.form == "exponential":
+            return np.where(s < 0.0, self.fmax, np.where(s < self.scr, self.fmax * np.exp(-s / self.rm), 0.0))
+        if self.form == "suction":
+            r0 = 0.5 * (ri + rj)
+            f0 = self.tau * math.pi * r0 * r0
+            return np.where(s < 0.0, f0, np.where(2.0 * s < r0, f0 * np.exp(-np.maximum(s, 0.0) / r0), 0.0))
+        if self.form == "bridge":
+            return np.array([moist.bridge_force(a, b, c, self.volume, self.theta, self.gamma)
+                             for a, b, c in zip(s, ri, rj)])
+        return np.zeros_like(s)
+
+
+@dataclass
+class Disc:
+    """A rigid disc moving vertically (lid, plate, surcharge): its bottom face at z, radius R."""
+
+    radius: float
+    mass: float
+    z: float
+    vz: float = 0.0
+    load: Callable[[float], float] = lambda t: 0.0   # downward applied force (N) at time t
+    force: float = 0.0                                 # contact force on the disc (N, + up)
+
+
+@dataclass
+class Bed:
+    """The particles' state (SI)."""
+
+    x: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    r: np.ndarray
+    m: np.ndarray
+
+    @property
+    def inertia(self) -> np.ndarray:
+        return 0.4 * self.m * self.r**2
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.cross(a, b)
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", a, b)
+
+
+def rotate_history(xi: np.ndarray, n: np.ndarray, spin: np.ndarray, dt: float) -> np.ndarray:
+    """xi turned with the mean spin about the normal and projected into the contact plane, its
+    length kept (memo eq. 2)."""
+    if len(xi) == 0:
+        return xi
+    length = np.linalg.norm(xi, axis=1)
+    p = xi + (spin * dt)[:, None] * cross(n, xi)
+    p -= dot(p, n)[:, None] * n
+    plen = np.linalg.norm(p, axis=1)
+    scale = np.divide(length, plen, out=np.zeros_like(length), where=plen > 0.0)
+    return p * scale[:, None]
+
+
+def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt):
+    """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12)."""
+    sd = np.sqrt(delta)
+    qd = np.sqrt(sd)
+    kn = 4.0 / 3.0 * np.sqrt(reff) * law.e_eff
+    kt = 8.0 * np.sqrt(reff) * law.g_eff
+    gn, gt = law.alpha * np.sqrt(meff * kn), law.alpha * np.sqrt(meff * kt)
+    fn = kn * delta * sd - gn * qd * vn - fm
+    ftmax = np.where(fn > 0.0, law.mu * fn, 0.0)
+    ks, gs = (kt * sd)[:, None], (gt * qd)[:, None]
+    trial = -ks * xi - gs * vt
+    tmag = np.linalg.norm(trial, axis=1)
+    stick = tmag <= ftmax
+    slide_dir = np.divide(trial, tmag[:, None], out=np.zeros_like(trial), where=tmag[:, None] > 0.0)
+    xi_new = np.where(stick[:, None], xi + vt * dt, -(ftmax[:, None] / ks) * slide_dir)
+    ft = -ks * xi_new - gs * vt
+    fmag = np.linalg.norm(ft, axis=1)
+    cap = np.divide(ftmax, fmag, out=np.zeros_like(fmag), where=fmag > 0.0)
+    ft = np.where((fmag > ftmax)[:, None], ft * cap[:, None], ft)
+    return fn, ft, xi_new
+
+
+@dataclass
+class Kernel:
+    """Particles in a cylinder (radius rc; rc = 0: no cylinder) on a base at z = 0, with discs."""
+
+    bed: Bed
+    pp: Law
+    pw: Law
+    dt: float
+    rc: float = 0.0
+    base: bool = True
+    discs: list[Disc] = field(default_factory=list)
+    moisture: Moisture = field(default_factory=Moisture)
+    gravity: float = GRAVITY
+    integrator: str = "verlet"      # verlet | rk4
+    time: float = 0.0
+    skin: float = 0.0
+
+    def __post_init__(self) -> None:
+        n = len(self.bed.r)
+        self.skin = self.skin or 0.2 * float(self.bed.r.min())
+        self.reach = self.moisture.reach(float(self.bed.r.max()))
+        self.keys = np.empty(0, dtype=np.int64)       # pair history: sorted i * n + j (i < j)
+        self.xi = np.empty((0, 3))
+        self.wall_xi = {name: np.zeros((n, 3)) for name in self.walls()}
+        self.rebuild(self.bed.x)
+        self.f, self.tq, self.disc_f = self.forces(self.bed.x, self.bed.v, self.bed.w, self.disc_state(), commit=False)
+
+    def walls(self) -> list[str]:
+        return (["base"] if self.base else []) + (["cylinder"] if self.rc else []) + \
+            [f"disc{k}" for k in range(len(self.discs))]
+
+    def disc_state(self) -> np.ndarray:
+        return np.array([[d.z, d.vz] for d in self.discs]).reshape(-1, 2)
+
+    # ---- neighbour list: candidate pairs within skin + moisture reach, rebuilt on motion ----
+
+    def rebuild(self, x: np.ndarray) -> None:
+        self.pi, self.pj = candidate_pairs(x, self.bed.r, self.skin + self.reach)
+        self.x_built = x.copy()
+
+    def maybe_rebuild(self, x: np.ndarray) -> None:
+        if np.max(np.linalg.norm(x - self.x_built, axis=1), initial=0.0) > 0.5 * self.skin:
+            self.rebuild(x)
+
+    # ---- forces ---------------------------------------------------------------------------
+
+    def pair_forces(self, x, v, w, f, tq, commit: bool) -> None:
+        b = self.bed
+        i, j = self.pi, self.pj
+        d = x[i] - x[j]
+        dist = np.linalg.norm(d, axis=1)
+        ri, rj = b.r[i], b.r[j]
+        delta = ri + rj - dist
+        near = delta > -self.reach if self.moisture.form != "none" else delta > 0.0
+        i, j, d, dist, ri, rj, delta = i[near], j[near], d[near], dist[near], ri[near], rj[near], delta[near]
+        n = d / dist[:, None]                                      # from j to i
+        fm = self.moisture.force(-0.5 * delta, ri, rj) if self.moisture.form != "none" else np.zeros_like(delta)
+        apart = delta <= 0.0
+        fc = np.zeros_like(d)
+        fc[apart] = -fm[apart, None] * n[apart]                    # attraction only
+        c = ~apart
+        keys = i[c] * len(b.r) + j[c]
+        xi = self.lookup(keys)
+        ic, jc, nc, dc = i[c], j[c], n[c], delta[c]
+        ai, aj = ri[c] - 0.5 * dc, rj[c] - 0.5 * dc
+        wsum = ai[:, None] * w[ic] + aj[:, None] * w[jc]
+        vr = v[ic] - v[jc] - cross(wsum, nc)
+        vn = dot(vr, nc)
+        vt = vr - vn[:, None] * nc
+        spin = 0.5 * dot(w[ic] + w[jc], nc)
+        xi = rotate_history(xi, nc, spin, self.dt)
+        reff = ri[c] * rj[c] / (ri[c] + rj[c])
+        meff = b.m[ic] * b.m[jc] / (b.m[ic] + b.m[jc])
+        fn, ft, xi_new = contact_forces(self.pp, reff, meff, dc, vn, vt, xi, fm[c], self.dt)
+        fc[c] = fn[:, None] * nc + ft
+        if commit:
+            self.keys, self.xi = keys, xi_new
+            order = np.argsort(self.keys)
+            self.keys, self.xi = self.keys[order], self.xi[order]
+        np.add.at(f, i, fc)
+        np.add.at(f, j, -fc)
+        arm_t = cross(nc, ft)
+        np.add.at(tq, ic, -ai[:, None] * arm_t)
+        np.add.at(tq, jc, -aj[:, None] * arm_t)
+
+    def lookup(self, keys: np.ndarray) -> np.ndarray:
+        xi = np.zeros((len(keys), 3))
+        if len(self.keys) and len(keys):
+            pos = np.searchsorted(self.keys, keys)
+            pos = np.minimum(pos, len(self.keys) - 1)
+            hit = self.keys[pos] == keys
+            xi[hit] = self.xi[pos[hit]]
+        return xi
+
+    def wall_contacts(self, name: str, x: np.ndarray, discs: np.ndarray):
+        """Particles touching a wall: their indices, overlap, normal (wall -> particle) and the
+        wall's vertical velocity."""
+        r = self.bed.r
+        if name == "base":
+            delta = r - x[:, 2]
+            n = np.tile([0.0, 0.0, 1.0], (len(r), 1))
+            vwall = np.zeros(len(r))
+        elif name == "cylinder":
+            rho = np.hypot(x[:, 0], x[:, 1])
+            delta = rho + r - self.rc
+            n = -np.column_stack([x[:, 0], x[:, 1], np.zeros(len(r))]) / np.maximum(rho, 1e-300)[:, None]
+            vwall = np.zeros(len(r))
+        else:
+            k = int(name[4:])
+            z, vz = discs[k]
+            rho = np.hypot(x[:, 0], x[:, 1])
+            delta = np.where(rho <= self.discs[k].radius, x[:, 2] + r - z, -1.0)
+            n = np.tile([0.0, 0.0, -1.0], (len(r), 1))
+            vwall = np.full(len(r), vz)
+        idx = np.nonzero(delta > 0.0)[0]
+        return idx, delta[idx], n[idx], vwall[idx]
+
+    def wall_forces(self, x, v, w, discs, f, tq, commit: bool) -> np.ndarray:
+        b = self.bed
+        disc_f = np.zeros(len(self.discs))
+        for name in self.walls():
+            idx, delta, n, vwall = self.wall_contacts(name, x, discs)
+            xi_all = self.wall_xi[name]
+            arm = b.r[idx] - 0.5 * delta
+            # the particle's surface against the wall's at the contact point (arm -arm n)
+            vr = v[idx] - cross(arm[:, None] * w[idx], n) - vwall[:, None] * np.array([0.0, 0.0, 1.0])
+            vn = dot(vr, n)
+            vt = vr - vn[:, None] * n
+            xi = rotate_history(xi_all[idx], n, 0.5 * dot(w[idx], n), self.dt)
+            fn, ft, xi_new = contact_forces(self.pw, b.r[idx], b.m[idx], delta, vn, vt, xi, np.zeros_like(delta),
+                                            self.dt)
+            fc = fn[:, None] * n + ft
+            if commit:
+                fresh = np.zeros_like(xi_all)
+                fresh[idx] = xi_new
+                self.wall_xi[name] = fresh
+            np.add.at(f, idx, fc)
+            np.add.at(tq, idx, -arm[:, None] * cross(n, ft))
+            if name.startswith("disc"):
+                disc_f[int(name[4:])] = -fc[:, 2].sum()
+        return disc_f
+
+    def forces(self, x, v, w, discs, commit: bool):
+        b = self.bed
+        f = np.zeros_like(x)
+        f[:, 2] -= b.m * self.gravity
+        tq = np.zeros_like(x)
+        self.pair_forces(x, v, w, f, tq, commit)
+        disc_f = self.wall_forces(x, v, w, discs, f, tq, commit)
+        return f, tq, disc_f
+
+    def disc_acceleration(self, disc_f: np.ndarray, t: float) -> np.ndarray:
+        return np.array([(fd - d.load(t)) / d.mass - self.gravity for d, fd in zip(self.discs, disc_f)])
+
+    # ---- integration ----------------------------------------------------------------------
+
+    def step(self) -> None:
+        if self.integrator == "rk4":
+            self.rk4_step()
+        else:
+            self.verlet_step()
+        for k, d in enumerate(self.discs):
+            d.force = float(self.disc_f[k])
+
+    def verlet_step(self) -> None:
+        """Velocity Verlet, forces from the new positions and half-step velocities (as LAMMPS)."""
+        b, dt = self.bed, self.dt
+        inertia = b.inertia
+        discs = self.disc_state()
+        acc_d = self.disc_acceleration(self.disc_f, self.time)
+        b.v += 0.5 * dt * self.f / b.m[:, None]
+        b.w += 0.5 * dt * self.tq / inertia[:, None]
+        b.x += dt * b.v
+        discs[:, 1] += 0.5 * dt * acc_d
+        discs[:, 0] += dt * discs[:, 1]
+        self.time += dt
+        self.maybe_rebuild(b.x)
+        self.f, self.tq, self.disc_f = self.forces(b.x, b.v, b.w, discs, commit=True)
+        b.v += 0.5 * dt * self.f / b.m[:, None]
+        b.w += 0.5 * dt * self.tq / inertia[:, None]
+        discs[:, 1] += 0.5 * dt * self.disc_acceleration(self.disc_f, self.time)
+        self.set_discs(discs)
+
+    def rk4_step(self) -> None:
+        """Classical RK4 on (x, v, w, discs); the tangential overlaps advance once per step, from
+        the state at its end (the memo's incremental rule is not a differential equation)."""
+        b, dt, t0 = self.bed, self.dt, self.time
+        inertia = b.inertia
+        y0 = (b.x.copy(), b.v.copy(), b.w.copy(), self.disc_state())
+
+        def deriv(y, t):
+            x, v, w, discs = y
+            f, tq, disc_f = self.forces(x, v, w, discs, commit=False)
+            acc_d = self.disc_acceleration(disc_f, t)
+            return v, f / b.m[:, None], tq / inertia[:, None], np.column_stack([discs[:, 1], acc_d])
+
+        def shift(y, k, h):
+            return tuple(a + h * da for a, da in zip(y, k))
+
+        self.maybe_rebuild(b.x)
+        k1 = deriv(y0, t0)
+        k2 = deriv(shift(y0, k1, 0.5 * dt), t0 + 0.5 * dt)
+        k3 = deriv(shift(y0, k2, 0.5 * dt), t0 + 0.5 * dt)
+        k4 = deriv(shift(y0, k3, dt), t0 + dt)
+        y1 = tuple(a + dt / 6.0 * (p + 2.0 * q + 2.0 * r + s) for a, p, q, r, s in zip(y0, k1, k2, k3, k4))
+        b.x[:], b.v[:], b.w[:] = y1[0], y1[1], y1[2]
+        self.time = t0 + dt
+        self.f, self.tq, self.disc_f = self.forces(b.x, b.v, b.w, y1[3], commit=True)
+        self.set_discs(y1[3])
+
+    def set_discs(self, discs: np.ndarray) -> None:
+        for d, (z, vz) in zip(self.discs, discs):
+            d.z, d.vz = float(z), float(vz)
+
+    def run(self, seconds: float, every: int = 0, sample: Callable[["Kernel"], None] | None = None) -> None:
+        for k in range(int(round(seconds / self.dt))):
+            self.step()
+            if sample and every and k % every == 0:
+                sample(self)
