@@ -1,7 +1,7 @@
 """Cost per step of pair granlab/hill against pair granular on a compacted bed (issue 4).
 
 Reads a stage's final restart (default: the paper LWD bed after compaction, 14662 Class 5
-particles) and runs the same steps with: pair granular (dry), granlab/hill dry, and granlab/hill
+particles; one atom type per size class, as granlab's drops write them) and runs the same steps with: pair granular (dry), granlab/hill dry, and granlab/hill
 with each moisture form (Model III suction, the PFC exponential example, a liquid bridge). Same
 walls, nve/sphere, gravity, dt and skin (plus the moisture reach). Prints total and pair time
 per step (from the LAMMPS timer breakdown), the ratio to pair granular and the neighbour count.
@@ -17,11 +17,13 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from granlab import engine
 from granlab.config import as_dict, load_config, with_overrides
 from granlab.decks import preamble
 from granlab.plugin import plugin_path
-from granlab.stages import Scene
+from granlab.stages import Scene, size_class
 
 VARIANTS = {
     "granular (dry)": {"contact": {"pair_style": "granular"}},
@@ -33,14 +35,36 @@ VARIANTS = {
 }
 
 
-def deck(scene: Scene, restart: Path, steps: int) -> str:
+def typed_bed(restart: Path, nominal: tuple[float, ...], workdir: Path) -> Path:
+    """The restart's particles as a data file with one atom type per size class (as granlab's
+    drops now write them; older restarts have one type)."""
+    (workdir / "in.convert").write_text(preamble() + f"read_restart {restart}\nwrite_data bed.data nocoeff\n")
+    subprocess.run([str(engine.lmp_binary()), "-in", "in.convert", "-screen", "none", "-nocite"], cwd=workdir,
+                   env=engine.engine_env(), check=True)
+    lines = (workdir / "bed.data").read_text().splitlines()
+    out, section = [], ""
+    for line in lines:
+        parts = line.split()
+        if line.strip().endswith("atom types"):
+            line = f"{len(nominal)} atom types"
+        elif parts and parts[0] in ("Atoms", "Velocities"):
+            section = parts[0]
+        elif section == "Atoms" and len(parts) >= 7:
+            parts[1] = str(int(size_class(np.array([0.5 * float(parts[2])]), nominal)[0]))
+            line = " ".join(parts)
+        out.append(line)
+    (workdir / "typed.data").write_text("\n".join(out) + "\n")
+    return workdir / "typed.data"
+
+
+def deck(scene: Scene, bed: Path, steps: int) -> str:
     c = scene.common
-    return preamble(str(plugin_path())) + f"""read_restart {restart}
+    return preamble(str(plugin_path())) + f"""read_data {bed}
 timestep {c['dt']!r}
-neighbor {c['skin']!r} bin
+neighbor {c['skin']!r} {c.get('neighbor_style', 'bin')}
 neigh_modify delay 0 every 1 check yes
 pair_style {c['pair_style']}
-pair_coeff 1 1 {c['pair_args']}
+pair_coeff * * {c['pair_args']}
 fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
 fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
 fix integrate all nve/sphere
@@ -66,18 +90,26 @@ def main() -> None:
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--test", default="lwd")
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--neighbor", default=None, choices=["bin", "multi"], help="override the neighbour style")
+    ap.add_argument("--only", nargs="*", default=None, metavar="WORD",
+                    help="run only the variants whose name holds one of these words")
     a = ap.parse_args()
     base, _ = load_config(a.test, a.preset)
-    restart = a.restart.resolve()
+    keep = tempfile.TemporaryDirectory()
+    bed = typed_bed(a.restart.resolve(), base.mixture.radii_m, Path(keep.name))
     rows = []
     for name, change in VARIANTS.items():
+        if a.only and name != "granular (dry)" and not any(w in name for w in a.only):
+            continue
         data = as_dict(base)
         for section, keys in change.items():
             data[section] = dict(data[section], **keys)
         cfg, _ = with_overrides(a.test, data)
         scene = Scene(cfg, moist=True)
+        if a.neighbor:
+            scene.common["neighbor_style"] = a.neighbor
         with tempfile.TemporaryDirectory() as tmp:
-            (Path(tmp) / "in.lmp").write_text(deck(scene, restart, a.steps))
+            (Path(tmp) / "in.lmp").write_text(deck(scene, bed, a.steps))
             subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=tmp,
                            env=engine.engine_env(), check=True)
             loop, pair, neigh = timings((Path(tmp) / "log.lammps").read_text())

@@ -38,7 +38,7 @@ timestep {c['dt']!r}
 neighbor {c['skin']!r} bin
 neigh_modify delay 0 every 1 check yes
 pair_style granular
-pair_coeff 1 1 {c['pair_args']}
+pair_coeff * * {c['pair_args']}
 fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
 fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
 fix integrate all nve/sphere

@@ -8,7 +8,8 @@ from .config import DcpConfig
 from .contact import effective_modulus
 from .numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
 from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, chain_timestep,
-                     compact_phases, compact_results, drop_phases, drop_summary, register, triangle)
+                     compact_phases, compact_results, drop_phases, drop_results, drop_summary, register,
+                     triangle)
 
 SURCHARGE_ROLES = {"surcharge_z": 1, "surcharge_vz": 2}
 CONE_ROLES = {"cone_z": 1, "cone_vz": 2, "cone_force": 3, "load_work": 10}
@@ -174,7 +175,7 @@ def summary(res: dict, cfg: DcpConfig) -> dict:
 
 CHAIN = ["dcp-drop", "dcp-compact", "dcp-cone", "dcp-load"]
 register(
-    Stage("dcp-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2"),
+    Stage("dcp-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("dcp-compact", "dcp-drop", BASE_SECTIONS + ("moisture", "surcharge"), compact_phases_dcp,
           bodies_at_end=compact_at_end, results=compact_results_dcp),
     Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("moisture", "surcharge", "cone"), cone_phases,

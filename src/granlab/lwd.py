@@ -6,7 +6,7 @@ from . import analysis
 from .config import LwdConfig
 from .numerics import free_fall_time
 from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_phases, compact_results,
-                     drop_phases, drop_summary, register, triangle)
+                     drop_phases, drop_results, drop_summary, register, triangle)
 
 
 def plate(scene: Scene, z: str) -> dict:
@@ -81,7 +81,7 @@ def summary(res: dict, cfg: LwdConfig) -> dict:
 
 CHAIN = ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]
 register(
-    Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2"),
+    Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("moisture", "compact"), compact_phases, results=compact_results),
     Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("moisture", "compact", "plate"), plate_phases,
           bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m),

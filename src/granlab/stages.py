@@ -89,6 +89,7 @@ class Scene:
     cfg: ChainConfig
     timestep: TimestepChoice | None = None
     moist: bool = False                  # moisture on (every stage after the dry drop)
+    atom_types: int = 0                  # of the dropped bed (0: one per size class, as a new drop)
     bed: Callable[[], tuple] | None = None   # (radii, positions) of the dropped bed, for Model I
     dt: float = 0.0
     common: dict = field(default_factory=dict)
@@ -108,7 +109,10 @@ class Scene:
         self.common = {
             "granlab_version": __version__,
             "dt": self.dt,
-            "skin": (n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m) + reach,
+            # a bed of one size class has one atom type: granlab/hill then uses a size-based list
+            # and needs the moisture reach in the skin; with several, per-type cut-offs hold it
+            "skin": (n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m)
+                    + (reach if (self.atom_types or len(cfg.mixture.radii_m)) == 1 else 0.0),
             "pair_style": pair_style,
             "pair_args": pair_args,
             "moisture_note": self.moisture.note if self.moisture else "none (dry)",
@@ -247,6 +251,11 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
     phases.append(scene.phase(c.impacts + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
                               [FINAL_RESTART]))
     return phases
+
+
+def drop_results(cfg: ChainConfig, events: list[dict], history) -> dict:
+    """The dropped bed has one atom type per size class (older drops: one type)."""
+    return {"atom_types": len(cfg.mixture.radii_m)}
 
 
 def drop_summary(res: dict, test: str) -> dict:
@@ -441,13 +450,14 @@ def suspended_particles(cfg: ChainConfig, half_width: float) -> tuple[str, float
                 gap_m=0.05 * m.min_radius_m, speed_m_s=cfg.drop.initial_speed_m_s)
     rmax = m.max_radius_m
     zhi = 2.0 * s.column_height_m + 0.2
-    lines = [f"granlab suspended packing seed {cfg.numerics.seed} (SI units)", "",
-             f"{len(radii)} atoms", "1 atom types", "",
+    types = size_class(s.radius, m.radii_m)
+    lines = [f"granlab suspended packing seed {cfg.numerics.seed} (SI units; one atom type per size class)", "",
+             f"{len(radii)} atoms", f"{len(m.radii_m)} atom types", "",
              f"{-half_width!r} {half_width!r} xlo xhi", f"{-half_width!r} {half_width!r} ylo yhi",
              f"{-2.0 * rmax!r} {zhi!r} zlo zhi", "", "Atoms # sphere", ""]
     rho = cfg.particle.density_kg_m3
-    lines += [f"{i + 1} 1 {2.0 * r!r} {rho!r} {x!r} {y!r} {z!r}"
-              for i, (r, (x, y, z)) in enumerate(zip(s.radius.tolist(), s.position.tolist()))]
+    lines += [f"{i + 1} {t} {2.0 * r!r} {rho!r} {x!r} {y!r} {z!r}"
+              for i, (t, r, (x, y, z)) in enumerate(zip(types.tolist(), s.radius.tolist(), s.position.tolist()))]
     lines += ["", "Velocities", ""]
     lines += [f"{i + 1} {vx!r} {vy!r} {vz!r} 0 0 0" for i, (vx, vy, vz) in enumerate(s.velocity.tolist())]
     return "\n".join(lines) + "\n", s.column_height_m
@@ -473,11 +483,20 @@ def read_bed(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return rows[:, 1], rows[:, 2:5]
 
 
+def size_class(radius: np.ndarray, nominal: tuple[float, ...]) -> np.ndarray:
+    """Atom type of each particle: 1 + the index of the nearest nominal radius (mixture.radii_m).
+    Types let granlab/hill give each pair of classes its own neighbour cut-off (moisture reach)."""
+    r = np.asarray(nominal, dtype=float)
+    return 1 + np.argmin(np.abs(radius[:, None] / r[None, :] - 1.0), axis=1)
+
+
 def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> Scene:
     """The scene of a stage: its own time step (blows), moisture after the dry drop."""
-    drop = rundir / f"{stage.test}-drop" / BED_DUMP if rundir is not None else None
+    drop_dir = rundir / f"{stage.test}-drop" if rundir is not None else None
+    drop = manifest(drop_dir) if drop_dir is not None and stage.parent else None
     return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.parent is not None,
-                 bed=(lambda: read_bed(drop)) if drop is not None else None)
+                 atom_types=(drop or {}).get("results", {}).get("atom_types", 1) if drop else 0,
+                 bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None)
 
 
 def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -> dict:

@@ -6,6 +6,7 @@
 #include "atom.h"
 #include "error.h"
 #include "memory.h"
+#include "neigh_list.h"
 #include "neighbor.h"
 #include "update.h"
 
@@ -15,7 +16,8 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixGranlabHillHistory::FixGranlabHillHistory(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), slots(nullptr), xbuild(nullptr), trigger(0.0)
+    Fix(lmp, narg, arg), list(nullptr), slots(nullptr), xbuild(nullptr), trigger(0.0), aligned(nullptr),
+    touch(nullptr), first(nullptr), naligned(0), maxaligned(0), maxfirst(0), mapped(false), dirty(false)
 {
   restart_peratom = 1;
   force_reneighbor = 1;
@@ -33,16 +35,84 @@ FixGranlabHillHistory::~FixGranlabHillHistory()
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(slots);
   memory->destroy(xbuild);
+  memory->destroy(aligned);
+  memory->destroy(touch);
+  memory->destroy(first);
 }
 
 int FixGranlabHillHistory::setmask()
 {
-  return POST_INTEGRATE | POST_NEIGHBOR;
+  return PRE_EXCHANGE | POST_INTEGRATE | POST_NEIGHBOR;
 }
 
+// init() comes before every setup and before write_restart moves atoms between ranks: the
+// overlaps go to the slots while the list still matches the atoms
 void FixGranlabHillHistory::init()
 {
   next_reneighbor = -1;
+  ensure_packed();
+  mapped = false;
+}
+
+// ---- list-aligned overlaps <-> per-particle slots ---------------------------------------
+
+void FixGranlabHillHistory::add(int i, double tag, const double *xi, double sign)
+{
+  double *s = slots[i];
+  const int n = static_cast<int>(s[0]);
+  if (n == MAXSLOTS)
+    error->one(FLERR, "granlab/hill: a particle touches more than {} others at step {}; the bed is "
+               "overlapping badly (lower the time step)", MAXSLOTS, update->ntimestep);
+  double *slot = &s[1 + SLOT * n];
+  slot[0] = tag;
+  slot[1] = sign * xi[0], slot[2] = sign * xi[1], slot[3] = sign * xi[2];
+  s[0] = n + 1;
+}
+
+const double *FixGranlabHillHistory::find(int i, double tag) const
+{
+  const double *s = slots[i];
+  const int n = static_cast<int>(s[0]);
+  for (int k = 0; k < n; k++)
+    if (s[1 + SLOT * k] == tag) return &s[1 + SLOT * k + 1];
+  return nullptr;
+}
+
+// the touching pairs of the current list into the owned particles' slots
+void FixGranlabHillHistory::pack_slots()
+{
+  if (!mapped || !list) return;    // the slots are all there is (a restart, a fresh start)
+  const int nlocal = atom->nlocal;
+  tagint *tag = atom->tag;
+  for (int i = 0; i < nlocal; i++) slots[i][0] = 0.0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      if (!touched(i, jj)) continue;
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *xi = overlap(i, jj);
+      add(i, static_cast<double>(tag[j]), xi, 1.0);
+      if (j < nlocal) add(j, static_cast<double>(tag[i]), xi, -1.0);
+    }
+  }
+  dirty = false;
+}
+
+void FixGranlabHillHistory::ensure_packed()
+{
+  if (dirty) pack_slots();
+}
+
+void FixGranlabHillHistory::setup_pre_exchange()
+{
+  pre_exchange();
+}
+
+void FixGranlabHillHistory::pre_exchange()
+{
+  ensure_packed();
+  mapped = false;    // the list is about to change
 }
 
 void FixGranlabHillHistory::setup_post_neighbor()
@@ -50,14 +120,48 @@ void FixGranlabHillHistory::setup_post_neighbor()
   post_neighbor();
 }
 
+// the new list's overlaps from the slots (a pair may now be listed under either particle)
 void FixGranlabHillHistory::post_neighbor()
 {
   double **x = atom->x;
-  for (int i = 0; i < atom->nlocal; i++) {
-    xbuild[i][0] = x[i][0];
-    xbuild[i][1] = x[i][1];
-    xbuild[i][2] = x[i][2];
+  for (int i = 0; i < atom->nlocal; i++) xbuild[i][0] = x[i][0], xbuild[i][1] = x[i][1], xbuild[i][2] = x[i][2];
+  if (!list) return;
+  const int nlocal = atom->nlocal;
+  tagint *tag = atom->tag;
+  if (atom->nmax > maxfirst) {
+    maxfirst = atom->nmax;
+    memory->destroy(first);
+    memory->create(first, maxfirst, "granlab/hill/history:first");
   }
+  naligned = 0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    first[i] = naligned;
+    naligned += list->numneigh[i];
+  }
+  if (naligned > maxaligned) {
+    maxaligned = naligned + naligned / 4 + 16;
+    memory->destroy(aligned);
+    memory->destroy(touch);
+    memory->create(aligned, 3 * maxaligned, "granlab/hill/history:aligned");
+    memory->create(touch, maxaligned, "granlab/hill/history:touch");
+  }
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double *xi = overlap(i, jj);
+      const double *old = find(i, static_cast<double>(tag[j]));
+      double sign = 1.0;
+      if (!old && j < nlocal) old = find(j, static_cast<double>(tag[i])), sign = -1.0;
+      touched(i, jj) = old != nullptr;
+      if (old) xi[0] = sign * old[0], xi[1] = sign * old[1], xi[2] = sign * old[2];
+      else xi[0] = xi[1] = xi[2] = 0.0;
+    }
+  }
+  mapped = true;
+  dirty = false;    // the slots still hold these overlaps
 }
 
 void FixGranlabHillHistory::post_integrate()
@@ -75,49 +179,7 @@ void FixGranlabHillHistory::post_integrate()
   if (all > trigger * trigger) next_reneighbor = update->ntimestep;
 }
 
-double *FixGranlabHillHistory::find(int i, double tag) const
-{
-  double *s = slots[i];
-  const int n = static_cast<int>(s[0]);
-  for (int k = 0; k < n; k++)
-    if (s[1 + SLOT * k] == tag) return &s[1 + SLOT * k + 2];
-  return nullptr;
-}
-
-void FixGranlabHillHistory::store(int i, double tag, double step, const double *xi)
-{
-  double *s = slots[i];
-  const int n = static_cast<int>(s[0]);
-  int k = 0;
-  while (k < n && s[1 + SLOT * k] != tag) k++;
-  if (k == n) {
-    if (n == MAXSLOTS)
-      error->one(FLERR, "granlab/hill: a particle touches more than {} others at step {}; the bed is "
-                 "overlapping badly (lower the time step)", MAXSLOTS, update->ntimestep);
-    s[0] = n + 1;
-  }
-  double *slot = &s[1 + SLOT * k];
-  slot[0] = tag;
-  slot[1] = step;
-  slot[2] = xi[0];
-  slot[3] = xi[1];
-  slot[4] = xi[2];
-}
-
-void FixGranlabHillHistory::purge(double step)
-{
-  for (int i = 0; i < atom->nlocal; i++) {
-    double *s = slots[i];
-    const int n = static_cast<int>(s[0]);
-    int kept = 0;
-    for (int k = 0; k < n; k++) {
-      if (s[1 + SLOT * k + 1] != step) continue;
-      if (kept != k) memcpy(&s[1 + SLOT * kept], &s[1 + SLOT * k], SLOT * sizeof(double));
-      kept++;
-    }
-    s[0] = kept;
-  }
-}
+// ---- per-atom storage: grows, migrates and restarts with the atoms ---------------------
 
 void FixGranlabHillHistory::grow_arrays(int nmax)
 {
@@ -153,6 +215,7 @@ int FixGranlabHillHistory::unpack_exchange(int nlocal, double *buf)
 
 int FixGranlabHillHistory::pack_restart(int i, double *buf)
 {
+  ensure_packed();
   const int n = 1 + SLOT * static_cast<int>(slots[i][0]);
   buf[0] = n + 1;
   memcpy(&buf[1], slots[i], n * sizeof(double));
@@ -171,6 +234,7 @@ void FixGranlabHillHistory::unpack_restart(int nlocal, int nth)
 
 int FixGranlabHillHistory::size_restart(int i)
 {
+  ensure_packed();
   return 2 + SLOT * static_cast<int>(slots[i][0]);
 }
 
@@ -181,5 +245,5 @@ int FixGranlabHillHistory::maxsize_restart()
 
 double FixGranlabHillHistory::memory_usage()
 {
-  return (double) atom->nmax * (WIDTH + 3) * sizeof(double);
+  return (double) atom->nmax * (WIDTH + 3) * sizeof(double) + (double) maxaligned * (3 * sizeof(double) + 1);
 }

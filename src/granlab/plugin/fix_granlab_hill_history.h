@@ -1,12 +1,14 @@
-/* granlab: per-atom contact history of pair granlab/hill (the wheel ships no
-   fix_neigh_history.h). Each particle keeps up to MAXSLOTS contacts: the
-   partner's tag, the step it was last touched and the effective tangential
-   overlap (memo eq. 11), stored on both particles of an owned pair (with
-   opposite sign), so the neighbour list may list the pair under either one.
-   Slots not touched in a step are dropped: the overlap is zeroed when the
-   contact opens. The slots migrate with their atoms and go to restart files.
+/* granlab: contact history of pair granlab/hill (the wheel ships no
+   fix_neigh_history.h). Between neighbour-list builds the effective
+   tangential overlap of each listed pair (memo eq. 11) lives in an array
+   aligned with the pair style's list, so a step needs no search. When the
+   list is rebuilt, the touching pairs are first packed per particle (the
+   partner's tag and the overlap, on both particles of an owned pair with
+   opposite signs), migrate with their atoms, and are then looked up for the
+   new list. The per-particle slots also go to restart files. An overlap not
+   touched in a step is zero at the next (zeroed when the contact opens).
 
-   It also forces a neighbour-list rebuild when a particle has moved half of
+   It also forces a rebuild when a particle has moved half of
    (skin - moisture reach) since the last one: LAMMPS rebuilds at skin/2,
    which keeps only touching pairs in a size-based list, and the moisture
    term acts up to its reach beyond contact. */
@@ -21,13 +23,15 @@ namespace LAMMPS_NS {
 class FixGranlabHillHistory : public Fix {
  public:
   static constexpr int MAXSLOTS = 64;    // a 12 mm particle among 3 mm ones touches ~50
-  static constexpr int SLOT = 5;    // tag, step, overlap x, y, z
+  static constexpr int SLOT = 4;         // partner tag, overlap x, y, z
   static constexpr int WIDTH = 1 + SLOT * MAXSLOTS;
 
   FixGranlabHillHistory(class LAMMPS *, int, char **);
   ~FixGranlabHillHistory() override;
   int setmask() override;
   void init() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
   void setup_post_neighbor() override;
   void post_neighbor() override;
   void post_integrate() override;
@@ -42,18 +46,29 @@ class FixGranlabHillHistory : public Fix {
   int maxsize_restart() override;
   double memory_usage() override;
 
-  // the overlap of atom i with partner tag, or nullptr
-  double *find(int i, double tag) const;
-  // store the overlap of atom i with partner tag at this step
-  void store(int i, double tag, double step, const double *xi);
-  // drop the slots of owned atoms not touched at this step
-  void purge(double step);
+  void set_list(class NeighList *l) { list = l; }
   void set_trigger(double distance) { trigger = distance; }
+  // the overlap of the jj-th neighbour of atom i in the pair list (3 doubles) and its touch flag
+  double *overlap(int i, int jj) { return &aligned[3 * (first[i] + jj)]; }
+  char &touched(int i, int jj) { return touch[first[i] + jj]; }
+  void changed() { dirty = true; }
 
  private:
+  class NeighList *list;
   double **slots;
   double **xbuild;
-  double trigger;    // rebuild when a particle moved this far (0: LAMMPS's own check only)
+  double trigger;          // rebuild when a particle moved this far (0: LAMMPS's own check only)
+  double *aligned;         // 3 per list entry
+  char *touch;             // 1 per list entry
+  int *first;              // per atom: index of its first list entry
+  bigint naligned, maxaligned;
+  int maxfirst;
+  bool mapped;             // aligned holds the current list's overlaps
+  bool dirty;              // aligned has overlaps the slots do not hold yet
+  void pack_slots();
+  void add(int i, double tag, const double *xi, double sign);
+  const double *find(int i, double tag) const;
+  void ensure_packed();
 };
 
 }    // namespace LAMMPS_NS

@@ -20,6 +20,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -137,25 +138,35 @@ void PairGranlabHill::init_style()
     error->all(FLERR, "pair granlab/hill needs atom_style sphere");
   if (comm->ghost_velocity == 0) error->all(FLERR, "pair granlab/hill needs 'comm_modify vel yes'");
   if (force->newton_pair) error->all(FLERR, "pair granlab/hill needs 'newton off'");
-  neighbor->add_request(this, NeighConst::REQ_SIZE);
+  // largest radius per atom type (granlab: one type per size class) and overall
+  const int ntypes = atom->ntypes;
+  std::vector<double> mine(ntypes + 1, 0.0);
+  for (int i = 0; i < atom->nlocal; i++) mine[atom->type[i]] = MAX(mine[atom->type[i]], atom->radius[i]);
+  typerad.assign(ntypes + 1, 0.0);
+  MPI_Allreduce(mine.data(), typerad.data(), ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+  maxrad = *std::max_element(typerad.begin(), typerad.end());
 
-  double mine = 0.0;
-  for (int i = 0; i < atom->nlocal; i++) mine = MAX(mine, atom->radius[i]);
-  MPI_Allreduce(&mine, &maxrad, 1, MPI_DOUBLE, MPI_MAX, world);
-
-  // the moisture term acts up to its reach beyond contact: the size-based list holds pairs up
-  // to the skin beyond contact, and rebuilds keep the reach covered (see the history fix)
-  const double reach = moisture_reach(maxrad);
-  if (reach > 0.0 && neighbor->skin <= reach)
-    error->all(FLERR, "pair granlab/hill: neighbor skin {:.6g} m must exceed the moisture reach {:.6g} m "
-               "(granlab adds it to the skin)", neighbor->skin, reach);
+  // the moisture term acts up to its reach beyond contact. Several types: a type-based list
+  // whose cut-off per pair of types is their largest touching distance plus their reach (a
+  // pair of small particles does not carry the reach of the largest). One type: a size-based
+  // list, the reach in the skin, rebuilds that keep it covered (see the history fix).
+  size_list = ntypes == 1;
+  const double reach = moisture_reach(maxrad, maxrad);
+  if (size_list) {
+    neighbor->add_request(this, NeighConst::REQ_SIZE);
+    if (reach > 0.0 && neighbor->skin <= reach)
+      error->all(FLERR, "pair granlab/hill: neighbor skin {:.6g} m must exceed the moisture reach {:.6g} m "
+                 "(granlab adds it to the skin for a bed of one atom type)", neighbor->skin, reach);
+  } else {
+    neighbor->add_request(this);
+  }
 
   history = dynamic_cast<FixGranlabHillHistory *>(modify->get_fix_by_id("GRANLAB_HILL_HISTORY"));
   if (!history)
     history = dynamic_cast<FixGranlabHillHistory *>(
         modify->add_fix("GRANLAB_HILL_HISTORY all granlab/hill/history"));
   if (!history) error->all(FLERR, "pair granlab/hill: cannot create its history fix");
-  history->set_trigger(reach > 0.0 ? 0.5 * (neighbor->skin - reach) : 0.0);
+  history->set_trigger(size_list && reach > 0.0 ? 0.5 * (neighbor->skin - reach) : 0.0);
 
   if (comm->me == 0) {
     std::string form;
@@ -163,24 +174,33 @@ void PairGranlabHill::init_style()
     if (moisture == SUCTION) form = fmt::format(" tau {} Pa (Fmax = tau pi R0^2, decay R0)", tau);
     if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
     utils::logmesg(lmp, "granlab/hill: moisture {}{}; reach {} m beyond contact, neighbour skin {} m; "
-                   "Coulomb limit on the {} normal force\n", FORMS[moisture], form, reach, neighbor->skin,
+                   "{} neighbour list; Coulomb limit on the {} normal force\n", FORMS[moisture], form, reach,
+                   neighbor->skin, size_list ? "size-based" : "per-type cut-off",
                    coulomb_absolute ? "absolute" : "signed net");
   }
+}
+
+void PairGranlabHill::init_list(int id, NeighList *ptr)
+{
+  Pair::init_list(id, ptr);
+  if (history) history->set_list(ptr);
 }
 
 double PairGranlabHill::init_one(int i, int j)
 {
   if (setflag[i][j] == 0) error->all(FLERR, "pair granlab/hill: pair_coeff {} {} is missing", i, j);
   e_eff[j][i] = e_eff[i][j], g_eff[j][i] = g_eff[i][j], alpha[j][i] = alpha[i][j], mu[j][i] = mu[i][j];
-  // binning and ghost cut-off: the largest touching pair (the reach is in the skin)
-  return 2.0 * maxrad;
+  // size-based list: binning and ghost cut-off of the largest touching pair (the reach is in
+  // the skin); per-type list: the types' largest touching distance plus their reach
+  if (size_list) return 2.0 * maxrad;
+  return typerad[i] + typerad[j] + moisture_reach(typerad[i], typerad[j]);
 }
 
-double PairGranlabHill::moisture_reach(double rmax) const
+double PairGranlabHill::moisture_reach(double ri, double rj) const
 {
   switch (moisture) {
     case EXPONENTIAL: return fmax > 0.0 ? 2.0 * scr : 0.0;
-    case SUCTION: return tau > 0.0 ? rmax : 0.0;    // gap 2s < R0, R0 <= rmax
+    case SUCTION: return tau > 0.0 ? 0.5 * (ri + rj) : 0.0;    // gap 2s < R0 = (Ri + Rj) / 2
     case BRIDGE: return gamma > 0.0 ? (1.0 + 0.5 * theta) * cbrt(volume) : 0.0;    // Lian et al. 1993
     default: return 0.0;
   }
@@ -246,15 +266,13 @@ void PairGranlabHill::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   const bool update_history = !update->setupflag;
-  const double step = static_cast<double>(update->ntimestep);
   const double dt = update->dt;
 
   double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
   double *radius = atom->radius, *rmass = atom->rmass;
-  tagint *tag = atom->tag;
   int *type = atom->type;
   const int nlocal = atom->nlocal;
-  const double reach = moisture_reach(maxrad);
+  const double reach = moisture_reach(maxrad, maxrad);
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -266,14 +284,19 @@ void PairGranlabHill::compute(int eflag, int vflag)
       const double rj = radius[j];
       const double radsum = ri + rj;
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double lim = radsum + reach;
-      if (rsq >= lim * lim) continue;
+      // this pair's reach (suction: its own R0), checked before any square root
+      const double lim = radsum + (moisture == SUCTION ? 0.5 * radsum : reach);
+      if (rsq >= lim * lim) {
+        if (update_history) history->touched(i, jj) = 0;
+        continue;
+      }
       const double r = sqrt(rsq);
       const double nx = dx / r, ny = dy / r, nz = dz / r;    // from j to i
       const double delta = radsum - r;
       const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
 
-      if (delta <= 0.0) {    // apart: moisture only, central and attractive
+      if (delta <= 0.0) {    // apart: moisture only, central and attractive; the overlap is zeroed
+        if (update_history) history->touched(i, jj) = 0;
         if (fm == 0.0) continue;
         const double fx = -fm * nx, fy = -fm * ny, fz = -fm * nz;
         f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
@@ -304,10 +327,10 @@ void PairGranlabHill::compute(int eflag, int vflag)
       const double fn = kn * delta * sd - gn * qd * vn - fm;
 
       // tangential overlap from the last step, rotated with the contact plane (memo eq. 2)
+      double *stored = history->overlap(i, jj);
       double xi[3] = {0.0, 0.0, 0.0};
-      const double *old = history->find(i, static_cast<double>(tag[j]));
-      if (old) {
-        xi[0] = old[0], xi[1] = old[1], xi[2] = old[2];
+      if (history->touched(i, jj)) {
+        xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
         const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
         if (len > 0.0) {
           const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
@@ -343,11 +366,8 @@ void PairGranlabHill::compute(int eflag, int vflag)
         ftx *= scale, fty *= scale, ftz *= scale;
       }
       if (update_history) {
-        history->store(i, static_cast<double>(tag[j]), step, xi);
-        if (j < nlocal) {
-          const double back[3] = {-xi[0], -xi[1], -xi[2]};
-          history->store(j, static_cast<double>(tag[i]), step, back);
-        }
+        stored[0] = xi[0], stored[1] = xi[1], stored[2] = xi[2];
+        history->touched(i, jj) = 1;
       }
 
       const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
@@ -361,7 +381,7 @@ void PairGranlabHill::compute(int eflag, int vflag)
       }
     }
   }
-  if (update_history) history->purge(step);
+  if (update_history) history->changed();
 }
 
 // the central force of a pair at rest (tests and compute pair/local): Hertz minus moisture

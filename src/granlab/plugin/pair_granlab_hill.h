@@ -19,6 +19,8 @@
 
 #include "pair.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairGranlabHill : public Pair {
@@ -32,13 +34,14 @@ class PairGranlabHill : public Pair {
   void coeff(int, char **) override;
   void init_style() override;
   double init_one(int, int) override;
+  void init_list(int, class NeighList *) override;
   double single(int, int, int, int, double, double, double, double &) override;
   void *extract(const char *, int &) override;
 
   // attraction of a pair at half surface gap s (< 0: overlap), radii ri, rj (DESIGN 2)
   double moisture_force(double s, double ri, double rj) const;
-  // largest full surface gap at which any pair of radii up to rmax still attracts
-  double moisture_reach(double rmax) const;
+  // largest full surface gap at which a pair of radii up to ri, rj still attracts
+  double moisture_reach(double ri, double rj) const;
 
  protected:
   int moisture;
@@ -48,6 +51,8 @@ class PairGranlabHill : public Pair {
   double volume, theta, gamma;          // liquid bridge (Model I, report eqs. 9-12)
   double **e_eff, **g_eff, **alpha, **mu;
   double maxrad;
+  std::vector<double> typerad;          // largest radius per atom type
+  bool size_list;                       // one atom type: size-based neighbour list
   class FixGranlabHillHistory *history;
   void allocate();
   double bridge_force(double s, double r) const;
