@@ -90,6 +90,22 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_crosscheck(args) -> int:
+    """Two-body scenes on LAMMPS and on the reference kernel at several dt (DESIGN 6)."""
+    from . import crosscheck as cc
+    from .config import load_config
+    cfg, _ = load_config("lwd", "paper")
+    timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc.TIMESTEPS_S
+    if any(d <= 0 for d in timesteps):
+        raise ConfigError("--dt-us: time steps must be > 0")
+    rows = cc.crosscheck(cfg, args.out / "work", timesteps=timesteps)
+    print(cc.table(rows))
+    cc.write_csv(rows, args.out / "crosscheck.csv")
+    png = args.out / "crosscheck.png"
+    print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
+    return 0
+
+
 def cmd_moisture(args) -> int:
     """What the [moisture] section of a run becomes in pair granlab/hill (Models I-III)."""
     from .chains import CHAINS
@@ -126,6 +142,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("name", choices=sorted(STAGES))
     _config_args(p)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("crosscheck", help="two-body scenes on LAMMPS and the reference kernel, several dt")
+    p.add_argument("--out", type=Path, default=Path("crosscheck"), help="directory for the CSV and PNG")
+    p.add_argument("--dt-us", type=float, nargs="*", default=None, metavar="DT",
+                   help="time steps in microseconds (default 2 1 0.5 0.25)")
+    p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("moisture", help="print the moisture term a run's stages after the drop use")
     p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))

@@ -90,6 +90,9 @@ class MoistureSection:
     contact_angle_rad: float = spec(0.0, 0.0, 1.5, units="rad", doc="Model I: contact angle")
     bridge_volume_m3: float = spec(0.0, 0.0, 1e-3, units="m3",
                                    doc="Model I: volume per bridge; 0 = from moisture_gravimetric and the dropped bed")
+    bridge_law: str = spec("exponential", units="-", choices=("exponential", "toroidal"),
+                           doc="Model I in the pair style: the PFC macros' exponential form with the bridge's "
+                               "Fmax and Scr (fast), or the toroidal bridge itself (about 100 x slower)")
 
     def check(self) -> None:
         need = {"exponential": ("fmax_n", "scr_m"), "liquid_bridge": (), "suction": (), "hybrid": ()}

@@ -281,8 +281,15 @@ def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
         gaps = bed_pair_gaps(radii, position, 2.0 * rmax)
         b = model_one(m.moisture_gravimetric, radii, gaps, m.surface_tension_n_m, theta=m.contact_angle_rad)
         volume = b.volume_m3
-        how = (f"Model I: w_g {m.moisture_gravimetric:.4g} shared by {b.bridges} near pairs of the dropped bed; "
-               f"Scr {b.scr_m:.6g} m, Fmax {b.fmax_n:.6g} N at the volume-averaged radius")
-    return PairMoisture(f"bridge {volume!r} {m.contact_angle_rad!r} {m.surface_tension_n_m!r}",
-                        rupture_gap(volume, m.contact_angle_rad), None,
-                        f"liquid bridge V {volume:.6g} m3, gamma {m.surface_tension_n_m:g} N/m ({how})")
+        how = (f"Model I: w_g {m.moisture_gravimetric:.4g} shared by {b.bridges} near pairs of the dropped bed")
+    reach = rupture_gap(volume, m.contact_angle_rad)
+    if m.bridge_law == "exponential":
+        # as the report's PFC macros: Fmax of the bridge at contact for the volume-averaged
+        # radius, Scr = half the rupture gap, decay length Rm (DESIGN 2)
+        rm = volume_averaged_radius(radii_m)
+        fmax = bridge_force(0.0, rm, rm, volume, m.contact_angle_rad, m.surface_tension_n_m)
+        return PairMoisture(f"exponential {fmax!r} {rm!r} {0.5 * reach!r}", reach, None,
+                            f"liquid bridge as the PFC exponential form: Fmax {fmax:.6g} N, Scr {0.5 * reach:.6g} m, "
+                            f"Rm {rm:.6g} m (V {volume:.6g} m3, gamma {m.surface_tension_n_m:g} N/m; {how})")
+    return PairMoisture(f"bridge {volume!r} {m.contact_angle_rad!r} {m.surface_tension_n_m!r}", reach, None,
+                        f"toroidal liquid bridge V {volume:.6g} m3, gamma {m.surface_tension_n_m:g} N/m ({how})")

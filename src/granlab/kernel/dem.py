@@ -115,16 +115,28 @@ def rotate_history(xi: np.ndarray, n: np.ndarray, spin: np.ndarray, dt: float) -
     return p * scale[:, None]
 
 
-def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt):
-    """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12)."""
+def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: str = "memo"):
+    """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12).
+
+    convention 'lammps' applies LAMMPS granular's rules instead (lammps-notes.md), to show that
+    the engines differ only there: xi incremented first, the total force capped at mu |Fn|, the
+    spring set to the cap minus the dashpot when sliding."""
     sd = np.sqrt(delta)
     qd = np.sqrt(sd)
     kn = 4.0 / 3.0 * np.sqrt(reff) * law.e_eff
     kt = 8.0 * np.sqrt(reff) * law.g_eff
     gn, gt = law.alpha * np.sqrt(meff * kn), law.alpha * np.sqrt(meff * kt)
     fn = kn * delta * sd - gn * qd * vn - fm
-    ftmax = np.where(fn > 0.0, law.mu * fn, 0.0)
     ks, gs = (kt * sd)[:, None], (gt * qd)[:, None]
+    if convention == "lammps":
+        xi = xi + vt * dt
+        ft = -ks * xi - gs * vt
+        cap = law.mu * np.abs(fn)
+        fmag = np.linalg.norm(ft, axis=1)
+        slide = (fmag > cap)[:, None]
+        ft = np.where(slide, ft * np.divide(cap, fmag, out=np.zeros_like(fmag), where=fmag > 0.0)[:, None], ft)
+        return fn, ft, np.where(slide, -(ft + gs * vt) / ks, xi)
+    ftmax = np.where(fn > 0.0, law.mu * fn, 0.0)
     trial = -ks * xi - gs * vt
     tmag = np.linalg.norm(trial, axis=1)
     stick = tmag <= ftmax
@@ -151,6 +163,7 @@ class Kernel:
     moisture: Moisture = field(default_factory=Moisture)
     gravity: float = GRAVITY
     integrator: str = "verlet"      # verlet | rk4
+    convention: str = "memo"        # memo | lammps (sliding rule and lever arms, for cross-checks)
     time: float = 0.0
     skin: float = 0.0
 
@@ -201,7 +214,8 @@ class Kernel:
         keys = i[c] * len(b.r) + j[c]
         xi = self.lookup(keys)
         ic, jc, nc, dc = i[c], j[c], n[c], delta[c]
-        ai, aj = ri[c] - 0.5 * dc, rj[c] - 0.5 * dc
+        half = 0.0 if self.convention == "lammps" else 0.5   # contact point mid-way in the overlap (memo)
+        ai, aj = ri[c] - half * dc, rj[c] - half * dc
         wsum = ai[:, None] * w[ic] + aj[:, None] * w[jc]
         vr = v[ic] - v[jc] - cross(wsum, nc)
         vn = dot(vr, nc)
@@ -210,7 +224,7 @@ class Kernel:
         xi = rotate_history(xi, nc, spin, self.dt)
         reff = ri[c] * rj[c] / (ri[c] + rj[c])
         meff = b.m[ic] * b.m[jc] / (b.m[ic] + b.m[jc])
-        fn, ft, xi_new = contact_forces(self.pp, reff, meff, dc, vn, vt, xi, fm[c], self.dt)
+        fn, ft, xi_new = contact_forces(self.pp, reff, meff, dc, vn, vt, xi, fm[c], self.dt, self.convention)
         fc[c] = fn[:, None] * nc + ft
         if commit:
             self.keys, self.xi = keys, xi_new
@@ -260,14 +274,14 @@ class Kernel:
         for name in self.walls():
             idx, delta, n, vwall = self.wall_contacts(name, x, discs)
             xi_all = self.wall_xi[name]
-            arm = b.r[idx] - 0.5 * delta
+            arm = b.r[idx] - (0.0 if self.convention == "lammps" else 0.5) * delta
             # the particle's surface against the wall's at the contact point (arm -arm n)
             vr = v[idx] - cross(arm[:, None] * w[idx], n) - vwall[:, None] * np.array([0.0, 0.0, 1.0])
             vn = dot(vr, n)
             vt = vr - vn[:, None] * n
             xi = rotate_history(xi_all[idx], n, 0.5 * dot(w[idx], n), self.dt)
             fn, ft, xi_new = contact_forces(self.pw, b.r[idx], b.m[idx], delta, vn, vt, xi, np.zeros_like(delta),
-                                            self.dt)
+                                            self.dt, self.convention)
             fc = fn[:, None] * n + ft
             if commit:
                 fresh = np.zeros_like(xi_all)

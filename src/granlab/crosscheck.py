@@ -1,0 +1,272 @@
+"""Cross-checks (DESIGN 6, issue 5): the same two-body scenes on LAMMPS and on the reference
+kernel at several time steps, against the analytic values where they exist.
+
+Each scene is described once from the chain configuration (materials, damping, friction) and
+run by both engines; each observable gives one row: scene, observable, dt, analytic, LAMMPS,
+kernel, their relative differences, and each engine's wall time.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import engine
+from .config import ChainConfig
+from .contact import effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, sphere_mass
+from .decks import preamble
+from .kernel.dem import Bed, Kernel, Law
+from .kernel.twobody import head_on_pair
+from .numerics import hertz_contact_time, hertz_max_overlap
+
+TIMESTEPS_S = (2e-6, 1e-6, 5e-7, 2.5e-7)
+RADIUS_M = 0.005          # 10 mm granite spheres (issue 5)
+
+
+@dataclass(frozen=True)
+class Row:
+    scene: str
+    observable: str
+    dt_s: float
+    analytic: float
+    lammps: float
+    kernel: float
+    lammps_s: float
+    kernel_s: float
+    kernel_lammps_rules: float = math.nan   # the kernel with LAMMPS's sliding rule and lever arms
+
+    @property
+    def lammps_vs_kernel_lammps_rules(self) -> float:
+        return self.lammps / self.kernel_lammps_rules - 1.0 if self.kernel_lammps_rules else math.nan
+
+    @property
+    def kernel_vs_analytic(self) -> float:
+        return self.kernel / self.analytic - 1.0 if self.analytic else math.nan
+
+    @property
+    def lammps_vs_kernel(self) -> float:
+        return self.lammps / self.kernel - 1.0 if self.kernel else math.nan
+
+
+@dataclass(frozen=True)
+class Impact:
+    """A two-body impact: 'pair' (two free spheres head-on) or 'wall' (a sphere on the steel
+    base), at a speed and an incidence angle from the normal."""
+
+    kind: str
+    speed: float
+    angle_deg: float = 0.0
+    alpha: float | None = None        # None: the configuration's damping
+
+    def name(self) -> str:
+        a = f", {self.angle_deg:g} deg" if self.angle_deg else ""
+        damping = "elastic" if self.alpha == 0.0 else "damped"
+        return f"{self.kind} {self.speed:g} m/s{a}, {damping}"
+
+
+@dataclass
+class Trace:
+    overlap: np.ndarray          # per step
+    velocity: np.ndarray         # final velocity of the moving sphere (pair: the separation)
+    omega: np.ndarray
+    wall_s: float
+
+
+def materials(cfg: ChainConfig, scene: Impact):
+    p, w = cfg.particle.material(), cfg.wall.material()
+    other = p if scene.kind == "pair" else w
+    alpha = cfg.contact.damping_alpha if scene.alpha is None else scene.alpha
+    mu = cfg.contact.friction_particle if scene.kind == "pair" else cfg.contact.friction_wall
+    return p, other, alpha, mu
+
+
+def initial_state(scene: Impact):
+    """Positions and velocities: touching at the start, approaching at the speed (and angle)."""
+    r = RADIUS_M
+    a = math.radians(scene.angle_deg)
+    vn, vt = scene.speed * math.cos(a), scene.speed * math.sin(a)
+    if scene.kind == "pair":
+        return np.array([[0.0, 0.0, 0.0], [2 * r + 1e-9, 0.0, 0.0]]), np.array([[0.5 * vn, 0.0, 0.0],
+                                                                                   [-0.5 * vn, 0.0, 0.0]])
+    return np.array([[0.0, 0.0, r + 1e-9]]), np.array([[vt, 0.0, -vn]])
+
+
+def duration(cfg: ChainConfig, scene: Impact) -> float:
+    p, other, _, _ = materials(cfg, scene)
+    m = sphere_mass(RADIUS_M, p.density_kg_m3)
+    meff, reff = (0.5 * m, 0.5 * RADIUS_M) if scene.kind == "pair" else (m, RADIUS_M)
+    return 1.5 * hertz_contact_time(meff, reff, effective_modulus(p, other), scene.speed)
+
+
+def run_kernel(cfg: ChainConfig, scene: Impact, dt: float, convention: str = "memo") -> Trace:
+    p, other, alpha, mu = materials(cfg, scene)
+    law = Law(effective_modulus(p, other), effective_shear_modulus(p, other), alpha, mu)
+    x, v = initial_state(scene)
+    n = len(x)
+    bed = Bed(x, v, np.zeros((n, 3)), np.full(n, RADIUS_M), np.full(n, sphere_mass(RADIUS_M, p.density_kg_m3)))
+    k = Kernel(bed, law, law, dt=dt, base=scene.kind == "wall", gravity=0.0, convention=convention)
+    overlap: list[float] = []
+    started = time.perf_counter()
+    k.run(duration(cfg, scene), every=1, sample=lambda k: overlap.append(gap_overlap(scene, k.bed.x)))
+    return Trace(np.array(overlap), final_velocity(scene, bed.v), bed.w[-1].copy(), time.perf_counter() - started)
+
+
+def gap_overlap(scene: Impact, x: np.ndarray) -> float:
+    return 2 * RADIUS_M - (x[1, 0] - x[0, 0]) if scene.kind == "pair" else RADIUS_M - x[0, 2]
+
+
+def final_velocity(scene: Impact, v: np.ndarray) -> np.ndarray:
+    return (v[1] - v[0]) if scene.kind == "pair" else v[0].copy()
+
+
+def run_lammps(cfg: ChainConfig, scene: Impact, dt: float, workdir: Path) -> Trace:
+    """The same impact with LAMMPS pair granular / fix wall/gran (the mapping of contact.py)."""
+    p, other, alpha, mu = materials(cfg, scene)
+    args = lammps_coeffs(p, other, alpha, mu).pair_args()
+    x, v = initial_state(scene)
+    atoms = "\n".join(f"create_atoms 1 single {a[0]!r} {a[1]!r} {a[2]!r}\nset atom {i + 1} vx {b[0]!r} vy {b[1]!r} "
+                      f"vz {b[2]!r}" for i, (a, b) in enumerate(zip(x.tolist(), v.tolist())))
+    over = "2*{r}-(x[2]-x[1])" if scene.kind == "pair" else "{r}-z[1]"
+    steps = int(round(duration(cfg, scene) / dt))
+    deck = preamble() + f"""
+region box block -0.05 0.05 -0.05 0.05 -0.05 0.05
+create_box 1 box
+{atoms}
+set group all diameter {2 * RADIUS_M!r}
+set group all density {p.density_kg_m3!r}
+pair_style granular
+pair_coeff * * {args}
+{"fix base all wall/gran granular " + args + " zplane 0.0 NULL" if scene.kind == "wall" else ""}
+fix integrate all nve/sphere
+timestep {dt!r}
+variable overlap equal {over.format(r=repr(RADIUS_M))}
+fix record all print 1 "${{overlap}}" file overlap.txt screen no
+run {steps}
+"""
+    lmp = engine.lammps_module().lammps(cmdargs=["-log", str(workdir / "log.lammps"), "-screen", "none",
+                                                 "-nocite"])
+    started = time.perf_counter()
+    import os
+    cwd = os.getcwd()
+    os.chdir(workdir)
+    try:
+        lmp.commands_string(deck)
+    finally:
+        os.chdir(cwd)
+    wall = time.perf_counter() - started
+    vel = np.array(lmp.numpy.extract_atom("v")[: len(x)], dtype=float)
+    omega = np.array(lmp.numpy.extract_atom("omega")[: len(x)], dtype=float)
+    lmp.close()
+    overlap = np.loadtxt(workdir / "overlap.txt", comments="#", ndmin=1)
+    return Trace(overlap, final_velocity(scene, vel), omega[-1], wall)
+
+
+def observables(cfg: ChainConfig, scene: Impact, trace: Trace, dt: float) -> dict[str, float]:
+    """Maximum overlap, contact time, normal restitution; for oblique impacts the tangential
+    rebound ratio and the spin (omega R / incoming tangential speed)."""
+    out = {"max overlap (m)": float(trace.overlap.max()),
+           "contact time (s)": float(np.count_nonzero(trace.overlap > 0.0) * dt)}
+    a = math.radians(scene.angle_deg)
+    vn_in, vt_in = scene.speed * math.cos(a), scene.speed * math.sin(a)
+    out["restitution"] = float((trace.velocity[0] if scene.kind == "pair" else trace.velocity[2]) / vn_in)
+    if scene.angle_deg:
+        out["tangential rebound"] = float(trace.velocity[0] / vt_in)
+        out["spin"] = float(trace.omega[1] * RADIUS_M / vt_in)
+    return out
+
+
+def analytic(cfg: ChainConfig, scene: Impact) -> dict[str, float]:
+    """Hertz maximum overlap and contact time (elastic), and the restitution of the damping law
+    from the one-dimensional equation of motion integrated finely (DESIGN 2, physics-data 4)."""
+    p, other, alpha, _ = materials(cfg, scene)
+    m = sphere_mass(RADIUS_M, p.density_kg_m3)
+    meff, reff = (0.5 * m, 0.5 * RADIUS_M) if scene.kind == "pair" else (m, RADIUS_M)
+    eeff = effective_modulus(p, other)
+    vn = scene.speed * math.cos(math.radians(scene.angle_deg))
+    out = {}
+    if alpha == 0.0:
+        out["max overlap (m)"] = hertz_max_overlap(meff, reff, eeff, vn)
+        out["contact time (s)"] = hertz_contact_time(meff, reff, eeff, vn)
+    c = hill_coefficients(eeff, effective_shear_modulus(p, other), reff, meff, alpha)
+    out["restitution"] = head_on_pair(c, meff, vn, 1e-9).velocity[0] / vn
+    return out
+
+
+SCENES = (Impact("pair", 1.0, alpha=0.0), Impact("pair", 0.1, alpha=0.0), Impact("pair", 1.0),
+          Impact("pair", 3.0), Impact("wall", 1.0, alpha=0.0), Impact("wall", 1.0),
+          Impact("wall", 1.0, 20.0), Impact("wall", 1.0, 45.0), Impact("wall", 1.0, 70.0))
+
+
+def crosscheck(cfg: ChainConfig, workdir: Path, scenes=SCENES, timesteps=TIMESTEPS_S) -> list[Row]:
+    rows = []
+    workdir.mkdir(parents=True, exist_ok=True)
+    for scene in scenes:
+        ref = analytic(cfg, scene)
+        for dt in timesteps:
+            lt, kt = run_lammps(cfg, scene, dt, workdir), run_kernel(cfg, scene, dt)
+            lo, ko = observables(cfg, scene, lt, dt), observables(cfg, scene, kt, dt)
+            kl = observables(cfg, scene, run_kernel(cfg, scene, dt, "lammps"), dt)
+            for name in ko:
+                # the restitution of an oblique impact is not the head-on value
+                exact = ref.get(name, math.nan) if not (scene.angle_deg and name == "restitution") else math.nan
+                rows.append(Row(scene.name(), name, dt, exact, lo[name], ko[name], lt.wall_s, kt.wall_s, kl[name]))
+    return rows
+
+
+def write_csv(rows: list[Row], path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["scene", "observable", "dt_s", "analytic", "lammps", "kernel", "kernel_lammps_rules",
+                    "kernel_vs_analytic", "lammps_vs_kernel", "lammps_vs_kernel_lammps_rules", "lammps_wall_s",
+                    "kernel_wall_s"])
+        for r in rows:
+            w.writerow([r.scene, r.observable, r.dt_s, r.analytic, r.lammps, r.kernel, r.kernel_lammps_rules,
+                        r.kernel_vs_analytic, r.lammps_vs_kernel, r.lammps_vs_kernel_lammps_rules, r.lammps_s,
+                        r.kernel_s])
+
+
+def table(rows: list[Row]) -> str:
+    head = (f"{'scene':28s} {'observable':20s} {'dt us':>6s} {'analytic':>12s} {'LAMMPS':>12s} {'kernel':>12s} "
+            f"{'K/A-1':>9s} {'L/K-1':>9s} {'L/K*-1':>9s} {'L s':>6s} {'K s':>6s}")
+    lines = [head]
+    for r in rows:
+        lines.append(f"{r.scene:28s} {r.observable:20s} {r.dt_s * 1e6:6.2f} {r.analytic:12.6g} {r.lammps:12.6g} "
+                     f"{r.kernel:12.6g} {r.kernel_vs_analytic:9.2e} {r.lammps_vs_kernel:9.2e} "
+                     f"{r.lammps_vs_kernel_lammps_rules:9.2e} {r.lammps_s:6.2f} {r.kernel_s:6.2f}")
+    lines.append("K/A: kernel against analytic; L/K: LAMMPS against the kernel (memo law); L/K*: against the kernel "
+                 "with LAMMPS's sliding rule and lever arms")
+    return "\n".join(lines)
+
+
+def plot(rows: list[Row], path: Path) -> bool:
+    """Relative error against dt per observable (PNG); False when matplotlib is absent."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    fig, ax = plt.subplots(figsize=(8, 5))
+    keys = sorted({(r.scene, r.observable) for r in rows})
+    for scene, obs in keys:
+        sel = [r for r in rows if (r.scene, r.observable) == (scene, obs)]
+        dts = [r.dt_s * 1e6 for r in sel]
+        err = [abs(r.lammps_vs_kernel) + 1e-16 for r in sel]
+        ax.loglog(dts, err, marker="o", label=f"{scene}: {obs}")
+    ax.set_xlabel("dt (us)")
+    ax.set_ylabel("|LAMMPS / kernel - 1|")
+    ax.legend(fontsize=5)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True
+
+
+def rows_as_dicts(rows: list[Row]) -> list[dict]:
+    return [dict(asdict(r), kernel_vs_analytic=r.kernel_vs_analytic, lammps_vs_kernel=r.lammps_vs_kernel)
+            for r in rows]

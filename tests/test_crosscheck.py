@@ -1,0 +1,44 @@
+"""Cross-checks of the two-body scenes (DESIGN 6): kernel against analytic Hertz and the damping
+law, LAMMPS against the kernel, at dt = 0.25 us."""
+
+from __future__ import annotations
+
+import pytest
+
+from granlab import crosscheck as cc
+from granlab.config import load_config
+
+DT = 2.5e-7
+
+
+@pytest.fixture(scope="module")
+def rows(tmp_path_factory):
+    cfg, _ = load_config("lwd", "paper")
+    scenes = (cc.Impact("pair", 1.0, alpha=0.0), cc.Impact("wall", 1.0, alpha=0.0), cc.Impact("pair", 1.0),
+              cc.Impact("wall", 1.0, 20.0), cc.Impact("wall", 1.0, 70.0))
+    return cc.crosscheck(cfg, tmp_path_factory.mktemp("cc"), scenes=scenes, timesteps=(DT,))
+
+
+def test_kernel_matches_hertz_maximum_overlap_and_contact_time(rows):
+    hertz = [r for r in rows if r.observable in ("max overlap (m)", "contact time (s)") and r.analytic == r.analytic]
+    assert len(hertz) == 4
+    assert all(abs(r.kernel_vs_analytic) < 0.005 for r in hertz), cc.table(hertz)
+
+
+def test_kernel_restitution_is_that_of_the_damping_law(rows):
+    e = [r for r in rows if r.observable == "restitution" and r.scene.startswith("pair 1 m/s, damped")]
+    assert e and abs(e[0].kernel_vs_analytic) < 0.005 and e[0].kernel == pytest.approx(0.906, abs=1e-3)
+
+
+def test_lammps_agrees_with_the_kernel_on_every_two_body_observable(rows):
+    # within 1 % with LAMMPS's own sliding rule and lever arms in the kernel; with the memo's,
+    # the normal observables still agree to rounding and the tangential ones within 2 %
+    assert all(abs(r.lammps_vs_kernel_lammps_rules) < 0.01 for r in rows), cc.table(rows)
+    assert all(abs(r.lammps_vs_kernel) < 1e-9 for r in rows if r.observable in ("max overlap (m)", "restitution"))
+    assert all(abs(r.lammps_vs_kernel) < 0.02 for r in rows), cc.table(rows)
+
+
+def test_crosscheck_writes_its_table(tmp_path, rows):
+    cc.write_csv(rows, tmp_path / "c.csv")
+    assert len((tmp_path / "c.csv").read_text().splitlines()) == len(rows) + 1
+    assert cc.plot(rows, tmp_path / "c.png") and (tmp_path / "c.png").stat().st_size > 1000
