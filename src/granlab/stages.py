@@ -170,7 +170,7 @@ class Scene:
         check = self.check_steps * self.dt
         return {"index": index, "tag": tag, "what": what, "fixed": self.cfg.settle.fixed_durations,
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
-                "max_checks": max(1, math.ceil((cap - min_time) / check)), "restarts": restarts,
+                "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
                 "body_on": None, "body_off": None, "load": None, "hammer": None, "fine": None,
                 "defines": [], "checkpoint": None, "t_start": None, "z_start": None, **extra}
 
@@ -404,7 +404,7 @@ def resumed_phase(p: dict, ck: dict, scene: Scene) -> dict:
     """Phase p continued from its checkpoint: what is left of its minimum time and of its checks;
     it keeps its start time and body height for its event."""
     elapsed = scene.steps(ck["t_s"] - ck["t_start_s"])
-    return dict(p, min_steps=max(0, p["min_steps"] - elapsed), max_checks=max(1, p["max_checks"] - ck["checks"]),
+    return dict(p, min_steps=max(0, p["min_steps"] - elapsed), max_checks=max(0, p["max_checks"] - ck["checks"]),
                 checkpoint=dict(p["checkpoint"], previous=ck["restart"]),
                 t_start=repr(ck["t_start_s"]), z_start=repr(ck["body_z_start_m"]))
 
