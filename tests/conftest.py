@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -20,15 +19,7 @@ TINY_DCP = DATA / "tiny-dcp.toml"
 
 def run_lammps(commands: str, workdir: Path):
     """Run LAMMPS commands in-process in ``workdir``; return the open instance for extraction."""
-    lammps = engine.lammps_module()
-    lmp = lammps.lammps(cmdargs=["-log", str(workdir / "log.lammps"), "-screen", "none", "-nocite"])
-    cwd = os.getcwd()
-    os.chdir(workdir)
-    try:
-        lmp.commands_string(commands)
-    finally:
-        os.chdir(cwd)
-    return lmp
+    return engine.run_commands(commands, workdir)
 
 
 def lammps_wall_impact(workdir: Path, wall_args: str, radius: float, vx: float, vz: float):

@@ -148,16 +148,8 @@ variable overlap equal {over.format(r=repr(RADIUS_M))}
 fix record all print 1 "${{overlap}}" file overlap.txt screen no
 run {steps}
 """
-    lmp = engine.lammps_module().lammps(cmdargs=["-log", str(workdir / "log.lammps"), "-screen", "none",
-                                                 "-nocite"])
     started = time.perf_counter()
-    import os
-    cwd = os.getcwd()
-    os.chdir(workdir)
-    try:
-        lmp.commands_string(deck)
-    finally:
-        os.chdir(cwd)
+    lmp = engine.run_commands(deck, workdir)
     wall = time.perf_counter() - started
     vel = np.array(lmp.numpy.extract_atom("v")[: len(x)], dtype=float)
     omega = np.array(lmp.numpy.extract_atom("omega")[: len(x)], dtype=float)

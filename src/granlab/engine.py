@@ -136,6 +136,19 @@ def run_deck(stage: str, workdir: Path, deck: str, launch: Launch) -> None:
         raise LammpsRunError(stage, error_line(text) or "deck ended without its completion marker", str(log))
 
 
+def run_commands(commands: str, workdir: Path):
+    """Run LAMMPS commands in-process with ``workdir`` as the current directory (its log there);
+    return the open instance, for extraction (cross-checks, tests). The caller closes it."""
+    lmp = lammps_module().lammps(cmdargs=["-log", str(workdir / "log.lammps"), "-screen", "none", "-nocite"])
+    cwd = os.getcwd()
+    os.chdir(workdir)
+    try:
+        lmp.commands_string(commands)
+    finally:
+        os.chdir(cwd)
+    return lmp
+
+
 def _run_in_process(stage: str, workdir: Path, deck: str, log: Path) -> None:
     lammps = lammps_module()
     cwd = os.getcwd()
