@@ -39,7 +39,7 @@ def run(rundir: Path, name: str, stage: str, cfg, np_: int = 1, coulomb: str = "
     work.mkdir()
     for fname, text in prepare(s, stage_scene(s, cfg), parent).items():
         if coulomb:
-            text = text.replace("pair_style      granlab/hill\n", f"pair_style      granlab/hill coulomb {coulomb}\n")
+            text = text.replace("pair_style      granlab/hill", f"pair_style      granlab/hill coulomb {coulomb}")
         (work / fname).write_text(text)
     engine.run_deck(stage, work, DECK, engine.Launch(np=np_, in_process=False))
     return work

@@ -75,9 +75,9 @@ void PairGranlabHill::settings(int narg, char **arg)
     const std::string key = arg[iarg];
     if (key == "coulomb" && iarg + 1 < narg) {
       const std::string how = arg[iarg + 1];
-      if (how != "signed" && how != "absolute")
-        error->all(FLERR, "pair granlab/hill: coulomb must be 'signed' (memo eq. 11) or 'absolute'");
-      coulomb_absolute = how == "absolute";
+      if (how != "signed" && how != "absolute" && how != "elastic")
+        error->all(FLERR, "pair granlab/hill: coulomb must be 'signed' (memo eq. 11), 'absolute' or 'elastic'");
+      coulomb_absolute = how == "absolute" ? 1 : (how == "elastic" ? 2 : 0);
       iarg += 2;
       continue;
     }
@@ -176,7 +176,7 @@ void PairGranlabHill::init_style()
     utils::logmesg(lmp, "granlab/hill: moisture {}{}; reach {} m beyond contact, neighbour skin {} m; "
                    "{} neighbour list; Coulomb limit on the {} normal force\n", FORMS[moisture], form, reach,
                    neighbor->skin, size_list ? "size-based" : "per-type cut-off",
-                   coulomb_absolute ? "absolute" : "signed net");
+                   coulomb_absolute == 1 ? "absolute" : (coulomb_absolute == 2 ? "elastic (before moisture)" : "signed net"));
   }
 }
 
@@ -348,7 +348,9 @@ void PairGranlabHill::compute(int eflag, int vflag)
       // memo eq. 11: trial force, then stick (increment) or slide (spring at the limit)
       // memo eq. 11: mu times the net normal force, none in tension ('coulomb absolute': mu |Fn|,
       // as LAMMPS granular, for comparisons)
-      const double ftmax = coulomb_absolute ? mu[itype][jtype] * fabs(fn) : (fn > 0.0 ? mu[itype][jtype] * fn : 0.0);
+      // ('coulomb elastic': mu times the force before the moisture, as hybrid/overlay would do)
+      const double fcap = coulomb_absolute == 1 ? fabs(fn) : (coulomb_absolute == 2 ? fn + fm : fn);
+      const double ftmax = fcap > 0.0 ? mu[itype][jtype] * fcap : 0.0;
       const double ks = kt * sd, gs = gt * qd;
       const double tx = -ks * xi[0] - gs * vtx, ty = -ks * xi[1] - gs * vty, tz = -ks * xi[2] - gs * vtz;
       const double tmag = sqrt(tx * tx + ty * ty + tz * tz);

@@ -6,7 +6,7 @@
 
    pair_style granlab/hill [moisture none | exponential Fmax Rm Scr
                                        | suction tau | bridge V theta gamma]
-                           [coulomb signed | absolute]
+                           [coulomb signed | absolute | elastic]
    pair_coeff I J E_eff G_eff alpha mu
 
    E_eff, G_eff are the pair's effective moduli (memo eq. 15), computed by
@@ -45,7 +45,8 @@ class PairGranlabHill : public Pair {
 
  protected:
   int moisture;
-  int coulomb_absolute;                 // 1: cap at mu |Fn| (LAMMPS granular) instead of mu max(Fn, 0)
+  int coulomb_absolute;                 // 0: mu max(Fn, 0) (memo); 1: mu |Fn| (LAMMPS granular);
+                                        // 2: mu max(Fn + Fm, 0) (friction blind to moisture)
   double fmax, rm, scr;                 // exponential form (PFC macros, memo eq. 10)
   double tau;                           // suction (Models II/III): Fmax = tau pi R0^2
   double volume, theta, gamma;          // liquid bridge (Model I, report eqs. 9-12)
