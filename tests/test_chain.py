@@ -66,6 +66,13 @@ def test_every_phase_records_what_ended_it(tiny_run):
     assert all(e["t_end_s"] - e["t_start_s"] >= 0.04 - 1e-9 for e in man["events"])
 
 
+def test_status_of_a_complete_run(tiny_run):
+    rundir, _ = tiny_run
+    proc = granlab_cli("status", "--run", str(rundir))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.count(" complete ") == 4 and "delta_um" in proc.stdout and proc.stdout.endswith("complete\n")
+
+
 def test_rerun_skips_complete_stages(tiny_run):
     rundir, cfg = tiny_run
     msgs = []

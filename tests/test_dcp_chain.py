@@ -11,6 +11,7 @@ import pytest
 
 from granlab import analysis, engine
 from granlab.config import load_config
+from granlab.status import FAILED, report
 from granlab.errors import ConfigError, InstabilityError, StageOrderError
 from granlab.outputs import read_hdf5
 from granlab.runs import stage
@@ -118,6 +119,10 @@ def test_a_blow_with_a_far_too_large_timestep_is_stopped_as_unstable(tmp_path, t
             stage(tmp_path, "dcp-load", cfg2, LAUNCH, None)
     assert (tmp_path / "dcp-load.failed" / "log.lammps").exists()
     assert not (tmp_path / "dcp-load").exists()
+    # granlab status names the failed stage and its error, and says so in its exit code
+    text, code = report(tmp_path)
+    assert code == FAILED and "dcp-load     failed" in text and "unstable" in text
+    assert "dcp-cone     complete" in text
 
 
 def test_one_blow_converges_in_the_timestep(tmp_path, tiny_dcp):

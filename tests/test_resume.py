@@ -52,6 +52,10 @@ def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
     kill_after(cmd, f"{run}/.dcp-drop.*/checkpoint.json", 0.5)  # past the first checkpoint
     checkpoint = json.loads(open(glob.glob(f"{run}/.dcp-drop.*/checkpoint.json")[0]).read())
     assert not (run / "dcp-drop").exists()
+    status = subprocess.run([sys.executable, "-m", "granlab", "status", "--run", str(run)], capture_output=True,
+                            text=True)
+    assert status.returncode == 8 and "dcp-drop     interrupted" in status.stdout
+    assert f"checkpoint at {checkpoint['t_s']:.4g} s" in status.stdout
     subprocess.run(cmd, check=True, capture_output=True)
     man = json.loads((run / "dcp-drop" / "stage.json").read_text())
     assert man["status"] == "complete"
@@ -62,3 +66,6 @@ def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
     times = [float(line.split()[1]) for line in (run / "dcp-drop" / "history.txt").read_text().splitlines()
              if not line.startswith("#")]
     assert times == sorted(times) and times[0] < checkpoint["t_s"] < times[-1]
+    status = subprocess.run([sys.executable, "-m", "granlab", "status", "--run", str(run)], capture_output=True,
+                            text=True)
+    assert status.returncode == 8 and "dcp-drop     complete" in status.stdout  # the rest not started

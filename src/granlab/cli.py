@@ -1,7 +1,8 @@
 """granlab command line: one registry of subcommands, each with its arguments and run function.
 
 Exit codes: 0 ok, 1 other granlab error, 2 bad configuration or command line, 3 engine or
-compiler missing, 4 stage order / stale parent, 5 LAMMPS failed, 6 instability, 7 bad outputs.
+compiler missing, 4 stage order / stale parent, 5 LAMMPS failed, 6 instability, 7 bad outputs;
+'granlab status': 0 complete, 8 incomplete (running, interrupted or not started), 9 failed.
 """
 
 from __future__ import annotations
@@ -90,6 +91,13 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_status(args) -> int:
+    from .status import report
+    text, code = report(args.run)
+    print(text)
+    return code
+
+
 def cmd_crosscheck(args) -> int:
     """Two-body scenes on LAMMPS and on the reference kernel at several dt (DESIGN 6)."""
     from . import crosscheck as cc
@@ -142,6 +150,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("name", choices=sorted(STAGES))
     _config_args(p)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("status", help="where a run stands: stages, progress, results, warnings")
+    p.add_argument("--run", required=True, type=Path, help="the run directory")
+    p.set_defaults(func=cmd_status)
 
     p = sub.add_parser("crosscheck", help="two-body scenes on LAMMPS and the reference kernel, several dt")
     p.add_argument("--out", type=Path, default=Path("crosscheck"), help="directory for the CSV and PNG")

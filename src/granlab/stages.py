@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import tempfile
 import time
@@ -535,7 +536,8 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
         for fname, text in files.items():
             atomic_write_text(work / fname, text)
         started = time.time()
-        status = {"stage": name, "status": "running", "started": started, "launch": launch.describe(),
+        status = {"stage": name, "status": "running", "started": started, "pid": os.getpid(),
+                  "launch": launch.describe(),
                   "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"),
                   "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
                   "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}

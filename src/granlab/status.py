@@ -1,0 +1,134 @@
+"""Where a run stands (issue 7): each stage complete, running, interrupted, failed or not started,
+how far it got (impacts or blows, simulated time), the wall time spent, the key results so far
+and the warnings LAMMPS raised. Read-only: it looks at the run directory's files."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import engine
+from .chains import CHAINS
+from .errors import ConfigError
+from .rundir import read_json
+
+COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
+
+
+@dataclass
+class StageStatus:
+    name: str
+    state: str                     # complete | running | interrupted | failed | not started
+    phases_done: int = 0
+    simulated_s: float | None = None
+    wall_s: float | None = None
+    detail: str = ""
+    warnings: list[str] = field(default_factory=list)
+
+
+def alive(pid: int | None) -> bool:
+    if not pid:
+        return False
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, PermissionError):
+        return False
+    return True
+
+
+def lammps_warnings(stage_dir: Path, most: int = 3) -> list[str]:
+    log = stage_dir / "log.lammps"
+    if not log.exists():
+        return []
+    seen: list[str] = []
+    for line in log.read_text(errors="replace").splitlines():
+        if line.startswith("WARNING") and line not in seen:
+            seen.append(line.strip())
+    return seen[:most] + ([f"... {len(seen) - most} more"] if len(seen) > most else [])
+
+
+def last_time(stage_dir: Path) -> float | None:
+    """Simulated time of the last history row (a running stage's progress)."""
+    path = stage_dir / "history.txt"
+    if not path.exists():
+        return None
+    last = None
+    with path.open() as fh:
+        for line in fh:
+            if not line.startswith("#") and line.strip():
+                last = line
+    try:
+        return float(last.split()[1]) if last else None
+    except (IndexError, ValueError):
+        return None
+
+
+def stage_status(rundir: Path, name: str) -> StageStatus:
+    final = rundir / name
+    man = read_json(final / "stage.json") if (final / "stage.json").exists() else None
+    scratch = sorted(rundir.glob(f".{name}.*"))
+    if scratch:   # a stage running now, or killed
+        work = scratch[-1]
+        rec = read_json(work / "stage.json") if (work / "stage.json").exists() else {}
+        events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []
+        ck = read_json(work / "checkpoint.json") if (work / "checkpoint.json").exists() else None
+        log = work / "log.lammps"
+        if "pid" in rec:
+            state = "running" if alive(rec["pid"]) else "interrupted"
+        else:   # made before granlab recorded the process: a log written in the last 2 minutes
+            state = "running" if log.exists() and time.time() - log.stat().st_mtime < 120.0 else "interrupted"
+        detail = f"checkpoint at {ck['t_s']:.4g} s" if ck else ""
+        if state == "interrupted":
+            detail = (detail + "; " if detail else "") + "run the same command again to resume"
+        return StageStatus(name, state, len(events), last_time(work), None, detail, lammps_warnings(work))
+    failed = rundir / f"{name}.failed"
+    if failed.exists() and not man:
+        log = failed / "log.lammps"
+        line = engine.error_line(log.read_text(errors="replace")) if log.exists() else ""
+        return StageStatus(name, "failed", 0, last_time(failed), None, line or "see its log",
+                           lammps_warnings(failed))
+    if man and man.get("status") == "complete":
+        res = man.get("results", {})
+        detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
+                           if isinstance(res.get(k), (int, float)))
+        return StageStatus(name, "complete", len(man.get("events", [])), res.get("t_end_s"), man.get("wall_time_s"),
+                           detail, lammps_warnings(final))
+    return StageStatus(name, "not started")
+
+
+def run_status(rundir: Path) -> tuple[str, list[StageStatus], dict]:
+    """The run's test, its stages' status and its summary.json (empty if none yet)."""
+    cfg = rundir / "config.json"
+    if not cfg.exists():
+        raise ConfigError(f"{rundir} is not a granlab run directory (no config.json); give the --run directory "
+                          "of a 'granlab run' or 'granlab stage' command")
+    test = read_json(cfg).get("test", "lwd")
+    summary = read_json(rundir / "summary.json") if (rundir / "summary.json").exists() else {}
+    return test, [stage_status(rundir, n) for n in CHAINS[test]], summary
+
+
+def exit_code(stages: list[StageStatus]) -> int:
+    if any(s.state == "failed" for s in stages):
+        return FAILED
+    return COMPLETE if all(s.state == "complete" for s in stages) else INCOMPLETE
+
+
+def report(rundir: Path) -> tuple[str, int]:
+    test, stages, summary = run_status(rundir)
+    lines = [f"{rundir}: {test.upper()} chain"]
+    for s in stages:
+        sim = f"{s.simulated_s:.4g} s simulated" if s.simulated_s is not None else ""
+        wall = f"{s.wall_s:.0f} s wall" if s.wall_s is not None else ""
+        parts = [p for p in (f"{s.phases_done} phases" if s.phases_done else "", sim, wall, s.detail) if p]
+        lines.append(f"  {s.name:12s} {s.state:12s} {'; '.join(parts)}")
+        lines += [f"      {w}" for w in s.warnings]
+    keys = ("fill_height_m", "delta_um", "e_lwd_mpa", "initial_penetration_mm", "penetrations_mm", "dpi_mm")
+    found = {k: summary[k] for k in keys if k in summary}
+    if found:
+        lines.append("  results: " + json.dumps(found, default=float))
+    code = exit_code(stages)
+    lines.append({COMPLETE: "complete", INCOMPLETE: "incomplete", FAILED: "failed"}[code])
+    return "\n".join(lines), code
