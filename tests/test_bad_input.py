@@ -1,0 +1,48 @@
+"""The bad-input corpus (issue 7): every bad stage file in tests/data/bad and every bad command
+line below is refused before LAMMPS starts, with a message naming the key or the mistake and
+what is allowed, and an exit code from the documented set (README, granlab.cli)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from conftest import DATA, granlab_cli
+
+BAD = sorted((DATA / "bad").glob("*.toml"))
+
+
+def expected(path: Path) -> str:
+    return path.read_text().splitlines()[0].removeprefix("# expect:").strip()
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_bad_stage_file_is_refused_before_anything_runs(tmp_path, path):
+    run = tmp_path / "a run with spaces and 'quotes'"
+    proc = granlab_cli("run", "lwd", "--run", str(run), "--config", str(path))
+    assert proc.returncode == 2, proc.stderr
+    assert expected(path) in proc.stderr
+    assert not run.exists() or not any(run.glob("lwd-*"))   # no stage started
+
+
+COMMANDS = [
+    (["stage", "lwd-load", "--run", "{run}"], 4, "needs lwd-plate, which is missing"),
+    (["run", "lwd", "--run", "{run}", "--np", "0"], 2, "--np 0: need at least 1 MPI rank"),
+    (["stage", "lwd-load", "--run", "{run}", "--extend", "-1"], 2, "--extend -1.0: give a positive number"),
+    (["stage", "lwd-lift", "--run", "{run}"], 2, "invalid choice: 'lwd-lift'"),
+    (["run", "lwd", "--run", "{run}", "--preset", "huge"], 2, "invalid choice: 'huge'"),
+    (["run", "lwd", "--run", "{run}", "--set", "plate.mass_kg"], 2, "--set 'plate.mass_kg': expected section.key=value"),
+    (["status", "--run", "{run}"], 2, "is not a granlab run directory"),
+    (["crosscheck", "--out", "{run}", "--dt-us", "-1"], 2, "time steps must be > 0"),
+]
+
+
+@pytest.mark.parametrize("args,code,message", COMMANDS, ids=[" ".join(c[0][:2]) + f" {i}" for i, c in
+                                                            enumerate(COMMANDS)])
+def test_bad_command_line_is_refused_with_a_documented_exit_code(tmp_path, args, code, message):
+    run = tmp_path / "run"
+    proc = granlab_cli(*[a.format(run=run) for a in args])
+    assert proc.returncode == code, proc.stderr
+    assert message in proc.stderr
+    assert not any(run.glob("lwd-*")) if run.exists() else True
