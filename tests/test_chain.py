@@ -203,3 +203,15 @@ def test_a_moist_chain_shares_the_dry_drop_and_runs_granlab_hill(tiny_run, tmp_p
     assert man["inputs"]["moisture"]["tau_kpa"] == 250.0
     dry, wet = (json.loads((d / "summary.json").read_text()) for d in (rundir, moist))
     assert wet["delta_um"] > 0 and wet["delta_um"] != dry["delta_um"]
+
+
+def test_every_stage_leaves_a_snapshot_and_dumps_when_asked(tiny_run, tmp_path):
+    rundir, _ = tiny_run
+    for name in ("lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"):
+        assert (rundir / name / "snapshot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert not (rundir / name / "particles.dump").exists()   # off by default
+    proc = granlab_cli("stage", "lwd-drop", "--run", str(tmp_path / "r"), "--config", str(TINY),
+                       "--set", "output.dump_interval_s=0.05")
+    assert proc.returncode == 0, proc.stderr
+    frames = (tmp_path / "r" / "lwd-drop" / "particles.dump").read_text().split("ITEM: TIMESTEP")[1:]
+    assert len(frames) >= 4 and "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz" in frames[0]

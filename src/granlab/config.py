@@ -60,6 +60,15 @@ class ContactSection:
                            doc="particle contacts: auto = LAMMPS granular when dry, granlab/hill with moisture")
 
 
+@dataclass(frozen=True)
+class OutputSection:
+    """What a run writes besides its histories (issue 7); not a stage input."""
+
+    dump_interval_s: float = spec(0.0, 0.0, 100.0, units="s",
+                                  doc="particle dump (id type radius x v f) this often; 0 = none")
+    snapshot: bool = spec(True, doc="a PNG of the cut through the cylinder at the end of each stage")
+
+
 MOISTURE_MODELS = ("none", "exponential", "liquid_bridge", "suction", "hybrid")
 
 
@@ -300,6 +309,7 @@ class ChainConfig:
     settle: SettleSection = field(default_factory=SettleSection)
     drop: DropSection = field(default_factory=DropSection)
     moisture: MoistureSection = field(default_factory=MoistureSection)
+    output: OutputSection = field(default_factory=OutputSection)
 
     def check(self) -> None:
         """Checks that involve more than one key."""

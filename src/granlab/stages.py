@@ -17,6 +17,7 @@ import os
 import shutil
 import tempfile
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -134,6 +135,7 @@ class Scene:
             "tol_velocity_rate": cfg.settle.velocity_rate_m_s2,
             "tol_body_speed": cfg.settle.body_speed_m_s,
             "done_marker": engine.DONE_MARKER,
+            "dump_steps": self.steps(cfg.output.dump_interval_s) if cfg.output.dump_interval_s else 0,
             "bed_dump": BED_DUMP,
             "history_title": outputs.history_title(cfg.test),
             "history_print": outputs.history_print(cfg.test),
@@ -550,6 +552,8 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
             raise InstabilityError(f"stage {name}: {bad} became NaN or infinite near t = "
                                    f"{history['time_s'].iloc[-1]:.6g} s; lower numerics.timestep_s")
         outputs.write_history_csv(work, history)
+        if cfg.output.snapshot:
+            picture(work, rundir / stage.parent if stage.parent else None, cfg, name)
         events = outputs.parse_events(work)
         results = stage_results(stage, cfg, events, history)
         if results.get("unstable"):
@@ -594,6 +598,15 @@ class ResumePoint:
     done: int                # phases (impacts, blows) it completed, with their restarts
     spent_s: float           # wall time it had spent up to the state resumed from
     checkpoint: dict | None  # a checkpoint inside phase done + 1, if it wrote one
+
+
+def picture(work: Path, parent_dir: Path | None, cfg: ChainConfig, name: str) -> None:
+    """snapshot.png of the stage's bed; a failure to draw is a warning, not a failed stage."""
+    from .snapshot import draw
+    try:
+        draw(work, parent_dir, cfg.container.radius_m, f"{name}: cut through the cylinder's axis")
+    except Exception as exc:  # noqa: BLE001 - matplotlib or a missing dump: the results stand
+        warnings.warn(f"{name}: no snapshot.png ({exc})")
 
 
 def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs: dict) -> ResumePoint | None:
