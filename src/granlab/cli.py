@@ -91,6 +91,24 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_predict(args) -> int:
+    """Model parameters and predicted field values for a material (report Chapter 8)."""
+    from .translation import predict
+    try:
+        p = predict(args.test, args.gn, args.moisture)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    what = "Delta (um)" if args.test == "lwd" else "DPI (mm/blow)"
+    print(f"{args.test.upper()}: GN {p.gn:g}, gravimetric moisture {p.moisture_pct:g} %")
+    print(f"  model parameters: friction mu {p.mu:.4g}, suction tau_DEM,eq {p.tau_kpa:.4g} kPa (report eqs. "
+          f"{'27, 29' if args.test == 'lwd' else '34, 35'})")
+    print(f"  predicted {what}: model {p.model:.4g}, field {p.field:.4g} (eq. {'25' if args.test == 'lwd' else '32'})"
+          + (f"; E_LWD {p.e_lwd_mpa:.4g} MPa" if p.e_lwd_mpa else ""))
+    print(f"  field target {what}: {p.target:.4g} (eq. {'23' if args.test == 'lwd' else '30'})"
+          + (f"; E_LWD {p.e_lwd_target_mpa:.4g} MPa" if p.e_lwd_target_mpa else ""))
+    return 0
+
+
 def cmd_status(args) -> int:
     from .status import report
     text, code = report(args.run)
@@ -150,6 +168,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("name", choices=sorted(STAGES))
     _config_args(p)
     p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("predict", help="model parameters and predicted Delta/E_LWD or DPI for a material")
+    p.add_argument("--test", choices=sorted(CHAINS), required=True)
+    p.add_argument("--gn", type=float, required=True, help="grading number")
+    p.add_argument("--moisture", type=float, required=True, metavar="W", help="gravimetric moisture (%%)")
+    p.set_defaults(func=cmd_predict)
 
     p = sub.add_parser("status", help="where a run stands: stages, progress, results, warnings")
     p.add_argument("--run", required=True, type=Path, help="the run directory")
