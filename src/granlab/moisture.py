@@ -18,21 +18,20 @@ RHO_WATER_KG_M3 = 1000.0
 
 # ---- the force laws of pair granlab/hill (s = half the surface gap, < 0 for an overlap) -------
 
-def exponential_force(s: float, fmax: float, rm: float, scr: float) -> float:
-    """PFC form, memo eq. 10: Fmax when overlapping, Fmax exp(-s/Rm) for 0 <= s < Scr, 0 beyond (N)."""
-    if s < 0.0:
-        return fmax
-    return fmax * math.exp(-s / rm) if s < scr else 0.0
+def exponential_force(s, fmax: float, rm: float, scr: float):
+    """PFC form, memo eq. 10: Fmax when overlapping, Fmax exp(-s/Rm) for 0 <= s < Scr, 0 beyond (N).
+    Takes numbers or arrays (the reference kernel)."""
+    s = np.asarray(s, dtype=float)
+    return np.where(s < 0.0, fmax, np.where(s < scr, fmax * np.exp(-np.maximum(s, 0.0) / rm), 0.0))
 
 
-def suction_force(s: float, ri: float, rj: float, tau_pa: float) -> float:
+def suction_force(s, ri, rj, tau_pa: float):
     """Models II/III, report eqs. 19-20: Fmax = tau pi R0^2 decaying over R0 = (Ri + Rj)/2,
-    active while the gap 2s < R0 (N)."""
-    r0 = 0.5 * (ri + rj)
+    active while the gap 2s < R0 (N). Numbers or arrays."""
+    s = np.asarray(s, dtype=float)
+    r0 = 0.5 * (np.asarray(ri, dtype=float) + rj)
     f0 = tau_pa * math.pi * r0 * r0
-    if s < 0.0:
-        return f0
-    return f0 * math.exp(-s / r0) if 2.0 * s < r0 else 0.0
+    return np.where(s < 0.0, f0, np.where(2.0 * s < r0, f0 * np.exp(-np.maximum(s, 0.0) / r0), 0.0))
 
 
 def rupture_gap(volume: float, theta: float = 0.0) -> float:

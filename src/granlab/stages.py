@@ -142,8 +142,7 @@ class Scene:
         }
 
     def radii(self) -> np.ndarray:
-        m = self.cfg.mixture
-        return sample_radii(np.random.default_rng(self.cfg.numerics.seed), m.counts(), m.radii_m, m.polydispersity)
+        return mixture_radii(self.cfg)[0]
 
     def dropped_bed(self) -> tuple:
         if self.bed is None:
@@ -426,9 +425,15 @@ def bodies_after(phases: list[dict], persistent: list[dict]) -> list[dict]:
 
 def suspended_column(cfg: ChainConfig) -> float:
     """Height of the suspended column of the drop (report 4.2.1; the drop's splash height)."""
+    return column_height(mixture_radii(cfg)[0], cfg.container.radius_m, cfg.drop.suspended_solid_fraction)
+
+
+def mixture_radii(cfg: ChainConfig) -> tuple[np.ndarray, np.random.Generator]:
+    """The particles' radii of the run's seed (report 4.2.1), and the generator after drawing them
+    (the suspended packing goes on with it)."""
     m = cfg.mixture
-    return column_height(sample_radii(np.random.default_rng(cfg.numerics.seed), m.counts(), m.radii_m,
-                                      m.polydispersity), cfg.container.radius_m, cfg.drop.suspended_solid_fraction)
+    rng = np.random.default_rng(cfg.numerics.seed)
+    return sample_radii(rng, m.counts(), m.radii_m, m.polydispersity), rng
 
 
 def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> dict:
@@ -447,8 +452,7 @@ def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> di
 def suspended_particles(cfg: ChainConfig, half_width: float) -> tuple[str, float]:
     """LAMMPS data file of the suspended packing (report 4.2.1, 4.3.1) and the column height."""
     m = cfg.mixture
-    rng = np.random.default_rng(cfg.numerics.seed)
-    radii = sample_radii(rng, m.counts(), m.radii_m, m.polydispersity)
+    radii, rng = mixture_radii(cfg)
     s = suspend(rng, radii, cfg.container.radius_m, cfg.drop.suspended_solid_fraction,
                 gap_m=0.05 * m.min_radius_m, speed_m_s=cfg.drop.initial_speed_m_s)
     rmax = m.max_radius_m

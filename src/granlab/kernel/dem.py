@@ -14,7 +14,6 @@ overlap (eq. 1). Flat walls count as infinite radius and mass (R_eff, m_eff of t
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -56,11 +55,9 @@ class Moisture:
 
     def force(self, s: np.ndarray, ri: np.ndarray, rj: np.ndarray) -> np.ndarray:
         if self.form == "exponential":
-            return np.where(s < 0.0, self.fmax, np.where(s < self.scr, self.fmax * np.exp(-s / self.rm), 0.0))
+            return moist.exponential_force(s, self.fmax, self.rm, self.scr)
         if self.form == "suction":
-            r0 = 0.5 * (ri + rj)
-            f0 = self.tau * math.pi * r0 * r0
-            return np.where(s < 0.0, f0, np.where(2.0 * s < r0, f0 * np.exp(-np.maximum(s, 0.0) / r0), 0.0))
+            return moist.suction_force(s, ri, rj, self.tau)
         if self.form == "bridge":
             return np.array([moist.bridge_force(a, b, c, self.volume, self.theta, self.gamma)
                              for a, b, c in zip(s, ri, rj)])

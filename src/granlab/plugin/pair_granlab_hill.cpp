@@ -397,10 +397,3 @@ double PairGranlabHill::single(int i, int j, int itype, int jtype, double rsq, d
   fforce = fn / r;
   return 0.0;
 }
-
-void *PairGranlabHill::extract(const char *name, int &dim)
-{
-  dim = 0;
-  if (strcmp(name, "maxrad") == 0) return (void *) &maxrad;
-  return nullptr;
-}

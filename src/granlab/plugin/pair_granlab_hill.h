@@ -36,7 +36,6 @@ class PairGranlabHill : public Pair {
   double init_one(int, int) override;
   void init_list(int, class NeighList *) override;
   double single(int, int, int, int, double, double, double, double &) override;
-  void *extract(const char *, int &) override;
 
   // attraction of a pair at half surface gap s (< 0: overlap), radii ri, rj (DESIGN 2)
   double moisture_force(double s, double ri, double rj) const;
