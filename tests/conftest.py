@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -66,3 +67,24 @@ def run_tiny_chain(tmp_path_factory, test: str, stage_file: Path, dirname: str):
     rundir = tmp_path_factory.mktemp(f"tiny{test}") / dirname
     run_chain(rundir, test, cfg, engine.Launch(), "demo", progress=lambda m: None)
     return rundir, cfg
+
+
+TINY_SWEEP = DATA / "tiny-sweep.toml"
+
+
+@pytest.fixture(scope="session")
+def tiny_sweep(tmp_path_factory):
+    """The tiny 2 x 2 sweep, interrupted (SIGINT) once its first member is done, then resumed."""
+    out = tmp_path_factory.mktemp("sweep") / "tiny"
+    cmd = [sys.executable, "-m", "granlab", "sweep", str(TINY_SWEEP), "--out", str(out), "--fit"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    first = []
+    for line in proc.stdout:
+        first.append(line)
+        if line.startswith("[1/4]"):
+            proc.send_signal(signal.SIGINT)
+            break
+    first.append(proc.stdout.read())
+    interrupted = proc.wait()
+    second = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    return out, interrupted, "".join(first), second

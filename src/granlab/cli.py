@@ -2,7 +2,7 @@
 
 Exit codes: 0 ok, 1 other granlab error, 2 bad configuration or command line, 3 engine or
 compiler missing, 4 stage order / stale parent, 5 LAMMPS failed, 6 instability, 7 bad outputs;
-'granlab status': 0 complete, 8 incomplete (running, interrupted or not started), 9 failed.
+130 interrupted (rerun to continue); 'granlab status': 0 complete, 8 incomplete (running, interrupted or not started), 9 failed.
 """
 
 from __future__ import annotations
@@ -93,18 +93,19 @@ def cmd_render(args) -> int:
 
 def cmd_predict(args) -> int:
     """Model parameters and predicted field values for a material (report Chapter 8)."""
-    from .translation import predict
+    from .translation import EQS, predict
     try:
         p = predict(args.test, args.gn, args.moisture)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     what = "Delta (um)" if args.test == "lwd" else "DPI (mm/blow)"
     print(f"{args.test.upper()}: GN {p.gn:g}, gravimetric moisture {p.moisture_pct:g} %")
+    eq = EQS[args.test]
     print(f"  model parameters: friction mu {p.mu:.4g}, suction tau_DEM,eq {p.tau_kpa:.4g} kPa (report eqs. "
-          f"{'27, 29' if args.test == 'lwd' else '34, 35'})")
-    print(f"  predicted {what}: model {p.model:.4g}, field {p.field:.4g} (eq. {'25' if args.test == 'lwd' else '32'})"
+          f"{eq['mu']}, {eq['tau']})")
+    print(f"  predicted {what}: model {p.model:.4g} (eq. {eq['model']}), field {p.field:.4g} (eq. {eq['scale']})"
           + (f"; E_LWD {p.e_lwd_mpa:.4g} MPa" if p.e_lwd_mpa else ""))
-    print(f"  field target {what}: {p.target:.4g} (eq. {'23' if args.test == 'lwd' else '30'})"
+    print(f"  field target {what}: {p.target:.4g} (eq. {eq['field']})"
           + (f"; E_LWD {p.e_lwd_target_mpa:.4g} MPa" if p.e_lwd_target_mpa else ""))
     return 0
 
@@ -129,6 +130,37 @@ def cmd_crosscheck(args) -> int:
     cc.write_csv(rows, args.out / "crosscheck.csv")
     png = args.out / "crosscheck.png"
     print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    """A grid of overrides run as whole chains, one shared dry drop, resumable (report Table 5)."""
+    from . import sweep as sw
+    if args.jobs < 1 or args.np < 1:
+        raise ConfigError("--jobs and --np: need at least 1")
+    import signal
+    signal.signal(signal.SIGTERM, signal.default_int_handler)   # kill: stop the members too
+    path = sw.resolve_sweep_file(args.file)
+    spec = sw.load_sweep(path)
+    out = args.out or Path(path.name.removesuffix(".toml").removesuffix(".sweep"))
+    table = sw.SweepRun(spec, out, jobs=args.jobs, np=args.np).run()
+    col = sw.OBSERVABLE[spec.test]
+    shown = [c for c in ("member", *spec.grid, "mu", "tau_kpa", col, "e_lwd_mpa") if c in table]
+    print(table[shown].to_string(index=False))
+    print(f"wrote {out / 'results.csv'} and {out / 'results.h5'}")
+    if args.fit:
+        try:
+            f = sw.fit(out, spec.test, table)
+        except ValueError as exc:
+            print(f"fit: not made: {exc}")
+        else:
+            print(f"fit: {sw.fit_text(f)} -> {out / 'fit.json'}")
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import write_report
+    print(f"wrote {write_report(args.dir)}")
     return 0
 
 
@@ -185,6 +217,18 @@ def parser() -> argparse.ArgumentParser:
                    help="time steps in microseconds (default 2 1 0.5 0.25)")
     p.set_defaults(func=cmd_crosscheck)
 
+    p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")
+    p.add_argument("file", help="sweep file (TOML), or a built-in one: demo-lwd, demo-dcp, table5-lwd, table5-dcp")
+    p.add_argument("--out", type=Path, default=None, help="sweep directory (default: the file's name)")
+    p.add_argument("--jobs", type=int, default=1, help="members run at the same time")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks per member")
+    p.add_argument("--fit", action="store_true", help="fit the report's Chapter 8 forms to the results")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("report", help="one self-contained HTML page for a run or sweep directory")
+    p.add_argument("dir", type=Path, help="run directory or sweep directory")
+    p.set_defaults(func=cmd_report)
+
     p = sub.add_parser("moisture", help="print the moisture term a run's stages after the drop use")
     p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
     _config_args(p)
@@ -209,6 +253,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if exc.code == 0 else ConfigError.exit_code
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        print("granlab: interrupted; run the same command again to continue", file=sys.stderr)
+        return 130
     except GranlabError as exc:
         if args.traceback or os.environ.get("GRANLAB_TRACEBACK"):
             raise

@@ -251,6 +251,17 @@ def bed_pair_gaps(radii_m: np.ndarray, position_m: np.ndarray, within_m: float) 
     return np.linalg.norm(position_m[i] - position_m[j], axis=1) - radii_m[i] - radii_m[j]
 
 
+def suction_of(m) -> tuple[float, str]:
+    """tau_DEM,eq (kPa) of a [moisture] section of the suction or hybrid model, and where it came
+    from: given, or Model II from the soil's composition (report 6.2, eq. 18)."""
+    if m.tau_kpa > 0.0:
+        return m.tau_kpa, "given"
+    tau = m.suction_scale * suction_kpa(m.moisture_volumetric, 100.0 - m.silt_pct - m.clay_pct, m.silt_pct,
+                                        m.clay_pct, m.organic_pct, m.bulk_density_g_cm3)
+    return tau, (f"Model II: w_v {m.moisture_volumetric:.4g}, silt {m.silt_pct:g} %, clay {m.clay_pct:g} %, "
+                 f"rho_b {m.bulk_density_g_cm3:g} g/cm3, x {m.suction_scale:g}")
+
+
 def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
     """pair granlab/hill's moisture for a [moisture] section (config.MoistureSection); ``radii_m``
     are the particles' radii, ``bed()`` gives (radii, positions) of the dropped bed for Model I.
@@ -263,13 +274,7 @@ def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
         return PairMoisture(f"exponential {m.fmax_n!r} {rm!r} {m.scr_m!r}", 2.0 * m.scr_m, None,
                             f"PFC exponential form: Fmax {m.fmax_n:.6g} N, Rm {rm:.6g} m, Scr {m.scr_m:.6g} m")
     if m.model in ("suction", "hybrid"):
-        if m.tau_kpa > 0.0:
-            tau, how = m.tau_kpa, "given"
-        else:
-            tau = m.suction_scale * suction_kpa(m.moisture_volumetric, 100.0 - m.silt_pct - m.clay_pct, m.silt_pct,
-                                                m.clay_pct, m.organic_pct, m.bulk_density_g_cm3)
-            how = (f"Model II: w_v {m.moisture_volumetric:.4g}, silt {m.silt_pct:g} %, clay {m.clay_pct:g} %, "
-                   f"rho_b {m.bulk_density_g_cm3:g} g/cm3, x {m.suction_scale:g}")
+        tau, how = suction_of(m)
         friction = (m.friction_fines or None) if m.model == "hybrid" else None
         return PairMoisture(f"suction {tau * 1e3!r}", rmax, friction, f"tau_DEM,eq {tau:.6g} kPa ({how})")
     # liquid bridge (Model I)

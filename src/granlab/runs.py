@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import __version__, engine, outputs
+from .progress import say
 from .chains import CHAINS, SUMMARIES
 from .config import ChainConfig, as_dict, load_config, with_overrides
 from .errors import ConfigError
@@ -53,7 +54,7 @@ def stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, pres
 
 
 def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: engine.Launch, preset: str | None,
-              progress=print) -> list[StageResult]:
+              progress=say) -> list[StageResult]:
     """Run every stage of a chain, skipping those already complete with the same inputs."""
     results = []
     for name in CHAINS[chain]:
@@ -67,6 +68,8 @@ def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: engine.Launch,
         progress(f"{name}: done in {res.manifest['wall_time_s']:.1f} s, ended by "
                  f"{', '.join(sorted(set(res.manifest['results']['end_reasons'])))}")
         results.append(res)
+    if all(r.skipped for r in results):
+        write_run_outputs(rundir, cfg)   # a run killed after its last stage, before summary.json
     return results
 
 

@@ -4,7 +4,6 @@ the stage. Drawn without a display (matplotlib's Agg backend)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -42,12 +41,11 @@ def start_heights(stage_dir: Path, parent_dir: Path | None) -> dict[int, float]:
 def draw(stage_dir: Path, parent_dir: Path | None, container_radius_m: float, title: str,
          out: Path | None = None) -> Path:
     """Write STAGE/snapshot.png (atomically) and return its path."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
+    from .plots import pyplot, save_png
+    plt = pyplot()
     bed = read_dump(stage_dir / "bed.dump")
     z0 = start_heights(stage_dir, parent_dir)
     circles, colour = [], []
@@ -70,9 +68,4 @@ def draw(stage_dir: Path, parent_dir: Path | None, container_radius_m: float, ti
     ax.set_title(title, fontsize=9)
     fig.colorbar(coll, ax=ax, label="vertical displacement\nover the stage (mm)", shrink=0.8)
     fig.tight_layout()
-    out = out or stage_dir / "snapshot.png"
-    tmp = out.with_suffix(".png.tmp")
-    fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    os.replace(tmp, out)
-    return out
+    return save_png(fig, out or stage_dir / "snapshot.png")

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, engine, outputs
+from . import __version__, analysis, engine, outputs, progress
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import render
@@ -377,6 +377,8 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["phases"] = stage.phases(scene, parent)
     mark_active_bodies(ctx["phases"], ctx["persistent_bodies"])
     mark_checkpoints(ctx["phases"], scene)
+    files[progress.PLAN] = json.dumps({"phases": [{"index": p["index"], "what": p["what"],   # progress lines
+                                                   "max_s": p["max_steps"] * scene.dt} for p in ctx["phases"]]})
     if resume or checkpoint:
         done = ctx["phases"][:resume]
         ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
@@ -515,6 +517,20 @@ def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -
 
 
 def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float = 0.0) -> StageResult:
+    """Run one stage into its directory; the warnings it raised are kept in its manifest (status,
+    report) and shown as usual."""
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            return _run_stage(rundir, name, cfg, launch, extend_s, caught)
+    finally:   # outside the catch: shown as usual
+        for w in caught:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float,
+               caught: list) -> StageResult:
     stage = STAGES[name]
     parent = check_parent(rundir, stage, cfg)
     scene = stage_scene(stage, cfg, rundir)
@@ -548,7 +564,8 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
                   "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
                   "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}
         write_json(work / "stage.json", dict(own or {}, **status))
-        engine.run_deck(name, work, DECK, launch)
+        with progress.watch(name, work):
+            engine.run_deck(name, work, DECK, launch)
         wall = time.time() - started + spent
         history = outputs.parse_history(work, stage.test)
         bad = analysis.check_finite(history)
@@ -575,6 +592,7 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],
             "resumed_after_phases": done,
             "resumed_at_s": status["resumed_at_s"],
+            "warnings": sorted({str(w.message) for w in caught}),
             "results": results,
         }
         write_json(work / "stage.json", man)
@@ -590,9 +608,11 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, 
         if cause:
             raise InstabilityError(f"stage {name}: {cause} (the log is in {failed / 'log.lammps'})") from None
         raise LammpsRunError(name, exc.error_line, str(failed / "log.lammps")) from None
-    except BaseException:
+    except Exception:
         shutil.rmtree(work, ignore_errors=True)
         raise
+    # KeyboardInterrupt / SystemExit: the scratch directory stays, with its checkpoints, and the
+    # same command resumes it (issue 7)
     return StageResult(name, final_dir, man)
 
 

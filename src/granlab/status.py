@@ -95,7 +95,7 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
                            if isinstance(res.get(k), (int, float)))
         return StageStatus(name, "complete", len(man.get("events", [])), res.get("t_end_s"), man.get("wall_time_s"),
-                           detail, lammps_warnings(final))
+                           detail, man.get("warnings", []) + lammps_warnings(final))
     return StageStatus(name, "not started")
 
 

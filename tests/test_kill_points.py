@@ -1,0 +1,89 @@
+"""Nothing lost (issue 7): a whole chain killed with kill -9 at several points (during a LAMMPS
+step of the drop, between lid impacts, while granlab writes a stage's outputs, inside a load
+pulse) and started again with the same command each time ends complete, every phase run once,
+with results close to an uninterrupted run. Granular runs do not restart bit-exactly (DESIGN:
+restarts), so the comparison has a tolerance: KILL_TOLERANCE."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pytest
+
+from conftest import TINY, granlab_cli
+from test_resume import kill_after
+
+SETS = ("numerics.checkpoint_interval_s=0.05", "drop.min_time_s=0.15")
+# (what is happening, file whose appearance starts the clock, seconds after it to kill)
+KILL_POINTS = [
+    ("a LAMMPS step of the drop, past a checkpoint", ".lwd-drop.*/checkpoint.json", 0.3),
+    ("between lid impacts", ".lwd-compact.*/impact_1.restart", 0.0),
+    ("granlab writing the plate stage's outputs", ".lwd-plate.*/history.csv", 0.0),
+    ("inside the second load pulse", ".lwd-load.*/impact_1.restart", 0.3),
+]
+
+
+def chain_cmd(run) -> list[str]:
+    args = [sys.executable, "-m", "granlab", "run", "lwd", "--run", str(run), "--config", str(TINY)]
+    for s in SETS:
+        args += ["--set", s]
+    return args
+
+
+@pytest.fixture(scope="module")
+def killed_and_whole(tmp_path_factory):
+    base = tmp_path_factory.mktemp("kills")
+    whole = granlab_cli(*chain_cmd(base / "whole")[3:])
+    assert whole.returncode == 0, whole.stderr
+    run = base / "killed"
+    for _, pattern, linger in KILL_POINTS:
+        kill_after(chain_cmd(run), f"{run}/{pattern}", linger)
+    last = granlab_cli(*chain_cmd(run)[3:])
+    assert last.returncode == 0, last.stderr
+    return run, base / "whole"
+
+
+def summary(run) -> dict:
+    return json.loads((run / "summary.json").read_text())
+
+
+def test_each_kill_point_was_reached_and_the_chain_completed(killed_and_whole):
+    run, _ = killed_and_whole
+    status = granlab_cli("status", "--run", str(run))
+    assert status.returncode == 0 and status.stdout.rstrip().endswith("complete")
+    mans = {n: json.loads((run / n / "stage.json").read_text()) for n in ("lwd-drop", "lwd-compact", "lwd-load")}
+    assert mans["lwd-drop"]["resumed_at_s"] > 0.0           # from its checkpoint
+    assert mans["lwd-compact"]["resumed_after_phases"] >= 1  # after its first impact
+    assert mans["lwd-load"]["resumed_after_phases"] >= 1     # after its first pulse
+    assert not list(run.glob(".lwd-*"))                     # no scratch left
+
+
+def test_every_phase_ran_once_and_the_histories_continue(killed_and_whole):
+    run, whole = killed_and_whole
+    for name in ("lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"):
+        got = [e["phase"] for e in json.loads((run / name / "stage.json").read_text())["events"]]
+        want = [e["phase"] for e in json.loads((whole / name / "stage.json").read_text())["events"]]
+        assert got == want
+        times = {}
+        for label, where in (("killed", run), ("whole", whole)):
+            times[label] = [float(x.split()[1]) for x in (where / name / "history.txt").read_text().splitlines()
+                            if x.strip() and not x.startswith("#")]
+        assert times["killed"] == sorted(times["killed"])
+        repeated = {k: len(v) - len(set(v)) for k, v in times.items()}   # the deck's own setup rows
+        assert repeated["killed"] == repeated["whole"]
+
+
+# restart tolerance: measured on this scene (1 rank, in-process), the resumed chain equals the
+# uninterrupted one to the last printed digit (the restarts hold the full state, the decks
+# re-declare everything); 1e-6 leaves room for the summation order of another machine
+KILL_TOLERANCE = 1e-6
+
+
+def test_results_match_an_uninterrupted_run_within_the_restart_tolerance(killed_and_whole):
+    run, whole = killed_and_whole
+    a, b = summary(run), summary(whole)
+    for key in ("fill_height_after_drop_m", "fill_height_m", "delta_um"):
+        assert a[key] == pytest.approx(b[key], rel=KILL_TOLERANCE)
+    assert a["solid_fraction"] == pytest.approx(b["solid_fraction"], rel=KILL_TOLERANCE)
+    assert a["peak_deflections_um"] == pytest.approx(b["peak_deflections_um"], rel=KILL_TOLERANCE)

@@ -1,0 +1,64 @@
+"""granlab report: one self-contained HTML page, rendered in a real headless browser (Chromium)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from conftest import granlab_cli
+
+BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def rendered_dom(page) -> str:
+    if BROWSER is None:
+        if os.environ.get("GRANLAB_REQUIRE_BROWSER"):
+            pytest.fail("chromium is not installed (CI installs it: apt-get install chromium)")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    proc = subprocess.run([BROWSER, "--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=5000",
+                           "--dump-dom", page.resolve().as_uri()], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return proc.stdout
+
+
+def images_shown(dom: str) -> tuple[int, int]:
+    m = re.search(r'<body data-images="(\d+)/(\d+)"', dom)
+    assert m, "the page's image check did not run"
+    return int(m.group(1)), int(m.group(2))
+
+
+def test_sweep_report_renders_with_all_its_images(tiny_sweep):
+    out = tiny_sweep[0]
+    proc = granlab_cli("report", str(out))
+    assert proc.returncode == 0, proc.stderr
+    dom = rendered_dom(out / "report.html")
+    shown, total = images_shown(dom)
+    assert total >= 3 and shown == total
+    assert "Chapter 8 fit" in dom and "m003_tau_kpa-250_friction_fines-0.4" in dom
+
+
+def test_run_report_has_plots_snapshots_inputs_and_versions(tiny_sweep):
+    member = next((tiny_sweep[0] / "members").iterdir())
+    proc = granlab_cli("report", str(member))
+    assert proc.returncode == 0, proc.stderr
+    dom = rendered_dom(member / "report.html")
+    shown, total = images_shown(dom)
+    assert total == 3 + 4 and shown == total          # compaction, plate, load + 4 stage snapshots
+    for text in ("LWD run", "delta_um", "[moisture]", "LAMMPS", "22 Jul 2025", "Warnings"):
+        assert text in dom
+    assert (member / "plots" / "load.png").exists()
+
+
+def test_a_broken_image_is_counted_as_not_shown(tmp_path):
+    from granlab.report import page
+    (tmp_path / "p.html").write_text(page("t", ['<img src="data:image/png;base64,AAAA">']))
+    assert images_shown(rendered_dom(tmp_path / "p.html")) == (0, 1)
+
+
+def test_report_of_a_directory_that_is_neither_is_refused(tmp_path):
+    proc = granlab_cli("report", str(tmp_path))
+    assert proc.returncode == 2 and "neither a run directory" in proc.stderr

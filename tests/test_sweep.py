@@ -1,0 +1,76 @@
+"""granlab sweep (report Table 5): a grid of overrides as whole chains, one shared dry drop,
+interrupted and resumed, one results table, the Chapter 8 fit."""
+
+from __future__ import annotations
+
+import h5py
+import pandas as pd
+import pytest
+
+from conftest import TINY_SWEEP, granlab_cli
+from granlab import sweep as sw
+from granlab.errors import ConfigError
+
+
+def test_an_interrupted_sweep_stops_its_members_and_resumes_the_rest(tiny_sweep):
+    out, interrupted, first, second = tiny_sweep
+    assert interrupted == 130 and "run the same command again" in first
+    assert second.returncode == 0, second.stdout + second.stderr
+    assert "4 members, 1 complete, 3 to run" in second.stdout
+    table = pd.read_csv(out / "results.csv")
+    assert len(table) == 4 and table["complete"].all() and (table["delta_um"] > 0).all()
+
+
+def test_the_members_share_one_dry_drop(tiny_sweep):
+    out = tiny_sweep[0]
+    drops = list((out / "drops").iterdir())
+    assert len(drops) == 1
+    shared = (drops[0] / "lwd-drop" / "final.restart").stat().st_ino
+    for member in (out / "members").iterdir():
+        assert (member / "lwd-drop" / "final.restart").stat().st_ino == shared
+
+
+def test_the_results_table_has_the_grid_and_the_model_iii_pair(tiny_sweep):
+    out = tiny_sweep[0]
+    table = pd.read_csv(out / "results.csv")
+    assert sorted(zip(table["moisture.tau_kpa"], table["moisture.friction_fines"])) == [
+        (27.5, 0.2), (27.5, 0.4), (250.0, 0.2), (250.0, 0.4)]
+    assert (table["mu"] == table["moisture.friction_fines"]).all() and (table["tau_kpa"] == table["moisture.tau_kpa"]).all()
+    with h5py.File(out / "results.h5") as h5:
+        assert list(h5["delta_um"][()]) == pytest.approx(list(table["delta_um"]))
+        assert h5["member"][0].decode() == table["member"][0]
+
+
+def test_the_fit_is_written_for_the_complete_members(tiny_sweep):
+    out, _, _, second = tiny_sweep
+    assert "fit: 4 members" in second.stdout and (out / "fit.json").exists()
+
+
+def test_a_member_that_is_complete_is_not_run_again(tiny_sweep):
+    out = tiny_sweep[0]
+    proc = granlab_cli("sweep", str(TINY_SWEEP), "--out", str(out))
+    assert proc.returncode == 0 and "4 complete, 0 to run" in proc.stdout
+
+
+@pytest.mark.parametrize("text,message", [
+    ('test = "lwd"\n', r"\[grid\] is missing"),
+    ('test = "abc"\n[grid]\n"moisture.tau_kpa" = [1.0]\n', 'give test = "lwd" or "dcp"'),
+    ('test = "lwd"\ncolour = 1\n[grid]\n"moisture.tau_kpa" = [1.0]\n', "unknown key"),
+    ('test = "lwd"\n[grid]\n"moisture.tau_kpa" = 27.5\n', "non-empty list"),
+    ('test = "lwd"\n[grid]\n"tau_kpa" = [27.5]\n', 'as "section.key"'),
+    ('test = "lwd"\n[set]\n"moisture.model" = "hybrid"\n[grid]\n"moisture.tau_kpa" = [27.5, -1.0]\n',
+     r"member \{'moisture.tau_kpa': -1.0\}: moisture.tau_kpa"),
+])
+def test_a_bad_sweep_file_is_refused_before_anything_runs(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        sw.members(sw.load_sweep(path))
+    proc = granlab_cli("sweep", str(path), "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2 and not (tmp_path / "out").exists()
+
+
+def test_the_built_in_table_5_sweeps_have_twelve_members_and_one_drop():
+    for test in ("lwd", "dcp"):
+        mems = sw.members(sw.load_sweep(sw.resolve_sweep_file(f"table5-{test}")))
+        assert len(mems) == 12 and len({m.drop_key for m in mems}) == 1
