@@ -69,6 +69,12 @@ def run_tiny_chain(tmp_path_factory, test: str, stage_file: Path, dirname: str):
     return rundir, cfg
 
 
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory):
+    """The whole tiny LWD chain (demo preset under tests/data/tiny.toml)."""
+    return run_tiny_chain(tmp_path_factory, "lwd", TINY, "run dir")
+
+
 TINY_SWEEP = DATA / "tiny-sweep.toml"
 
 

@@ -14,14 +14,9 @@ from granlab.config import load_config
 from granlab.errors import LammpsRunError, StageOrderError
 from granlab.outputs import read_hdf5
 from granlab.runs import run_chain, stage
-from conftest import TINY, granlab_cli, run_tiny_chain
+from conftest import TINY, granlab_cli
 
 LAUNCH = engine.Launch()
-
-
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    return run_tiny_chain(tmp_path_factory, "lwd", TINY, "run dir")
 
 
 def test_chain_writes_the_summary_fields(tiny_run):

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, engine, outputs, progress
+from . import __version__, analysis, engine, outputs, progress, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import render
@@ -221,6 +221,7 @@ def mark_active_bodies(phases: list[dict], persistent: list[dict]) -> None:
         if p["body_on"] and p["body_on"]["id"] not in active:
             active.append(p["body_on"]["id"])
         p["sums"] = body_sums(active)
+        p["bodies"] = list(active)
         if p["body_off"]:
             active.remove(p["body_off"]["id"])
 
@@ -377,8 +378,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["phases"] = stage.phases(scene, parent)
     mark_active_bodies(ctx["phases"], ctx["persistent_bodies"])
     mark_checkpoints(ctx["phases"], scene)
-    files[progress.PLAN] = json.dumps({"phases": [{"index": p["index"], "what": p["what"],   # progress lines
-                                                   "max_s": p["max_steps"] * scene.dt} for p in ctx["phases"]]})
+    files[progress.PLAN] = plan(ctx["phases"], ctx["persistent_bodies"], scene.dt)
     if resume or checkpoint:
         done = ctx["phases"][:resume]
         ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
@@ -388,6 +388,15 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
             ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
     files[DECK] = render(stage.template if not restarted else "chained.lmp.j2", ctx)
     return files
+
+
+def plan(phases: list[dict], persistent: list[dict], dt: float) -> str:
+    """plan.json: the phases a deck runs (caps, bodies present) and the bodies' shapes, for the
+    progress line and the body meshes of the viewer output."""
+    bodies = persistent + [p["body_on"] for p in phases if p["body_on"]]
+    return json.dumps({"phases": [{"index": p["index"], "what": p["what"], "max_s": p["max_steps"] * dt,
+                                   "bodies": p["bodies"]} for p in phases],
+                       "shapes": {b["id"]: b["args"].split(" mass ")[0] for b in bodies}})
 
 
 def checkpointable(p: dict) -> bool:
@@ -573,6 +582,8 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
             raise InstabilityError(f"stage {name}: {bad} became NaN or infinite near t = "
                                    f"{history['time_s'].iloc[-1]:.6g} s; lower numerics.timestep_s")
         outputs.write_history_csv(work, history)
+        if cfg.output.dump_interval_s:
+            viewing.write_body_meshes(work, stage.test, cfg.container.radius_m, history)
         if cfg.output.snapshot:
             picture(work, rundir / stage.parent if stage.parent else None, cfg, name)
         events = outputs.parse_events(work)
