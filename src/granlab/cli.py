@@ -125,9 +125,21 @@ def cmd_crosscheck(args) -> int:
     timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc.TIMESTEPS_S
     if any(d <= 0 for d in timesteps):
         raise ConfigError("--dt-us: time steps must be > 0")
-    rows = cc.crosscheck(cfg, args.out / "work", timesteps=timesteps)
+    engines = set(args.engines.split(","))
+    unknown = engines - {"lammps", "kernel", "liggghts"}
+    if unknown or not {"lammps", "kernel"} <= engines:
+        raise ConfigError(f"--engines {args.engines}: give lammps,kernel and optionally liggghts")
+    if "liggghts" in engines:
+        from .liggghts import binary
+        binary()   # a clear message before anything runs when it is missing
+    rows = cc.crosscheck(cfg, args.out / "work", timesteps=timesteps, with_liggghts="liggghts" in engines)
     print(cc.table(rows))
     cc.write_csv(rows, args.out / "crosscheck.csv")
+    if args.bed_s > 0:
+        demo, _ = load_config("lwd", "demo")
+        beds = cc.settle_bed(demo, args.out / "work", args.bed_s, with_liggghts="liggghts" in engines)
+        print(cc.bed_table(beds, args.bed_s, demo))
+        cc.write_bed_csv(beds, args.out / "bed.csv")
     png = args.out / "crosscheck.png"
     print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
     return 0
@@ -215,6 +227,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("crosscheck"), help="directory for the CSV and PNG")
     p.add_argument("--dt-us", type=float, nargs="*", default=None, metavar="DT",
                    help="time steps in microseconds (default 2 1 0.5 0.25)")
+    p.add_argument("--engines", default="lammps,kernel", help="lammps,kernel[,liggghts] (LIGGGHTS: Debian package)")
+    p.add_argument("--bed-s", type=float, default=0.0, metavar="SECONDS",
+                   help="also settle the demo LWD bed this long on each engine (0 = not)")
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")

@@ -39,6 +39,12 @@ class Row:
     lammps_s: float
     kernel_s: float
     kernel_lammps_rules: float = math.nan   # the kernel with LAMMPS's sliding rule and lever arms
+    liggghts: float = math.nan              # LIGGGHTS-PUBLIC, when asked for (--engines)
+    liggghts_s: float = math.nan
+
+    @property
+    def liggghts_vs_kernel(self) -> float:
+        return self.liggghts / self.kernel - 1.0 if self.kernel else math.nan
 
     @property
     def lammps_vs_kernel_lammps_rules(self) -> float:
@@ -158,6 +164,34 @@ run {steps}
     return Trace(overlap, final_velocity(scene, vel), omega[-1], wall)
 
 
+def run_liggghts(cfg: ChainConfig, scene: Impact, dt: float, workdir: Path) -> Trace:
+    """The same impact on LIGGGHTS-PUBLIC (pair gran hertz, tangential history; the damping as the
+    restitution that gives alpha, liggghts.restitution_for_alpha)."""
+    from . import liggghts
+    from .decks import render
+    p, w = cfg.particle.material(), cfg.wall.material()
+    alpha = cfg.contact.damping_alpha if scene.alpha is None else scene.alpha
+    e = liggghts.restitution_for_alpha(alpha)
+    mu_pp, mu_pw = cfg.contact.friction_particle, cfg.contact.friction_wall
+    x, v = initial_state(scene)
+    over = "2*{r}-(x[2]-x[1])" if scene.kind == "pair" else "{r}-z[1]"
+    steps = int(round(duration(cfg, scene) / dt))
+    deck = render("liggghts_impact.lig.j2", {
+        "title": scene.name(), "skin": 0.2 * RADIUS_M, "youngs": [p.youngs_modulus_pa, w.youngs_modulus_pa],
+        "poisson": [p.poisson_ratio, w.poisson_ratio], "restitution": [e, e, e, e],
+        "friction": [mu_pp, mu_pw, mu_pw, mu_pw], "diameter": 2 * RADIUS_M, "density": p.density_kg_m3,
+        "atoms": [dict(x=a[0], y=a[1], z=a[2], vx=b[0], vy=b[1], vz=b[2]) for a, b in zip(x.tolist(), v.tolist())],
+        "wall": scene.kind == "wall", "dt": dt, "steps": steps, "overlap": over.format(r=repr(RADIUS_M))})
+    (workdir / "impact.lig").write_text(deck)
+    started = time.perf_counter()
+    liggghts.run_deck(scene.name(), workdir, "impact.lig")
+    wall = time.perf_counter() - started
+    final = np.loadtxt((workdir / "final.dump").read_text().rsplit("ITEM: ATOMS", 1)[1].splitlines()[1:], ndmin=2)
+    final = final[np.argsort(final[:, 0])]
+    overlap = np.loadtxt(workdir / "overlap.txt", comments="#", ndmin=1)
+    return Trace(overlap, final_velocity(scene, final[:, 1:4]), final[-1, 4:7], wall)
+
+
 def observables(cfg: ChainConfig, scene: Impact, trace: Trace, dt: float) -> dict[str, float]:
     """Maximum overlap, contact time, normal restitution; for oblique impacts the tangential
     rebound ratio and the spin (omega R / incoming tangential speed)."""
@@ -194,7 +228,8 @@ SCENES = (Impact("pair", 1.0, alpha=0.0), Impact("pair", 0.1, alpha=0.0), Impact
           Impact("wall", 1.0, 20.0), Impact("wall", 1.0, 45.0), Impact("wall", 1.0, 70.0))
 
 
-def crosscheck(cfg: ChainConfig, workdir: Path, scenes=SCENES, timesteps=TIMESTEPS_S) -> list[Row]:
+def crosscheck(cfg: ChainConfig, workdir: Path, scenes=SCENES, timesteps=TIMESTEPS_S,
+               with_liggghts: bool = False) -> list[Row]:
     rows = []
     workdir.mkdir(parents=True, exist_ok=True)
     for scene in scenes:
@@ -203,10 +238,13 @@ def crosscheck(cfg: ChainConfig, workdir: Path, scenes=SCENES, timesteps=TIMESTE
             lt, kt = run_lammps(cfg, scene, dt, workdir), run_kernel(cfg, scene, dt)
             lo, ko = observables(cfg, scene, lt, dt), observables(cfg, scene, kt, dt)
             kl = observables(cfg, scene, run_kernel(cfg, scene, dt, "lammps"), dt)
+            gt = run_liggghts(cfg, scene, dt, workdir) if with_liggghts else None
+            go = observables(cfg, scene, gt, dt) if gt else {}
             for name in ko:
                 # the restitution of an oblique impact is not the head-on value
                 exact = ref.get(name, math.nan) if not (scene.angle_deg and name == "restitution") else math.nan
-                rows.append(Row(scene.name(), name, dt, exact, lo[name], ko[name], lt.wall_s, kt.wall_s, kl[name]))
+                rows.append(Row(scene.name(), name, dt, exact, lo[name], ko[name], lt.wall_s, kt.wall_s, kl[name],
+                                go.get(name, math.nan), gt.wall_s if gt else math.nan))
     return rows
 
 
@@ -215,23 +253,26 @@ def write_csv(rows: list[Row], path: Path) -> None:
         w = csv.writer(fh)
         w.writerow(["scene", "observable", "dt_s", "analytic", "lammps", "kernel", "kernel_lammps_rules",
                     "kernel_vs_analytic", "lammps_vs_kernel", "lammps_vs_kernel_lammps_rules", "lammps_wall_s",
-                    "kernel_wall_s"])
+                    "kernel_wall_s", "liggghts", "liggghts_vs_kernel", "liggghts_wall_s"])
         for r in rows:
             w.writerow([r.scene, r.observable, r.dt_s, r.analytic, r.lammps, r.kernel, r.kernel_lammps_rules,
                         r.kernel_vs_analytic, r.lammps_vs_kernel, r.lammps_vs_kernel_lammps_rules, r.lammps_s,
-                        r.kernel_s])
+                        r.kernel_s, r.liggghts, r.liggghts_vs_kernel, r.liggghts_s])
 
 
 def table(rows: list[Row]) -> str:
+    lig = any(not math.isnan(r.liggghts) for r in rows)
     head = (f"{'scene':28s} {'observable':20s} {'dt us':>6s} {'analytic':>12s} {'LAMMPS':>12s} {'kernel':>12s} "
-            f"{'K/A-1':>9s} {'L/K-1':>9s} {'L/K*-1':>9s} {'L s':>6s} {'K s':>6s}")
+            f"{'K/A-1':>9s} {'L/K-1':>9s} {'L/K*-1':>9s} {'L s':>6s} {'K s':>6s}"
+            + (f" {'LIGGGHTS':>12s} {'G/K-1':>9s} {'G s':>6s}" if lig else ""))
     lines = [head]
     for r in rows:
         lines.append(f"{r.scene:28s} {r.observable:20s} {r.dt_s * 1e6:6.2f} {r.analytic:12.6g} {r.lammps:12.6g} "
                      f"{r.kernel:12.6g} {r.kernel_vs_analytic:9.2e} {r.lammps_vs_kernel:9.2e} "
-                     f"{r.lammps_vs_kernel_lammps_rules:9.2e} {r.lammps_s:6.2f} {r.kernel_s:6.2f}")
+                     f"{r.lammps_vs_kernel_lammps_rules:9.2e} {r.lammps_s:6.2f} {r.kernel_s:6.2f}"
+                     + (f" {r.liggghts:12.6g} {r.liggghts_vs_kernel:9.2e} {r.liggghts_s:6.2f}" if lig else ""))
     lines.append("K/A: kernel against analytic; L/K: LAMMPS against the kernel (memo law); L/K*: against the kernel "
-                 "with LAMMPS's sliding rule and lever arms")
+                 "with LAMMPS's sliding rule and lever arms" + ("; G/K: LIGGGHTS against the kernel" if lig else ""))
     return "\n".join(lines)
 
 
@@ -262,3 +303,112 @@ def plot(rows: list[Row], path: Path) -> bool:
 def rows_as_dicts(rows: list[Row]) -> list[dict]:
     return [dict(asdict(r), kernel_vs_analytic=r.kernel_vs_analytic, lammps_vs_kernel=r.lammps_vs_kernel)
             for r in rows]
+
+
+# ---- a small bed settling in the cylinder, the same particles on each engine (issues 5, 8) ----
+
+@dataclass(frozen=True)
+class BedState:
+    mean_z_m: float
+    fill_height_m: float          # highest particle top
+    solid_fraction: float         # particle volume / cylinder volume up to the fill height
+    max_speed_m_s: float
+    wall_s: float
+
+
+def bed_state(cfg: ChainConfig, final_dump: Path, wall_s: float) -> BedState:
+    """The same measures for every engine, from its final dump (id radius x y z vx vy vz)."""
+    a = np.loadtxt(final_dump.read_text().rsplit("ITEM: ATOMS", 1)[1].splitlines()[1:], ndmin=2)
+    r, z, v = a[:, 1], a[:, 4], a[:, 5:8]
+    top = float(np.max(z + r))
+    sf = float(np.sum(4.0 / 3.0 * math.pi * r**3) / (math.pi * cfg.container.radius_m**2 * top))
+    return BedState(float(np.mean(z)), top, sf, float(np.max(np.linalg.norm(v, axis=1))), wall_s)
+
+
+def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, dt: float, seconds: float) -> BedState:
+    """The bed on LAMMPS: pair granular (contact.py mapping), the cylinder and the base, gravity."""
+    from .numerics import GRAVITY
+    p, w = cfg.particle.material(), cfg.wall.material()
+    pair = lammps_coeffs(p, p, cfg.contact.damping_alpha, cfg.contact.friction_particle).pair_args()
+    wall = lammps_coeffs(p, w, cfg.contact.damping_alpha, cfg.contact.friction_wall).pair_args()
+    (workdir / "particles.data").write_text(data)
+    deck = preamble() + f"""
+read_data particles.data
+neighbor {cfg.mixture.max_radius_m * 0.2!r} bin
+neigh_modify delay 0
+pair_style granular
+pair_coeff * * {pair}
+fix container all wall/gran granular {wall} zcylinder {cfg.container.radius_m!r}
+fix base all wall/gran granular {wall} zplane 0.0 NULL
+fix integrate all nve/sphere
+fix gravity all gravity {GRAVITY!r} vector 0 0 -1
+timestep {dt!r}
+run {int(round(seconds / dt))}
+write_dump all custom final.dump id radius x y z vx vy vz modify sort id
+"""
+    started = time.perf_counter()
+    engine.run_commands(deck, workdir).close()
+    return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
+
+
+def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, dt: float, seconds: float) -> BedState:
+    """The same bed on LIGGGHTS-PUBLIC (Hertz with the restitution that gives alpha)."""
+    from . import liggghts
+    from .decks import render
+    from .numerics import GRAVITY
+    p, w = cfg.particle.material(), cfg.wall.material()
+    n = len(cfg.mixture.radii_m)
+    e = liggghts.restitution_for_alpha(cfg.contact.damping_alpha)
+    mu_pp, mu_pw = cfg.contact.friction_particle, cfg.contact.friction_wall
+    # one more atom type for the steel of the walls (its material; no atoms of it)
+    (workdir / "particles.data").write_text(data.replace(f"{n} atom types", f"{n + 1} atom types"))
+    friction = [mu_pw if n in (i, j) else mu_pp for i in range(n + 1) for j in range(n + 1)]
+    deck = render("liggghts_settle.lig.j2", {
+        "skin": cfg.mixture.max_radius_m * 0.2, "classes": n,
+        "youngs": [p.youngs_modulus_pa] * n + [w.youngs_modulus_pa], "poisson": [p.poisson_ratio] * n + [w.poisson_ratio],
+        "restitution": [e] * (n + 1) ** 2, "friction": friction, "radius": cfg.container.radius_m,
+        "gravity": GRAVITY, "dt": dt, "steps": int(round(seconds / dt))})
+    (workdir / "settle.lig").write_text(deck)
+    started = time.perf_counter()
+    liggghts.run_deck("small-bed settling", workdir, "settle.lig")
+    return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
+
+
+def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, with_liggghts: bool = True) -> dict[str, BedState]:
+    """The chain's suspended packing (its drop stage's data file) settling for a fixed time on
+    each engine, at the chain's time step."""
+    from .chains import STAGES
+    from .stages import stage_scene, suspended_particles
+    scene = stage_scene(STAGES[f"{cfg.test}-drop"], cfg)
+    data, _ = suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)
+    out = {}
+    for name, run in (("lammps", settle_lammps), ("liggghts", settle_liggghts)):
+        if name == "liggghts" and not with_liggghts:
+            continue
+        sub = workdir / f"settle-{name}"
+        sub.mkdir(parents=True, exist_ok=True)
+        out[name] = run(cfg, sub, data, scene.dt, seconds)
+    return out
+
+
+def bed_table(beds: dict[str, BedState], seconds: float, cfg: ChainConfig) -> str:
+    lines = [f"small bed settling ({cfg.mixture.count} particles, cylinder radius {cfg.container.radius_m:g} m, "
+             f"{seconds:g} s from the same suspended packing)",
+             f"{'engine':10s} {'mean z (m)':>12s} {'fill (m)':>10s} {'solid fr.':>10s} {'max v (m/s)':>11s} {'wall s':>7s}"]
+    for name, b in beds.items():
+        lines.append(f"{name:10s} {b.mean_z_m:12.6g} {b.fill_height_m:10.5g} {b.solid_fraction:10.4f} "
+                     f"{b.max_speed_m_s:11.3g} {b.wall_s:7.1f}")
+    if "liggghts" in beds:
+        a, g = beds["lammps"], beds["liggghts"]
+        lines.append("LIGGGHTS / LAMMPS - 1: " + ", ".join(
+            f"{f} {getattr(g, f) / getattr(a, f) - 1.0:+.2%}" for f in ("mean_z_m", "fill_height_m", "solid_fraction")))
+    lines.append("kernel: not run on beds (numpy, about 4 ms per step for 300 particles; issue 5)")
+    return "\n".join(lines)
+
+
+def write_bed_csv(beds: dict[str, BedState], path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["engine", "mean_z_m", "fill_height_m", "solid_fraction", "max_speed_m_s", "wall_s"])
+        for name, b in beds.items():
+            w.writerow([name, b.mean_z_m, b.fill_height_m, b.solid_fraction, b.max_speed_m_s, b.wall_s])

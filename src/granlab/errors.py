@@ -32,8 +32,8 @@ class LammpsRunError(GranlabError):
 
     exit_code = 5
 
-    def __init__(self, stage: str, error_line: str, log_path: str):
-        super().__init__(f"stage {stage}: LAMMPS failed: {error_line} (log: {log_path})")
+    def __init__(self, stage: str, error_line: str, log_path: str, engine: str = "LAMMPS"):
+        super().__init__(f"stage {stage}: {engine} failed: {error_line} (log: {log_path})")
         self.stage, self.error_line, self.log_path = stage, error_line, log_path
 
 
