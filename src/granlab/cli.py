@@ -271,6 +271,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("granlab: interrupted; run the same command again to continue", file=sys.stderr)
         return 130
+    except BrokenPipeError:   # output piped into head, less, ...: not an error of the run
+        sys.stderr.close()
+        return 0
     except GranlabError as exc:
         if args.traceback or os.environ.get("GRANLAB_TRACEBACK"):
             raise
