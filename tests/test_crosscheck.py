@@ -42,3 +42,15 @@ def test_crosscheck_writes_its_table(tmp_path, rows):
     cc.write_csv(rows, tmp_path / "c.csv")
     assert len((tmp_path / "c.csv").read_text().splitlines()) == len(rows) + 1
     assert cc.plot(rows, tmp_path / "c.png") and (tmp_path / "c.png").stat().st_size > 1000
+
+
+def test_the_kernel_reads_the_same_bed_and_moves_it_as_lammps(tmp_path):
+    # the first 10 ms of the tiny bed's drop (6600 steps, first contacts): the kernel builds its
+    # bed from the same data file; measured 4e-7 in mean height, 3e-4 in the fastest particle
+    from conftest import TINY
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    beds = cc.settle_bed(cfg, tmp_path, 0.01, engines=("lammps", "kernel"))
+    a, k = beds["lammps"], beds["kernel"]
+    assert k.mean_z_m == pytest.approx(a.mean_z_m, rel=1e-5)
+    assert k.fill_height_m == pytest.approx(a.fill_height_m, rel=1e-5)
+    assert k.max_speed_m_s == pytest.approx(a.max_speed_m_s, rel=1e-2)

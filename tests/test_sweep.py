@@ -74,3 +74,9 @@ def test_the_built_in_table_5_sweeps_have_twelve_members_and_one_drop():
     for test in ("lwd", "dcp"):
         mems = sw.members(sw.load_sweep(sw.resolve_sweep_file(f"table5-{test}")))
         assert len(mems) == 12 and len({m.drop_key for m in mems}) == 1
+
+
+def test_a_built_in_sweep_is_found_beside_its_own_output_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "demo-lwd").mkdir()           # the default --out of 'granlab sweep demo-lwd'
+    assert sw.resolve_sweep_file("demo-lwd").name == "demo-lwd.sweep.toml"

@@ -137,7 +137,8 @@ def cmd_crosscheck(args) -> int:
     cc.write_csv(rows, args.out / "crosscheck.csv")
     if args.bed_s > 0:
         demo, _ = load_config("lwd", "demo")
-        beds = cc.settle_bed(demo, args.out / "work", args.bed_s, with_liggghts="liggghts" in engines)
+        beds = cc.settle_bed(demo, args.out / "work", args.bed_s, [e for e in ("lammps", "liggghts", "kernel")
+                                                                    if e in engines])
         print(cc.bed_table(beds, args.bed_s, demo))
         cc.write_bed_csv(beds, args.out / "bed.csv")
     png = args.out / "crosscheck.png"
@@ -229,7 +230,8 @@ def parser() -> argparse.ArgumentParser:
                    help="time steps in microseconds (default 2 1 0.5 0.25)")
     p.add_argument("--engines", default="lammps,kernel", help="lammps,kernel[,liggghts] (LIGGGHTS: Debian package)")
     p.add_argument("--bed-s", type=float, default=0.0, metavar="SECONDS",
-                   help="also settle the demo LWD bed this long on each engine (0 = not)")
+                   help="also settle the demo LWD bed this long on each engine (0 = not; the numpy kernel "
+                        "takes about 1 ms per step)")
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")

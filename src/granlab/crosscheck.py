@@ -374,7 +374,32 @@ def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, dt: float, secon
     return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
 
 
-def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, with_liggghts: bool = True) -> dict[str, BedState]:
+def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, dt: float, seconds: float) -> BedState:
+    """The same bed on the reference kernel (memo law, velocity Verlet)."""
+    from .numerics import GRAVITY
+    atoms = data.split("Atoms # sphere")[1].split("Velocities")[0]
+    a = np.loadtxt(atoms.strip().splitlines(), ndmin=2)             # id type diameter density x y z
+    vel = np.loadtxt(data.split("Velocities")[1].strip().splitlines(), ndmin=2)
+    a, vel = a[np.argsort(a[:, 0])], vel[np.argsort(vel[:, 0])]
+    r = 0.5 * a[:, 2]
+    bed = Bed(a[:, 4:7].copy(), vel[:, 1:4].copy(), vel[:, 4:7].copy(), r, a[:, 3] * 4.0 / 3.0 * math.pi * r**3)
+    p, w = cfg.particle.material(), cfg.wall.material()
+    pp = Law(effective_modulus(p, p), effective_shear_modulus(p, p), cfg.contact.damping_alpha, cfg.contact.friction_particle)
+    pw = Law(effective_modulus(p, w), effective_shear_modulus(p, w), cfg.contact.damping_alpha, cfg.contact.friction_wall)
+    k = Kernel(bed, pp, pw, dt=dt, rc=cfg.container.radius_m, gravity=GRAVITY)
+    started = time.perf_counter()
+    k.run(seconds)
+    wall = time.perf_counter() - started
+    rows = [f"{i + 1} {ri!r} {x!r} {y!r} {z!r} {vx!r} {vy!r} {vz!r}"
+            for i, (ri, (x, y, z), (vx, vy, vz)) in enumerate(zip(r.tolist(), bed.x.tolist(), bed.v.tolist()))]
+    (workdir / "final.dump").write_text("ITEM: ATOMS id radius x y z vx vy vz\n" + "\n".join(rows) + "\n")
+    return bed_state(cfg, workdir / "final.dump", wall)
+
+
+SETTLERS = {"lammps": settle_lammps, "liggghts": settle_liggghts, "kernel": settle_kernel}
+
+
+def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps", "liggghts")) -> dict[str, BedState]:
     """The chain's suspended packing (its drop stage's data file) settling for a fixed time on
     each engine, at the chain's time step."""
     from .chains import STAGES
@@ -382,12 +407,10 @@ def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, with_liggghts: b
     scene = stage_scene(STAGES[f"{cfg.test}-drop"], cfg)
     data, _ = suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)
     out = {}
-    for name, run in (("lammps", settle_lammps), ("liggghts", settle_liggghts)):
-        if name == "liggghts" and not with_liggghts:
-            continue
+    for name in engines:
         sub = workdir / f"settle-{name}"
         sub.mkdir(parents=True, exist_ok=True)
-        out[name] = run(cfg, sub, data, scene.dt, seconds)
+        out[name] = SETTLERS[name](cfg, sub, data, scene.dt, seconds)
     return out
 
 
@@ -398,11 +421,12 @@ def bed_table(beds: dict[str, BedState], seconds: float, cfg: ChainConfig) -> st
     for name, b in beds.items():
         lines.append(f"{name:10s} {b.mean_z_m:12.6g} {b.fill_height_m:10.5g} {b.solid_fraction:10.4f} "
                      f"{b.max_speed_m_s:11.3g} {b.wall_s:7.1f}")
-    if "liggghts" in beds:
-        a, g = beds["lammps"], beds["liggghts"]
-        lines.append("LIGGGHTS / LAMMPS - 1: " + ", ".join(
-            f"{f} {getattr(g, f) / getattr(a, f) - 1.0:+.2%}" for f in ("mean_z_m", "fill_height_m", "solid_fraction")))
-    lines.append("kernel: not run on beds (numpy, about 4 ms per step for 300 particles; issue 5)")
+    a = beds["lammps"]
+    for name, label in (("liggghts", "LIGGGHTS"), ("kernel", "kernel")):
+        if name in beds:
+            lines.append(f"{label} / LAMMPS - 1: " + ", ".join(
+                f"{f} {getattr(beds[name], f) / getattr(a, f) - 1.0:+.2%}"
+                for f in ("mean_z_m", "fill_height_m", "solid_fraction")))
     return "\n".join(lines)
 
 

@@ -79,7 +79,7 @@ class Member:
 def resolve_sweep_file(name: str | Path) -> Path:
     """A path, or the name of a built-in sweep file in stages/ (e.g. 'demo-lwd')."""
     path = Path(name)
-    if path.exists():
+    if path.is_file():    # (a sweep directory of the same name is not the file)
         return path
     builtin = stage_file(f"{path.stem.removesuffix('.sweep')}.sweep")
     if builtin.exists():
