@@ -16,7 +16,7 @@ def rows(tmp_path_factory):
     cfg, _ = load_config("lwd", "paper")
     scenes = (cc.Impact("pair", 1.0, alpha=0.0), cc.Impact("wall", 1.0, alpha=0.0), cc.Impact("pair", 1.0),
               cc.Impact("wall", 1.0, 20.0), cc.Impact("wall", 1.0, 70.0))
-    return cc.crosscheck(cfg, tmp_path_factory.mktemp("cc"), scenes=scenes, timesteps=(DT,))
+    return cc.crosscheck(cfg, tmp_path_factory.mktemp("cc"), scenes=scenes, timesteps=(DT,), moist_scenes=())
 
 
 def test_kernel_matches_hertz_maximum_overlap_and_contact_time(rows):
@@ -54,3 +54,23 @@ def test_the_kernel_reads_the_same_bed_and_moves_it_as_lammps(tmp_path):
     assert k.mean_z_m == pytest.approx(a.mean_z_m, rel=1e-5)
     assert k.fill_height_m == pytest.approx(a.fill_height_m, rel=1e-5)
     assert k.max_speed_m_s == pytest.approx(a.max_speed_m_s, rel=1e-2)
+
+
+def test_a_moist_pair_released_inside_rupture_meets_alike_on_both_engines(tmp_path):
+    # pair granlab/hill (exponential form inside the law) against the kernel's moisture, the
+    # report's 8 % example (Fmax 0.225 N, Scr 1.06 mm): measured 1e-14 in overlap and gap
+    cfg, _ = load_config("lwd", "paper")
+    rows = {r.observable: r for r in cc.moist_rows(cfg, cc.MoistRelease(0.75), 1e-6, tmp_path)}
+    assert rows["time to contact (s)"].lammps == rows["time to contact (s)"].kernel > 0.0
+    assert rows["max overlap (m)"].lammps == pytest.approx(rows["max overlap (m)"].kernel, rel=1e-9)
+    assert rows["max overlap (m)"].kernel > 1e-6
+    assert rows["final gap (m)"].lammps == pytest.approx(rows["final gap (m)"].kernel, rel=1e-9)
+
+
+def test_a_moist_pair_released_beyond_rupture_stays_apart_on_both_engines(tmp_path):
+    cfg, _ = load_config("lwd", "paper")
+    scene = cc.MoistRelease(1.05)
+    rows = {r.observable: r for r in cc.moist_rows(cfg, scene, 2e-6, tmp_path)}
+    assert rows["final gap (m)"].lammps == pytest.approx(scene.gap, rel=1e-12)
+    assert rows["final gap (m)"].kernel == pytest.approx(scene.gap, rel=1e-12)
+    assert rows["max overlap (m)"].lammps == rows["max overlap (m)"].kernel == 0.0

@@ -40,7 +40,8 @@ def three_way(tmp_path_factory):
     cfg, _ = load_config("lwd", "paper")
     scenes = (cc.Impact("pair", 1.0, alpha=0.0), cc.Impact("pair", 1.0), cc.Impact("wall", 1.0),
               cc.Impact("wall", 1.0, 45.0))
-    return cc.crosscheck(cfg, tmp_path_factory.mktemp("cc3"), scenes=scenes, timesteps=(2.5e-7,), with_liggghts=True)
+    return cc.crosscheck(cfg, tmp_path_factory.mktemp("cc3"), scenes=scenes, timesteps=(2.5e-7,), with_liggghts=True,
+                           moist_scenes=())
 
 
 @needs_liggghts

@@ -20,7 +20,7 @@ from . import engine
 from .config import ChainConfig
 from .contact import effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, sphere_mass
 from .decks import preamble
-from .kernel.dem import Bed, Kernel, Law
+from .kernel.dem import Bed, Kernel, Law, Moisture
 from .kernel.twobody import head_on_pair
 from .numerics import hertz_contact_time, hertz_max_overlap
 
@@ -228,8 +228,94 @@ SCENES = (Impact("pair", 1.0, alpha=0.0), Impact("pair", 0.1, alpha=0.0), Impact
           Impact("wall", 1.0, 20.0), Impact("wall", 1.0, 45.0), Impact("wall", 1.0, 70.0))
 
 
+# ---- a moist pair released at rest (issue 5): the attraction inside the law, both engines ----
+
+# the report's PFC example for 8 % moisture (DESIGN 2), Rm the sphere radius
+MOIST_FMAX_N, MOIST_SCR_M = 0.225111633, 0.001064675
+
+
+@dataclass(frozen=True)
+class MoistRelease:
+    """Two 10 mm granite spheres at rest, the gap given as a fraction of the rupture gap 2 Scr."""
+
+    gap_fraction: float
+
+    def name(self) -> str:
+        side = "inside" if self.gap_fraction < 1.0 else "outside"
+        return f"moist pair, gap {self.gap_fraction:g} x 2Scr ({side})"
+
+    @property
+    def gap(self) -> float:
+        return self.gap_fraction * 2.0 * MOIST_SCR_M
+
+    def duration(self, cfg: ChainConfig) -> float:
+        # twice the time to close the gap under the full Fmax (relative acceleration 2 Fmax / m)
+        m = sphere_mass(RADIUS_M, cfg.particle.density_kg_m3)
+        return 2.0 * math.sqrt(self.gap * m / MOIST_FMAX_N)
+
+
+def moist_observables(gap: np.ndarray, dt: float) -> dict[str, float]:
+    """From the surface gap per step: when the spheres first touch, how deep, the final gap."""
+    touching = np.flatnonzero(gap < 0.0)
+    return {"time to contact (s)": float(touching[0] * dt) if len(touching) else math.nan,
+            "max overlap (m)": float(max(0.0, -gap.min())), "final gap (m)": float(gap[-1])}
+
+
+def moist_kernel(cfg: ChainConfig, scene: MoistRelease, dt: float) -> tuple[np.ndarray, float]:
+    p = cfg.particle.material()
+    law = Law(effective_modulus(p, p), effective_shear_modulus(p, p), cfg.contact.damping_alpha,
+              cfg.contact.friction_particle)
+    m = sphere_mass(RADIUS_M, p.density_kg_m3)
+    x = np.array([[0.0, 0.0, 0.0], [2.0 * RADIUS_M + scene.gap, 0.0, 0.0]])
+    bed = Bed(x, np.zeros((2, 3)), np.zeros((2, 3)), np.full(2, RADIUS_M), np.full(2, m))
+    k = Kernel(bed, law, law, dt=dt, base=False, gravity=0.0,
+               moisture=Moisture("exponential", fmax=MOIST_FMAX_N, rm=RADIUS_M, scr=MOIST_SCR_M))
+    gaps: list[float] = [scene.gap]      # step 0, as LAMMPS's fix print writes it
+    started = time.perf_counter()
+    k.run(scene.duration(cfg), every=1, sample=lambda k: gaps.append(k.bed.x[1, 0] - k.bed.x[0, 0] - 2 * RADIUS_M))
+    return np.array(gaps), time.perf_counter() - started
+
+
+def moist_lammps(cfg: ChainConfig, scene: MoistRelease, dt: float, workdir: Path) -> tuple[np.ndarray, float]:
+    """The same pair on LAMMPS with pair granlab/hill (the exponential form inside the law)."""
+    from .plugin import plugin_path
+    p = cfg.particle.material()
+    steps = int(round(scene.duration(cfg) / dt))
+    deck = preamble(str(plugin_path())) + f"""
+region box block -0.05 0.05 -0.05 0.05 -0.05 0.05
+create_box 1 box
+create_atoms 1 single 0.0 0.0 0.0
+create_atoms 1 single {2.0 * RADIUS_M + scene.gap!r} 0.0 0.0
+set group all diameter {2 * RADIUS_M!r}
+set group all density {p.density_kg_m3!r}
+neighbor {2.5 * MOIST_SCR_M!r} bin
+neigh_modify delay 0 every 1 check yes
+pair_style granlab/hill moisture exponential {MOIST_FMAX_N!r} {RADIUS_M!r} {MOIST_SCR_M!r}
+pair_coeff * * {effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} {cfg.contact.damping_alpha!r} {cfg.contact.friction_particle!r}
+fix integrate all nve/sphere
+timestep {dt!r}
+variable gap equal x[2]-x[1]-{2 * RADIUS_M!r}
+fix record all print 1 "${{gap}}" file gap.txt screen no
+run {steps}
+"""
+    started = time.perf_counter()
+    engine.run_commands(deck, workdir).close()
+    wall = time.perf_counter() - started
+    return np.loadtxt(workdir / "gap.txt", comments="#", ndmin=1), wall
+
+
+MOIST_SCENES = (MoistRelease(0.75), MoistRelease(1.05))
+
+
+def moist_rows(cfg: ChainConfig, scene: MoistRelease, dt: float, workdir: Path) -> list[Row]:
+    (lg, lw), (kg, kw) = moist_lammps(cfg, scene, dt, workdir), moist_kernel(cfg, scene, dt)
+    lo, ko = moist_observables(lg, dt), moist_observables(kg, dt)
+    return [Row(scene.name(), name, dt, scene.gap if name == "final gap (m)" and scene.gap_fraction >= 1.0
+                else math.nan, lo[name], ko[name], lw, kw) for name in ko]
+
+
 def crosscheck(cfg: ChainConfig, workdir: Path, scenes=SCENES, timesteps=TIMESTEPS_S,
-               with_liggghts: bool = False) -> list[Row]:
+               with_liggghts: bool = False, moist_scenes=MOIST_SCENES) -> list[Row]:
     rows = []
     workdir.mkdir(parents=True, exist_ok=True)
     for scene in scenes:
@@ -245,6 +331,9 @@ def crosscheck(cfg: ChainConfig, workdir: Path, scenes=SCENES, timesteps=TIMESTE
                 exact = ref.get(name, math.nan) if not (scene.angle_deg and name == "restitution") else math.nan
                 rows.append(Row(scene.name(), name, dt, exact, lo[name], ko[name], lt.wall_s, kt.wall_s, kl[name],
                                 go.get(name, math.nan), gt.wall_s if gt else math.nan))
+    for scene in moist_scenes:
+        for dt in timesteps:
+            rows += moist_rows(cfg, scene, dt, workdir)
     return rows
 
 
