@@ -25,28 +25,10 @@ from pathlib import Path
 import shutil
 
 from granlab import engine
+from granlab.bench import bare_deck
 from granlab.config import load_config
-from granlab.decks import preamble
 from granlab.runs import resolve_config, stage
 from granlab.stages import Scene
-
-
-def bare_deck(scene: Scene, read: str, steps: int) -> str:
-    c = scene.common
-    return preamble() + f"""{read}
-timestep {c['dt']!r}
-neighbor {c['skin']!r} bin
-neigh_modify delay 0 every 1 check yes
-pair_style granular
-pair_coeff * * {c['pair_args']}
-fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
-fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
-fix integrate all nve/sphere
-fix gravity all gravity {c['gravity']!r} vector 0 0 -1
-thermo {steps}
-run {steps}
-print "{engine.DONE_MARKER}"
-"""
 
 
 def main() -> None:

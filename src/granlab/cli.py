@@ -171,6 +171,19 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    """Speed against error on the demo chains (issue 5): dt, particle count, MPI ranks, bare LAMMPS."""
+    from . import bench
+    if any(f <= 0 for f in args.dt_factors) or any(n < 1 for n in args.ranks) or args.jobs < 1:
+        raise ConfigError("--dt-factors must be > 0, --ranks and --jobs at least 1")
+    for test in args.test:
+        table = bench.bench(test, args.out, args.preset, tuple(args.config), tuple(args.dt_factors),
+                            tuple(args.counts) if args.counts else None, tuple(args.ranks), args.jobs)
+        print(bench.text(table, test))
+        print(f"wrote {args.out / f'bench-{test}.csv'} and {args.out / f'bench-{test}.png'}")
+    return 0
+
+
 def cmd_report(args) -> int:
     from .report import write_report
     print(f"wrote {write_report(args.dir)}")
@@ -241,6 +254,18 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--np", type=int, default=1, help="MPI ranks per member")
     p.add_argument("--fit", action="store_true", help="fit the report's Chapter 8 forms to the results")
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("bench", help="speed against error on the demo chains (dt, count, ranks; bare LAMMPS)")
+    p.add_argument("--test", nargs="+", choices=["lwd", "dcp"], default=["lwd", "dcp"])
+    p.add_argument("--out", type=Path, default=Path("bench"), help="directory for the members, CSV and PNG")
+    p.add_argument("--preset", choices=["paper", "demo"], default="demo")
+    p.add_argument("--config", action="append", default=[], type=Path, metavar="FILE", help="stage files over the preset")
+    p.add_argument("--dt-factors", type=float, nargs="+", default=[1.0, 0.5, 0.25],
+                   help="time steps as fractions of the default (the smallest is the reference)")
+    p.add_argument("--counts", type=int, nargs="+", default=None, help="particle counts (default: the scene's and twice it)")
+    p.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--jobs", type=int, default=1, help="members at the same time (1 for clean timings)")
+    p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("report", help="one self-contained HTML page for a run or sweep directory")
     p.add_argument("dir", type=Path, help="run directory or sweep directory")

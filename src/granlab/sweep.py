@@ -251,6 +251,7 @@ class SweepRun:
     jobs: int = 1
     np: int = 1
     progress: Any = say
+    given: list[Member] | None = None    # members made by the caller (granlab bench) instead of the grid
 
     def member_args(self, verb: list[str], rundir: Path, m: Member) -> list[str]:
         args = [*verb, "--run", str(rundir), "--preset", self.spec.preset, "--np", str(self.np)]
@@ -285,7 +286,7 @@ class SweepRun:
         return {key: self.out / "drops" / key for key in first}
 
     def run(self) -> pd.DataFrame:
-        mems = members(self.spec)
+        mems = self.given or members(self.spec)
         self.out.mkdir(parents=True, exist_ok=True)
         write_json(self.out / "sweep.json", {"source": str(self.spec.source), "test": self.spec.test,
                                              "preset": self.spec.preset, "grid": self.spec.grid,

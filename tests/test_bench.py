@@ -1,0 +1,40 @@
+"""granlab bench, the tiny version the suite runs (the real one is a benchmark): members at two
+time steps, their error against the finest, and bare LAMMPS on the same drop in the same run."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from conftest import DATA, TINY, granlab_cli
+
+TINY_BENCH = DATA / "tiny-bench.toml"
+
+
+@pytest.fixture(scope="module")
+def bench_out(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    proc = granlab_cli("bench", "--test", "lwd", "--out", str(out), "--config", str(TINY), "--config", str(TINY_BENCH),
+                       "--dt-factors", "1", "0.5", "--counts", "120", "--ranks", "1")
+    assert proc.returncode == 0, proc.stderr
+    return out, proc.stdout
+
+
+def test_bench_measures_each_time_step_against_the_finest(bench_out):
+    out, stdout = bench_out
+    t = pd.read_csv(out / "bench-lwd.csv")
+    assert sorted(t["dt_factor"]) == [0.5, 1.0]
+    assert t.loc[t["dt_factor"] == 0.5, "error"].item() == 0.0
+    fine, coarse = (t.loc[t["dt_factor"] == f].iloc[0] for f in (0.5, 1.0))
+    assert coarse["dt_s"] == pytest.approx(2 * fine["dt_s"], rel=1e-12)
+    assert coarse["error"] == pytest.approx(coarse["delta_um"] / fine["delta_um"] - 1.0)
+    assert "error" in stdout and (out / "bench-lwd.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_bench_runs_bare_lammps_over_the_same_drop_steps(bench_out):
+    out, _ = bench_out
+    t = pd.read_csv(out / "bench-lwd.csv")
+    assert (t["bare_particle_steps_per_s"] > 0).all() and (t["drop_steps"] > 1000).all()
+    for _, r in t.iterrows():
+        bare = (out / "np1" / "members" / f"n120_dt{r['dt_factor']:g}" / "bare-drop" / "log.lammps").read_text()
+        assert f"run {r['drop_steps']}" in bare and "pair_style granular" in bare
