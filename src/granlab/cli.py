@@ -248,7 +248,8 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")
-    p.add_argument("file", help="sweep file (TOML), or a built-in one: demo-lwd, demo-dcp, table5-lwd, table5-dcp")
+    p.add_argument("file", help="sweep file (TOML), or a built-in one: demo-lwd, demo-dcp, table5-lwd, "
+                                "table5-dcp, seeds-lwd, seeds-dcp")
     p.add_argument("--out", type=Path, default=None, help="sweep directory (default: the file's name)")
     p.add_argument("--jobs", type=int, default=1, help="members run at the same time")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per member")

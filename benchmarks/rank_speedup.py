@@ -1,0 +1,55 @@
+"""2-rank speed-up on a paper bed (issue 7): bare LAMMPS (pair granular, fixed walls, gravity,
+granlab's x-y decomposition from its preamble) continues a restart of the bed for N steps on 1
+and on 2 MPI ranks, repeated; prints particle-steps per second and the speed-up. The bed is a
+run's restart (a stage's final.restart or a drop checkpoint) with that run's configuration.
+
+    python benchmarks/rank_speedup.py --run runs/dcp-paper --restart runs/dcp-paper/dcp-drop/final.restart
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import statistics
+import time
+from pathlib import Path
+
+from granlab import engine
+from granlab.bench import bare_deck
+from granlab.runs import resolve_config
+from granlab.rundir import read_json
+from granlab.stages import Scene
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run", type=Path, required=True, help="the run whose configuration made the restart")
+    ap.add_argument("--restart", type=Path, required=True)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--work", type=Path, default=Path("/tmp/rank-speedup"))
+    args = ap.parse_args()
+    test = read_json(args.run / "config.json")["test"]
+    cfg = resolve_config(args.run, test, None, (), ())
+    scene = Scene(cfg)
+    args.work.mkdir(parents=True, exist_ok=True)
+    shutil.copy(args.restart, args.work / "bed.restart")
+    (args.work / "deck.lmp").write_text(bare_deck(scene, "read_restart bed.restart", args.steps))
+    rates = {}
+    for np_ in (1, 2):
+        walls, loops = [], []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            engine.run_deck(f"bare np{np_}", args.work, "deck.lmp", engine.Launch(np=np_, in_process=False))
+            walls.append(time.perf_counter() - start)
+            # LAMMPS's own time of the time-stepping loop (without reading the restart)
+            loops.append(float(re.search(r"Loop time of (\S+)", (args.work / "log.lammps").read_text()).group(1)))
+        rates[np_] = cfg.mixture.count * args.steps / statistics.median(loops)
+        print(f"{np_} rank(s): {args.steps} steps of {cfg.mixture.count} particles, wall {', '.join(f'{w:.1f}' for w in walls)} s, "
+              f"loop {', '.join(f'{w:.1f}' for w in loops)} s, {rates[np_]:.3g} particle-steps/s (median loop)", flush=True)
+    print(f"speed-up 2 ranks / 1 rank (loop time): {rates[2] / rates[1]:.2f} (goal 1.7)")
+
+
+if __name__ == "__main__":
+    main()
