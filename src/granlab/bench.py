@@ -26,8 +26,9 @@ from .sweep import OBSERVABLE, Member, SweepRun, SweepSpec, nested
 DT_FACTORS = (1.0, 0.5, 0.25)
 
 
-def bare_deck(scene: Scene, read: str, steps: int) -> str:
-    """Bare LAMMPS on the stage's particles: pair granular, fixed walls, gravity, nothing else."""
+def bare_deck(scene: Scene, read: str, steps: int, after: str = "") -> str:
+    """Bare LAMMPS on the stage's particles: pair granular, fixed walls, gravity, nothing else
+    (``after``: commands once the run is over)."""
     c = scene.common
     return preamble() + f"""{read}
 timestep {c['dt']!r}
@@ -41,6 +42,7 @@ fix integrate all nve/sphere
 fix gravity all gravity {c['gravity']!r} vector 0 0 -1
 thermo {steps}
 run {steps}
+{after}
 print "{engine.DONE_MARKER}"
 """
 

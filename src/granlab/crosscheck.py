@@ -91,6 +91,24 @@ def materials(cfg: ChainConfig, scene: Impact):
     return p, other, alpha, mu
 
 
+def kernel_law(cfg: ChainConfig, other, alpha: float, mu: float) -> Law:
+    """The kernel's contact law of granite against ``other`` (DESIGN 2)."""
+    p = cfg.particle.material()
+    return Law(effective_modulus(p, other), effective_shear_modulus(p, other), alpha, mu)
+
+
+def bed_laws(cfg: ChainConfig) -> tuple[Law, Law]:
+    """Particle-particle and particle-wall laws of the chain's configuration."""
+    c = cfg.contact
+    return (kernel_law(cfg, cfg.particle.material(), c.damping_alpha, c.friction_particle),
+            kernel_law(cfg, cfg.wall.material(), c.damping_alpha, c.friction_wall))
+
+
+def last_frame(dump: Path) -> np.ndarray:
+    """The atoms of a dump's last frame, as rows of its columns."""
+    return np.loadtxt(dump.read_text().rsplit("ITEM: ATOMS", 1)[1].splitlines()[1:], ndmin=2)
+
+
 def initial_state(scene: Impact):
     """Positions and velocities: touching at the start, approaching at the speed (and angle)."""
     r = RADIUS_M
@@ -111,7 +129,7 @@ def duration(cfg: ChainConfig, scene: Impact) -> float:
 
 def run_kernel(cfg: ChainConfig, scene: Impact, dt: float, convention: str = "memo") -> Trace:
     p, other, alpha, mu = materials(cfg, scene)
-    law = Law(effective_modulus(p, other), effective_shear_modulus(p, other), alpha, mu)
+    law = kernel_law(cfg, other, alpha, mu)
     x, v = initial_state(scene)
     n = len(x)
     bed = Bed(x, v, np.zeros((n, 3)), np.full(n, RADIUS_M), np.full(n, sphere_mass(RADIUS_M, p.density_kg_m3)))
@@ -169,24 +187,20 @@ def run_liggghts(cfg: ChainConfig, scene: Impact, dt: float, workdir: Path) -> T
     restitution that gives alpha, liggghts.restitution_for_alpha)."""
     from . import liggghts
     from .decks import render
-    p, w = cfg.particle.material(), cfg.wall.material()
     alpha = cfg.contact.damping_alpha if scene.alpha is None else scene.alpha
-    e = liggghts.restitution_for_alpha(alpha)
-    mu_pp, mu_pw = cfg.contact.friction_particle, cfg.contact.friction_wall
     x, v = initial_state(scene)
     over = "2*{r}-(x[2]-x[1])" if scene.kind == "pair" else "{r}-z[1]"
     steps = int(round(duration(cfg, scene) / dt))
     deck = render("liggghts_impact.lig.j2", {
-        "title": scene.name(), "skin": 0.2 * RADIUS_M, "youngs": [p.youngs_modulus_pa, w.youngs_modulus_pa],
-        "poisson": [p.poisson_ratio, w.poisson_ratio], "restitution": [e, e, e, e],
-        "friction": [mu_pp, mu_pw, mu_pw, mu_pw], "diameter": 2 * RADIUS_M, "density": p.density_kg_m3,
+        "title": scene.name(), "skin": 0.2 * RADIUS_M, **liggghts.material_tables(cfg, 1, alpha),
+        "diameter": 2 * RADIUS_M, "density": cfg.particle.density_kg_m3,
         "atoms": [dict(x=a[0], y=a[1], z=a[2], vx=b[0], vy=b[1], vz=b[2]) for a, b in zip(x.tolist(), v.tolist())],
         "wall": scene.kind == "wall", "dt": dt, "steps": steps, "overlap": over.format(r=repr(RADIUS_M))})
     (workdir / "impact.lig").write_text(deck)
     started = time.perf_counter()
     liggghts.run_deck(scene.name(), workdir, "impact.lig")
     wall = time.perf_counter() - started
-    final = np.loadtxt((workdir / "final.dump").read_text().rsplit("ITEM: ATOMS", 1)[1].splitlines()[1:], ndmin=2)
+    final = last_frame(workdir / "final.dump")
     final = final[np.argsort(final[:, 0])]
     overlap = np.loadtxt(workdir / "overlap.txt", comments="#", ndmin=1)
     return Trace(overlap, final_velocity(scene, final[:, 1:4]), final[-1, 4:7], wall)
@@ -262,10 +276,8 @@ def moist_observables(gap: np.ndarray, dt: float) -> dict[str, float]:
 
 
 def moist_kernel(cfg: ChainConfig, scene: MoistRelease, dt: float) -> tuple[np.ndarray, float]:
-    p = cfg.particle.material()
-    law = Law(effective_modulus(p, p), effective_shear_modulus(p, p), cfg.contact.damping_alpha,
-              cfg.contact.friction_particle)
-    m = sphere_mass(RADIUS_M, p.density_kg_m3)
+    law = bed_laws(cfg)[0]
+    m = sphere_mass(RADIUS_M, cfg.particle.density_kg_m3)
     x = np.array([[0.0, 0.0, 0.0], [2.0 * RADIUS_M + scene.gap, 0.0, 0.0]])
     bed = Bed(x, np.zeros((2, 3)), np.zeros((2, 3)), np.full(2, RADIUS_M), np.full(2, m))
     k = Kernel(bed, law, law, dt=dt, base=False, gravity=0.0,
@@ -407,75 +419,52 @@ class BedState:
 
 def bed_state(cfg: ChainConfig, final_dump: Path, wall_s: float) -> BedState:
     """The same measures for every engine, from its final dump (id radius x y z vx vy vz)."""
-    a = np.loadtxt(final_dump.read_text().rsplit("ITEM: ATOMS", 1)[1].splitlines()[1:], ndmin=2)
+    a = last_frame(final_dump)
     r, z, v = a[:, 1], a[:, 4], a[:, 5:8]
     top = float(np.max(z + r))
     sf = float(np.sum(4.0 / 3.0 * math.pi * r**3) / (math.pi * cfg.container.radius_m**2 * top))
     return BedState(float(np.mean(z)), top, sf, float(np.max(np.linalg.norm(v, axis=1))), wall_s)
 
 
-def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, dt: float, seconds: float) -> BedState:
-    """The bed on LAMMPS: pair granular (contact.py mapping), the cylinder and the base, gravity."""
-    from .numerics import GRAVITY
-    p, w = cfg.particle.material(), cfg.wall.material()
-    pair = lammps_coeffs(p, p, cfg.contact.damping_alpha, cfg.contact.friction_particle).pair_args()
-    wall = lammps_coeffs(p, w, cfg.contact.damping_alpha, cfg.contact.friction_wall).pair_args()
+def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
+    """The bed on LAMMPS: the drop stage's bare deck (pair granular, the cylinder and the base,
+    gravity; bench.bare_deck)."""
+    from .bench import bare_deck
     (workdir / "particles.data").write_text(data)
-    deck = preamble() + f"""
-read_data particles.data
-neighbor {cfg.mixture.max_radius_m * 0.2!r} bin
-neigh_modify delay 0
-pair_style granular
-pair_coeff * * {pair}
-fix container all wall/gran granular {wall} zcylinder {cfg.container.radius_m!r}
-fix base all wall/gran granular {wall} zplane 0.0 NULL
-fix integrate all nve/sphere
-fix gravity all gravity {GRAVITY!r} vector 0 0 -1
-timestep {dt!r}
-run {int(round(seconds / dt))}
-write_dump all custom final.dump id radius x y z vx vy vz modify sort id
-"""
+    deck = bare_deck(scene, "read_data particles.data", scene.steps(seconds),
+                     after="write_dump all custom final.dump id radius x y z vx vy vz modify sort id")
     started = time.perf_counter()
     engine.run_commands(deck, workdir).close()
     return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
 
 
-def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, dt: float, seconds: float) -> BedState:
+def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
     """The same bed on LIGGGHTS-PUBLIC (Hertz with the restitution that gives alpha)."""
     from . import liggghts
     from .decks import render
-    from .numerics import GRAVITY
-    p, w = cfg.particle.material(), cfg.wall.material()
     n = len(cfg.mixture.radii_m)
-    e = liggghts.restitution_for_alpha(cfg.contact.damping_alpha)
-    mu_pp, mu_pw = cfg.contact.friction_particle, cfg.contact.friction_wall
     # one more atom type for the steel of the walls (its material; no atoms of it)
     (workdir / "particles.data").write_text(data.replace(f"{n} atom types", f"{n + 1} atom types"))
-    friction = [mu_pw if n in (i, j) else mu_pp for i in range(n + 1) for j in range(n + 1)]
+    c = scene.common
     deck = render("liggghts_settle.lig.j2", {
-        "skin": cfg.mixture.max_radius_m * 0.2, "classes": n,
-        "youngs": [p.youngs_modulus_pa] * n + [w.youngs_modulus_pa], "poisson": [p.poisson_ratio] * n + [w.poisson_ratio],
-        "restitution": [e] * (n + 1) ** 2, "friction": friction, "radius": cfg.container.radius_m,
-        "gravity": GRAVITY, "dt": dt, "steps": int(round(seconds / dt))})
+        "skin": c["skin"], "classes": n, **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha),
+        "radius": c["container_radius"], "gravity": c["gravity"], "dt": scene.dt, "steps": scene.steps(seconds)})
     (workdir / "settle.lig").write_text(deck)
     started = time.perf_counter()
     liggghts.run_deck("small-bed settling", workdir, "settle.lig")
     return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
 
 
-def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, dt: float, seconds: float) -> BedState:
+def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
     """The same bed on the reference kernel (memo law, velocity Verlet)."""
-    from .numerics import GRAVITY
     atoms = data.split("Atoms # sphere")[1].split("Velocities")[0]
     a = np.loadtxt(atoms.strip().splitlines(), ndmin=2)             # id type diameter density x y z
     vel = np.loadtxt(data.split("Velocities")[1].strip().splitlines(), ndmin=2)
     a, vel = a[np.argsort(a[:, 0])], vel[np.argsort(vel[:, 0])]
     r = 0.5 * a[:, 2]
     bed = Bed(a[:, 4:7].copy(), vel[:, 1:4].copy(), vel[:, 4:7].copy(), r, a[:, 3] * 4.0 / 3.0 * math.pi * r**3)
-    p, w = cfg.particle.material(), cfg.wall.material()
-    pp = Law(effective_modulus(p, p), effective_shear_modulus(p, p), cfg.contact.damping_alpha, cfg.contact.friction_particle)
-    pw = Law(effective_modulus(p, w), effective_shear_modulus(p, w), cfg.contact.damping_alpha, cfg.contact.friction_wall)
-    k = Kernel(bed, pp, pw, dt=dt, rc=cfg.container.radius_m, gravity=GRAVITY)
+    pp, pw = bed_laws(cfg)
+    k = Kernel(bed, pp, pw, dt=scene.dt, rc=cfg.container.radius_m, gravity=scene.common["gravity"])
     started = time.perf_counter()
     k.run(seconds)
     wall = time.perf_counter() - started
@@ -499,7 +488,7 @@ def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps
     for name in engines:
         sub = workdir / f"settle-{name}"
         sub.mkdir(parents=True, exist_ok=True)
-        out[name] = SETTLERS[name](cfg, sub, data, scene.dt, seconds)
+        out[name] = SETTLERS[name](cfg, sub, data, scene, seconds)
     return out
 
 

@@ -69,6 +69,19 @@ def run_deck(name: str, workdir: Path, deck: str, done: str = DONE) -> None:
         raise LammpsRunError(name, f"{msg} (exit code {proc.returncode})", str(log), engine="LIGGGHTS")
 
 
+def material_tables(cfg, classes: int, alpha: float) -> dict[str, list[float]]:
+    """property/global values for `classes` granite atom types and one steel type after them
+    (the walls' material): per type E and nu, per pair of types e (from alpha) and friction."""
+    p, w = cfg.particle.material(), cfg.wall.material()
+    e = restitution_for_alpha(alpha)
+    mu_pp, mu_pw = cfg.contact.friction_particle, cfg.contact.friction_wall
+    n = classes + 1
+    return {"youngs": [p.youngs_modulus_pa] * classes + [w.youngs_modulus_pa],
+            "poisson": [p.poisson_ratio] * classes + [w.poisson_ratio],
+            "restitution": [e] * n * n,
+            "friction": [mu_pw if classes in (i, j) else mu_pp for i in range(n) for j in range(n)]}
+
+
 def restitution_for_alpha(alpha: float) -> float:
     """The coefficientRestitution that gives LIGGGHTS's Hertz damping the report's alpha (module
     docstring: alpha = sqrt(5) |beta|, beta = ln e / sqrt(ln^2 e + pi^2))."""

@@ -97,13 +97,13 @@ def draw_run_plot(spec: RunPlot, df: pd.DataFrame, out: Path) -> Path:
 def run_plots(rundir: Path, test: str, out_dir: Path | None = None) -> list[Path]:
     """Every plot of the run's complete stages (out_dir defaults to RUN/plots)."""
     from .outputs import parse_history
-    from .stages import manifest
+    from .runs import complete_manifests
     out_dir = out_dir or rundir / "plots"
     out_dir.mkdir(parents=True, exist_ok=True)
+    done = complete_manifests(rundir, test)
     made = []
     for spec in RUN_PLOTS[test]:
-        man = manifest(rundir / spec.stage)
-        if man and man.get("status") == "complete":
+        if spec.stage in done:
             made.append(draw_run_plot(spec, parse_history(rundir / spec.stage, test), out_dir / f"{spec.name}.png"))
     return made
 

@@ -12,7 +12,7 @@ from .chains import CHAINS, SUMMARIES
 from .config import ChainConfig, as_dict, load_config, with_overrides
 from .errors import ConfigError
 from .rundir import read_json, write_json
-from .stages import STAGES, StageResult, manifest, run_stage, stage_inputs
+from .stages import StageResult, complete_with, manifest, run_stage
 
 CONFIG_FILE = "config.json"
 
@@ -58,8 +58,8 @@ def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: engine.Launch,
     """Run every stage of a chain, skipping those already complete with the same inputs."""
     results = []
     for name in CHAINS[chain]:
-        man = manifest(rundir / name)
-        if man and man.get("status") == "complete" and man["inputs"] == stage_inputs(cfg, STAGES[name]):
+        man = complete_with(rundir, cfg, name)
+        if man:
             progress(f"{name}: complete, skipped")
             results.append(StageResult(name, rundir / name, man, skipped=True))
             continue

@@ -306,6 +306,12 @@ def manifest(stage_dir: Path) -> dict | None:
     return read_json(path) if path.exists() else None
 
 
+def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> dict | None:
+    """The stage's manifest if it is complete with the inputs this configuration gives it."""
+    man = manifest(rundir / name)
+    return man if man and man.get("status") == "complete" and man["inputs"] == stage_inputs(cfg, STAGES[name]) else None
+
+
 def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> dict:
     """The parent's manifest, after checking it is complete, unedited and made with these inputs."""
     if stage.parent is None:

@@ -44,7 +44,7 @@ from .errors import ConfigError, GranlabError
 from .moisture import suction_of
 from .progress import say
 from .rundir import atomic_write_text, read_json, write_json
-from .stages import manifest, stage_inputs
+from .stages import complete_with, manifest, stage_inputs
 
 SWEEP_KEYS = {"test", "preset", "config", "set", "grid"}
 OBSERVABLE = {"lwd": "delta_um", "dcp": "dpi_mm"}
@@ -167,11 +167,7 @@ def to_toml(tables: dict) -> str:
 
 
 def chain_complete(rundir: Path, cfg: ChainConfig) -> bool:
-    for name in CHAINS[cfg.test]:
-        man = manifest(rundir / name)
-        if not (man and man.get("status") == "complete" and man["inputs"] == stage_inputs(cfg, STAGES[name])):
-            return False
-    return True
+    return all(complete_with(rundir, cfg, name) for name in CHAINS[cfg.test])
 
 
 def running_elsewhere(rundir: Path) -> int | None:
@@ -274,8 +270,7 @@ class SweepRun:
         todo = {}
         for key, m in first.items():
             rundir = self.out / "drops" / key
-            man = manifest(rundir / drop)
-            if not (man and man.get("status") == "complete" and man["inputs"] == stage_inputs(m.cfg, STAGES[drop])):
+            if not complete_with(rundir, m.cfg, drop):
                 self.prepare(m, rundir)
                 todo[key] = pool.submit(workers.run, self.member_args(["stage", drop], rundir, m), rundir / "sweep.log")
         list(finished(todo.values()))
