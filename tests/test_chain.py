@@ -154,8 +154,9 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
 
 def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
     """DESIGN 5: a splash must not keep a settled bed 'moving'. A layer of particles at rest on
-    the base and one particle thrown up at 1 m/s (in the air for 0.2 s): the drop phase ends
-    settled long before the particle lands (the old all-particle mean moved at 1/N m/s)."""
+    the base and one small particle (0.04 % of the solid) thrown up at 1 m/s (in the air for
+    0.2 s): the drop phase ends settled long before the particle lands (the old all-particle mean
+    moved at 1/N m/s)."""
     from granlab.chains import STAGES
     from granlab.outputs import parse_events
     from granlab.stages import prepare, stage_scene
@@ -168,7 +169,7 @@ def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
     layer = [(x, y) for x in np.arange(-0.024, 0.025, 0.008) for y in np.arange(-0.024, 0.025, 0.008)
              if x * x + y * y < 0.026**2][:36]
     atoms = [f"{i + 1} 1 {2 * r!r} 2650.0 {float(x)!r} {float(y)!r} {r * 0.9999!r}" for i, (x, y) in enumerate(layer)]
-    atoms.append(f"37 1 {2 * r!r} 2650.0 0.0 0.0 0.03")
+    atoms.append(f"37 1 {r / 2!r} 2650.0 0.0 0.0 0.03")
     vel = [f"{i + 1} 0 0 0 0 0 0" for i in range(36)] + ["37 0 0 1.0 0 0 0"]
     files["particles.data"] = (head + "Atoms # sphere\n\n" + "\n".join(atoms) + "\n\nVelocities\n\n"
                                + "\n".join(vel) + "\n")

@@ -40,7 +40,7 @@ DECK = "deck.lmp"
 FINAL_RESTART = "final.restart"
 BASE_SECTIONS = ("particle", "wall", "contact", "mixture", "container", "numerics", "settle", "drop")
 GUARD_INTERVAL_S = 1e-5   # the overlap guard looks this often (DESIGN 5)
-FLIGHT_FRACTION = 0.005   # at most 0.5 % of the particles in flight (splashes) in a settled bed
+FLIGHT_FRACTION = 0.005   # at most 0.5 % of the solid volume in flight (splashes) in a settled bed
 
 
 @dataclass(frozen=True)
@@ -129,8 +129,9 @@ class Scene:
             # particles in flight this close above the bed still count for its surface: a body
             # placed there (a lifted lid, a plate) must not start inside one
             "surface_band": 4.0 * cfg.mixture.max_radius_m + cfg.compaction().lift_m,
-            # splashes: this many particles may still be in flight when a phase has settled
-            "flight_limit": max(1, round(FLIGHT_FRACTION * cfg.mixture.count)),
+            # splashes: particles holding this fraction of the solid may still be in flight when a
+            # phase has settled
+            "flight_fraction": FLIGHT_FRACTION,
             "tol_height_rate": cfg.settle.height_rate_m_s,
             "tol_velocity_rate": cfg.settle.velocity_rate_m_s2,
             "tol_body_speed": cfg.settle.body_speed_m_s,
