@@ -56,6 +56,20 @@ def test_the_kernel_reads_the_same_bed_and_moves_it_as_lammps(tmp_path):
     assert k.max_speed_m_s == pytest.approx(a.max_speed_m_s, rel=1e-2)
 
 
+def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_the_kernel(tmp_path):
+    """Issue 5: granlab's plate (fix granlab/body) and the kernel's disc, from the same seated
+    state under the same pulse: the peak deflection within 1 % under the same tangential rules."""
+    import dataclasses
+    from conftest import TINY
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    load = dataclasses.replace(cc.PlateLoad.of(cfg), rise_s=0.005, fall_s=0.005)
+    plates = cc.plate_bed(cfg, tmp_path, 1.0, 0.3, load, engines=("lammps", "kernel-lammps-rules"))
+    a, b = plates["lammps"], plates["kernel-lammps-rules"]
+    assert a.peak_deflection_um > 5.0
+    assert b.peak_deflection_um == pytest.approx(a.peak_deflection_um, rel=0.01)
+    assert "kernel-lammps-rules / LAMMPS - 1" in cc.plate_table(plates, load)
+
+
 def test_a_moist_pair_released_inside_rupture_meets_alike_on_both_engines(tmp_path):
     # pair granlab/hill (exponential form inside the law) against the kernel's moisture, the
     # report's 8 % example (Fmax 0.225 N, Scr 1.06 mm): measured 1e-14 in overlap and gap

@@ -26,11 +26,13 @@ from .sweep import OBSERVABLE, Member, SweepRun, SweepSpec, nested
 DT_FACTORS = (1.0, 0.5, 0.25)
 
 
-def bare_deck(scene: Scene, read: str, steps: int, after: str = "") -> str:
+def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str = "",
+              plugin: str | None = None) -> str:
     """Bare LAMMPS on the stage's particles: pair granular, fixed walls, gravity, nothing else
-    (``after``: commands once the run is over)."""
+    (``extra``: commands before the run, e.g. a body of the plugin at ``plugin``; ``after``:
+    commands once the run is over)."""
     c = scene.common
-    return preamble() + f"""{read}
+    return preamble(plugin) + f"""{read}
 timestep {c['dt']!r}
 neighbor {c['skin']!r} bin
 neigh_modify delay 0 every 1 check yes
@@ -40,6 +42,7 @@ fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_ra
 fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
 fix integrate all nve/sphere
 fix gravity all gravity {c['gravity']!r} vector 0 0 -1
+{extra}
 thermo {steps}
 run {steps}
 {after}

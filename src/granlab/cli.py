@@ -125,6 +125,8 @@ def cmd_crosscheck(args) -> int:
     timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc.TIMESTEPS_S
     if any(d <= 0 for d in timesteps):
         raise ConfigError("--dt-us: time steps must be > 0")
+    if args.bed_s < 0 or args.bed_seeds < 1 or (args.plate and min(args.plate) <= 0):
+        raise ConfigError("--bed-s must be >= 0, --bed-seeds >= 1 and --plate SETTLE_S SEAT_S both > 0 (seconds)")
     engines = set(args.engines.split(","))
     unknown = engines - {"lammps", "kernel", "liggghts"}
     if unknown or not {"lammps", "kernel"} <= engines:
@@ -139,8 +141,15 @@ def cmd_crosscheck(args) -> int:
         demo, _ = load_config("lwd", "demo")
         beds = cc.settle_bed(demo, args.out / "work", args.bed_s, [e for e in ("lammps", "liggghts", "kernel")
                                                                     if e in engines])
-        print(cc.bed_table(beds, args.bed_s, demo))
+        seeds = cc.seed_beds(demo, args.out / "work", args.bed_s, args.bed_seeds) if "lammps" in engines else []
+        print(cc.bed_table(beds, args.bed_s, demo, seeds))
         cc.write_bed_csv(beds, args.out / "bed.csv")
+    if args.plate:
+        demo, _ = load_config("lwd", "demo")
+        settle, seat = args.plate
+        plates = cc.plate_bed(demo, args.out / "work", settle, seat)
+        print(cc.plate_table(plates, cc.PlateLoad.of(demo)))
+        cc.write_plate_csv(plates, args.out / "plate.csv")
     png = args.out / "crosscheck.png"
     print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
     return 0
@@ -245,6 +254,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--bed-s", type=float, default=0.0, metavar="SECONDS",
                    help="also settle the demo LWD bed this long on each engine (0 = not; the numpy kernel "
                         "takes about 1 ms per step)")
+    p.add_argument("--bed-seeds", type=int, default=1, metavar="N",
+                   help="with --bed-s: also settle the packings of N - 1 more seeds on LAMMPS (their spread)")
+    p.add_argument("--plate", type=float, nargs=2, default=None, metavar=("SETTLE_S", "SEAT_S"),
+                   help="also load the demo LWD plate on the demo bed settled SETTLE_S and the plate seated "
+                        "SEAT_S on LAMMPS, then the chain's pulse on LAMMPS and the kernel from that state")
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")

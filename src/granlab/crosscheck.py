@@ -9,6 +9,8 @@ kernel, their relative differences, and each engine's wall time.
 from __future__ import annotations
 
 import csv
+import dataclasses
+import functools
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -20,7 +22,7 @@ from . import engine
 from .config import ChainConfig
 from .contact import effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, sphere_mass
 from .decks import preamble
-from .kernel.dem import Bed, Kernel, Law, Moisture
+from .kernel.dem import Bed, Disc, Kernel, Law, Moisture
 from .kernel.twobody import head_on_pair
 from .numerics import hertz_contact_time, hertz_max_overlap
 
@@ -415,6 +417,11 @@ class BedState:
     solid_fraction: float         # particle volume / cylinder volume up to the fill height
     max_speed_m_s: float
     wall_s: float
+    steps: int = 0
+
+    @property
+    def ms_per_step(self) -> float:
+        return 1e3 * self.wall_s / self.steps if self.steps else math.nan
 
 
 def bed_state(cfg: ChainConfig, final_dump: Path, wall_s: float) -> BedState:
@@ -455,21 +462,31 @@ def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: 
     return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
 
 
-def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
-    """The same bed on the reference kernel (memo law, velocity Verlet)."""
+def bed_from_data(data: str) -> Bed:
+    """A LAMMPS data file of spheres (read_data / write_data) as the kernel's bed."""
     atoms = data.split("Atoms # sphere")[1].split("Velocities")[0]
-    a = np.loadtxt(atoms.strip().splitlines(), ndmin=2)             # id type diameter density x y z
+    a = np.loadtxt(atoms.strip().splitlines(), ndmin=2)             # id type diameter density x y z ...
     vel = np.loadtxt(data.split("Velocities")[1].strip().splitlines(), ndmin=2)
     a, vel = a[np.argsort(a[:, 0])], vel[np.argsort(vel[:, 0])]
     r = 0.5 * a[:, 2]
-    bed = Bed(a[:, 4:7].copy(), vel[:, 1:4].copy(), vel[:, 4:7].copy(), r, a[:, 3] * 4.0 / 3.0 * math.pi * r**3)
+    return Bed(a[:, 4:7].copy(), vel[:, 1:4].copy(), vel[:, 4:7].copy(), r, a[:, 3] * 4.0 / 3.0 * math.pi * r**3)
+
+
+def bed_kernel(cfg: ChainConfig, bed: Bed, scene, discs=(), convention: str = "memo") -> Kernel:
     pp, pw = bed_laws(cfg)
-    k = Kernel(bed, pp, pw, dt=scene.dt, rc=cfg.container.radius_m, gravity=scene.common["gravity"])
+    return Kernel(bed, pp, pw, dt=scene.dt, rc=cfg.container.radius_m, gravity=scene.common["gravity"],
+                  discs=list(discs), convention=convention)
+
+
+def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
+    """The same bed on the reference kernel (memo law, velocity Verlet)."""
+    bed = bed_from_data(data)
+    k = bed_kernel(cfg, bed, scene)
     started = time.perf_counter()
     k.run(seconds)
     wall = time.perf_counter() - started
     rows = [f"{i + 1} {ri!r} {x!r} {y!r} {z!r} {vx!r} {vy!r} {vz!r}"
-            for i, (ri, (x, y, z), (vx, vy, vz)) in enumerate(zip(r.tolist(), bed.x.tolist(), bed.v.tolist()))]
+            for i, (ri, (x, y, z), (vx, vy, vz)) in enumerate(zip(bed.r.tolist(), bed.x.tolist(), bed.v.tolist()))]
     (workdir / "final.dump").write_text("ITEM: ATOMS id radius x y z vx vy vz\n" + "\n".join(rows) + "\n")
     return bed_state(cfg, workdir / "final.dump", wall)
 
@@ -488,29 +505,218 @@ def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps
     for name in engines:
         sub = workdir / f"settle-{name}"
         sub.mkdir(parents=True, exist_ok=True)
-        out[name] = SETTLERS[name](cfg, sub, data, scene, seconds)
+        out[name] = dataclasses.replace(SETTLERS[name](cfg, sub, data, scene, seconds), steps=scene.steps(seconds))
     return out
 
 
-def bed_table(beds: dict[str, BedState], seconds: float, cfg: ChainConfig) -> str:
+def seed_beds(cfg: ChainConfig, workdir: Path, seconds: float, seeds: int) -> list[BedState]:
+    """The same bed settled on LAMMPS from the suspended packings of other seeds (numerics.seed
+    + 1, + 2, ...): the seed-to-seed spread the engines' differences are measured against."""
+    from .chains import STAGES
+    from .stages import stage_scene, suspended_particles
+    out = []
+    for k in range(1, seeds):
+        c = dataclasses.replace(cfg, numerics=dataclasses.replace(cfg.numerics, seed=cfg.numerics.seed + k))
+        data, _ = suspended_particles(c, c.container.radius_m + 2.0 * c.mixture.max_radius_m)
+        sub = workdir / f"settle-lammps-seed{k}"
+        sub.mkdir(parents=True, exist_ok=True)
+        scene = stage_scene(STAGES[f"{c.test}-drop"], c)
+        out.append(dataclasses.replace(settle_lammps(c, sub, data, scene, seconds), steps=scene.steps(seconds)))
+    return out
+
+
+def spread_line(label: str, beds: list[BedState]) -> str:
+    """Largest minus smallest of each measure, relative to their mean."""
+    def rel(f):
+        v = np.array([getattr(b, f) for b in beds])
+        return (v.max() - v.min()) / v.mean()
+    return f"{label}: " + ", ".join(f"{f} {rel(f):.2%}" for f in ("mean_z_m", "fill_height_m", "solid_fraction"))
+
+
+def bed_table(beds: dict[str, BedState], seconds: float, cfg: ChainConfig, seeds: list[BedState] = ()) -> str:
     lines = [f"small bed settling ({cfg.mixture.count} particles, cylinder radius {cfg.container.radius_m:g} m, "
              f"{seconds:g} s from the same suspended packing)",
-             f"{'engine':10s} {'mean z (m)':>12s} {'fill (m)':>10s} {'solid fr.':>10s} {'max v (m/s)':>11s} {'wall s':>7s}"]
+             f"{'engine':10s} {'mean z (m)':>12s} {'fill (m)':>10s} {'solid fr.':>10s} {'max v (m/s)':>11s} "
+             f"{'wall s':>7s} {'ms/step':>8s}"]
     for name, b in beds.items():
         lines.append(f"{name:10s} {b.mean_z_m:12.6g} {b.fill_height_m:10.5g} {b.solid_fraction:10.4f} "
-                     f"{b.max_speed_m_s:11.3g} {b.wall_s:7.1f}")
+                     f"{b.max_speed_m_s:11.3g} {b.wall_s:7.1f} {b.ms_per_step:8.4f}")
     a = beds["lammps"]
     for name, label in (("liggghts", "LIGGGHTS"), ("kernel", "kernel")):
         if name in beds:
             lines.append(f"{label} / LAMMPS - 1: " + ", ".join(
                 f"{f} {getattr(beds[name], f) / getattr(a, f) - 1.0:+.2%}"
                 for f in ("mean_z_m", "fill_height_m", "solid_fraction")))
+    if len(beds) > 1:
+        lines.append(spread_line(f"spread over the {len(beds)} engines", list(beds.values())))
+    if seeds:
+        lines.append(spread_line(f"spread over {len(seeds) + 1} seeds on LAMMPS", [a, *seeds]))
     return "\n".join(lines)
 
 
 def write_bed_csv(beds: dict[str, BedState], path: Path) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["engine", "mean_z_m", "fill_height_m", "solid_fraction", "max_speed_m_s", "wall_s"])
+        w.writerow(["engine", "mean_z_m", "fill_height_m", "solid_fraction", "max_speed_m_s", "wall_s", "steps"])
         for name, b in beds.items():
-            w.writerow([name, b.mean_z_m, b.fill_height_m, b.solid_fraction, b.max_speed_m_s, b.wall_s])
+            w.writerow([name, b.mean_z_m, b.fill_height_m, b.solid_fraction, b.max_speed_m_s, b.wall_s, b.steps])
+
+
+# ---- the LWD plate loaded on the small bed, the same settled particles on each engine (issue 5) ----
+
+@dataclass(frozen=True)
+class PlateLoad:
+    """The plate released on the bed's highest point under it and loaded at once with the
+    chain's triangular pulse (report 4.2.4), for the pulse and a quarter of it after."""
+
+    radius_m: float
+    thickness_m: float
+    mass_kg: float
+    peak_n: float
+    rise_s: float
+    fall_s: float
+
+    @classmethod
+    def of(cls, cfg) -> "PlateLoad":
+        return cls(cfg.plate.radius_m, cfg.plate.thickness_m, cfg.plate.mass_kg, cfg.load.peak_force_n,
+                   cfg.load.rise_time_s, cfg.load.fall_time_s)
+
+    @property
+    def seconds(self) -> float:
+        return 1.25 * (self.rise_s + self.fall_s)
+
+    def force(self, t: float) -> float:
+        """The applied (downward) force at time t (report 4.2.4)."""
+        if t < self.rise_s:
+            return self.peak_n * t / self.rise_s
+        return self.peak_n * max(0.0, (self.rise_s + self.fall_s - t) / self.fall_s)
+
+    def deck_force(self) -> str:
+        r, f = self.rise_s, self.fall_s
+        return (f'"{self.peak_n!r}*((time<{r!r})*time/{r!r}+(time>={r!r})*(time<{r + f!r})*'
+                f'({r + f!r}-time)/{f!r})"')
+
+
+@dataclass(frozen=True)
+class PlateState:
+    peak_deflection_um: float
+    final_deflection_um: float
+    wall_s: float
+
+
+def plate_rest_z(bed: Bed, radius: float) -> float:
+    """The highest point of any particle under a disc of this radius (where the plate is released)."""
+    rim = np.maximum(np.hypot(bed.x[:, 0], bed.x[:, 1]) - radius, 0.0)
+    under = rim < bed.r
+    return float(np.max(bed.x[under, 2] + np.sqrt(bed.r[under] ** 2 - rim[under] ** 2)))
+
+
+def plate_state(z0: float, z: np.ndarray, wall_s: float) -> PlateState:
+    return PlateState(float(np.max(z0 - z)) * 1e6, float(z0 - z[-1]) * 1e6, wall_s)
+
+
+def plate_deck(scene, load: PlateLoad, z0: float, vz0: float, steps: int, loaded: bool, after: str = "") -> str:
+    """granlab's plate (fix granlab/body) on the bare particles, its height traced to plate.txt."""
+    from .bench import bare_deck
+    from .plugin import plugin_path
+    body = scene.body("plate", f"disc {load.radius_m!r} {load.thickness_m!r}", load.mass_kg, "", vz0,
+                      load=loaded)
+    every = max(1, steps // 2000)
+    plate = ((f"variable load equal {load.deck_force()}\n" if loaded else "")
+             + f"fix plate all granlab/body {body['args']} z {z0!r}\n"
+             f'fix trace all print {every} "$(time:%.12g) $(f_plate[1]:%.12g) $(f_plate[2]:%.12g)" '
+             f"file plate.txt screen no")
+    return bare_deck(scene, "read_data bed.data", steps, extra=plate, after=after, plugin=str(plugin_path()))
+
+
+def seated_plate(cfg: ChainConfig, workdir: Path, data: str, scene, load: PlateLoad, seconds: float):
+    """The plate released from rest on the bed and left to seat (LAMMPS, no load): the particles
+    (data file), the plate's height and vertical velocity, the start of every engine."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "bed.data").write_text(data)
+    z0 = plate_rest_z(bed_from_data(data), load.radius_m)
+    engine.run_commands(plate_deck(scene, load, z0, 0.0, scene.steps(seconds), False,
+                                   after="write_data seated.data"), workdir).close()
+    _, z, vz = np.loadtxt(workdir / "plate.txt", ndmin=2)[-1]
+    return (workdir / "seated.data").read_text(), float(z), float(vz)
+
+
+def plate_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, load: PlateLoad, z0: float,
+                 vz0: float) -> PlateState:
+    """granlab's plate on LAMMPS, loaded on the seated bed."""
+    (workdir / "bed.data").write_text(data)
+    deck = plate_deck(scene, load, z0, vz0, scene.steps(load.seconds), True)
+    (workdir / "plate.lmp").write_text(deck)
+    started = time.perf_counter()
+    engine.run_commands(deck, workdir).close()
+    wall = time.perf_counter() - started
+    return plate_state(z0, np.loadtxt(workdir / "plate.txt", ndmin=2)[:, 1], wall)
+
+
+def plate_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, load: PlateLoad, z0: float,
+                 vz0: float, convention: str = "memo") -> PlateState:
+    """The same plate as a disc of the reference kernel on the same particles (the memo's
+    tangential rules, or LAMMPS's: sliding rule and lever arms, report 9.5.1)."""
+    bed = bed_from_data(data)
+    disc = Disc(load.radius_m, load.mass_kg, z0, vz0, load=load.force, thickness=load.thickness_m)
+    k = bed_kernel(cfg, bed, scene, [disc], convention)
+    z = [z0]
+    started = time.perf_counter()
+    k.run(load.seconds, every=10, sample=lambda kk: z.append(kk.discs[0].z))
+    z.append(disc.z)
+    return plate_state(z0, np.array(z), time.perf_counter() - started)
+
+
+PLATES = {"lammps": plate_lammps, "kernel": plate_kernel,
+          "kernel-lammps-rules": functools.partial(plate_kernel, convention="lammps")}
+
+
+def settled_bed_data(cfg: ChainConfig, workdir: Path, scene, seconds: float) -> str:
+    """The chain's suspended packing settled on LAMMPS for a fixed time, as a data file."""
+    from .bench import bare_deck
+    from .stages import suspended_particles
+    data, _ = suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "particles.data").write_text(data)
+    engine.run_commands(bare_deck(scene, "read_data particles.data", scene.steps(seconds),
+                                  after="write_data settled.data"), workdir).close()
+    return (workdir / "settled.data").read_text()
+
+
+def plate_bed(cfg: ChainConfig, workdir: Path, settle_s: float, seat_s: float, load: PlateLoad | None = None,
+              engines=tuple(PLATES)) -> dict[str, PlateState]:
+    """The LWD plate loaded on the bed settled for settle_s and seated for seat_s, on each
+    engine from the same state, at the chain's time step (the load stage's scene)."""
+    from .chains import STAGES
+    from .stages import stage_scene
+    scene = stage_scene(STAGES["lwd-load"], cfg)
+    load = load or PlateLoad.of(cfg)
+    data = settled_bed_data(cfg, workdir / "plate-bed", stage_scene(STAGES["lwd-drop"], cfg), settle_s)
+    data, z0, vz0 = seated_plate(cfg, workdir / "plate-seat", data, scene, load, seat_s)
+    out = {}
+    for name in engines:
+        sub = workdir / f"plate-{name}"
+        sub.mkdir(parents=True, exist_ok=True)
+        out[name] = PLATES[name](cfg, sub, data, scene, load, z0, vz0)
+    return out
+
+
+def plate_table(plates: dict[str, PlateState], load: PlateLoad) -> str:
+    lines = [f"plate loaded on the small bed (radius {load.radius_m:g} m, {load.mass_kg:g} kg, "
+             f"{load.peak_n:g} N in {load.rise_s:g} + {load.fall_s:g} s)",
+             f"{'engine':20s} {'peak defl. (um)':>16s} {'final defl. (um)':>17s} {'wall s':>7s}"]
+    for name, p in plates.items():
+        lines.append(f"{name:20s} {p.peak_deflection_um:16.4g} {p.final_deflection_um:17.4g} {p.wall_s:7.1f}")
+    a = plates["lammps"]
+    for name, b in plates.items():
+        if name != "lammps":
+            lines.append(f"{name} / LAMMPS - 1: peak deflection {b.peak_deflection_um / a.peak_deflection_um - 1.0:+.2%}")
+    return "\n".join(lines)
+
+
+def write_plate_csv(plates: dict[str, PlateState], path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["engine", "peak_deflection_um", "final_deflection_um", "wall_s"])
+        for name, p in plates.items():
+            w.writerow([name, p.peak_deflection_um, p.final_deflection_um, p.wall_s])

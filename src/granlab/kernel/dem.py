@@ -66,7 +66,8 @@ class Moisture:
 
 @dataclass
 class Disc:
-    """A rigid disc moving vertically (lid, plate, surcharge): its bottom face at z, radius R."""
+    """A rigid disc moving vertically (lid, plate, surcharge): a solid cylinder of radius R and
+    thickness H, its bottom face at z."""
 
     radius: float
     mass: float
@@ -74,6 +75,7 @@ class Disc:
     vz: float = 0.0
     load: Callable[[float], float] = lambda t: 0.0   # downward applied force (N) at time t
     force: float = 0.0                                 # contact force on the disc (N, + up)
+    thickness: float = 0.02
 
 
 @dataclass
@@ -89,6 +91,18 @@ class Bed:
     @property
     def inertia(self) -> np.ndarray:
         return 0.4 * self.m * self.r**2
+
+
+def disc_contact(disc: Disc, z: float, x: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Overlap and normal (disc -> particle) of spheres against a solid disc: the sphere's centre
+    to the nearest point of the disc (its faces, its rim edge, its side), centres outside it."""
+    rho = np.hypot(x[:, 0], x[:, 1])
+    er = np.column_stack([x[:, 0], x[:, 1]]) / np.maximum(rho, 1e-300)[:, None]
+    near = np.column_stack([np.minimum(rho, disc.radius)[:, None] * er,
+                            np.clip(x[:, 2], z, z + disc.thickness)])
+    d = x - near
+    dist = np.linalg.norm(d, axis=1)
+    return r - dist, d / np.maximum(dist, 1e-300)[:, None]
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -257,11 +271,8 @@ class Kernel:
             vwall = np.zeros(len(r))
         else:
             k = int(name[4:])
-            z, vz = discs[k]
-            rho = np.hypot(x[:, 0], x[:, 1])
-            delta = np.where(rho <= self.discs[k].radius, x[:, 2] + r - z, -1.0)
-            n = np.tile([0.0, 0.0, -1.0], (len(r), 1))
-            vwall = np.full(len(r), vz)
+            delta, n = disc_contact(self.discs[k], discs[k][0], x, r)
+            vwall = np.full(len(r), discs[k][1])
         idx = np.nonzero(delta > 0.0)[0]
         return idx, delta[idx], n[idx], vwall[idx]
 
