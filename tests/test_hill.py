@@ -176,6 +176,50 @@ run 0
                                rtol=1e-9)
 
 
+def test_with_bridges_on_contact_a_pair_apart_that_never_touched_is_not_attracted(tmp_path, plugin):
+    # 'bridges contact' (PFC3D, report 9.5.1): moisture switched on over an open gap does nothing
+    gap = 1.5 * SCR
+    lmp = run_lammps(header(plugin) + pair_row(np.array([gap])) + f"""
+pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR} bridges contact
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+fix integrate all nve/sphere
+timestep 1e-6
+run 2000
+""", tmp_path)
+    x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
+    lmp.close()
+    assert x[1][0] - x[0][0] == RI + RJ + gap
+    assert "bridges formed on contact" in (tmp_path / "log.lammps").read_text()
+
+
+def test_with_bridges_on_contact_a_touched_pair_pulled_apart_holds_its_bridge_to_rupture(tmp_path, plugin):
+    # the pair starts touching (a bridge forms in its first steps) and is pulled apart: the attraction of the
+    # exponential form acts until the gap passes 2 Scr, then none, also when j comes back inside
+    lmp = run_lammps(header(plugin) + pair_row(np.array([-5e-6])) + f"""
+pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR} bridges contact
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+fix pull jside move linear 1.0 0 0
+timestep 1e-6
+run 0
+""", tmp_path)
+    samples = []
+    for _ in range(30):
+        lmp.command("run 100")
+        x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
+        samples.append((x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]))
+    lmp.command("unfix pull")
+    lmp.command("fix back jside move linear -1.0 0 0")
+    lmp.command("run 1500")     # back to 1.5 mm: inside the reach, but the bridge has broken
+    x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
+    back = (x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0])
+    lmp.close()
+    gap, force = np.array(samples).T
+    inside = (gap > 0.0) & (gap < 2 * SCR - 1e-9)
+    np.testing.assert_allclose(force[inside], [FMAX * math.exp(-0.5 * g / RM) for g in gap[inside]], rtol=1e-9)
+    assert np.all(force[gap >= 2 * SCR] == 0.0)
+    assert 0.0 < back[0] < 2 * SCR and back[1] == 0.0
+
+
 def impact(tmp_path, plugin, pair: str, vx: float, vy: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Sphere i hits sphere j (both free) at (vx, vy); velocities and spin of i after, peak force."""
     lmp = run_lammps(header(plugin) + pair_row(np.array([1e-6])) + f"""

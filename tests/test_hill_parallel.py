@@ -13,7 +13,8 @@ from granlab.decks import preamble
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
-MOIST = {"exponential": "exponential 0.2 0.004 0.0008", "suction": "suction 80500.0"}
+MOIST = {"exponential": "exponential 0.2 0.004 0.0008", "suction": "suction 80500.0",
+         "suction-on-contact": "suction 80500.0 bridges contact"}
 STEPS = 100
 
 
@@ -84,11 +85,13 @@ def test_one_and_two_ranks_give_the_same_forces(tmp_path, plugin, form):
     assert "granlab/hill: moisture" in (tmp_path / "2" / "log.lammps").read_text()
 
 
-def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path, plugin):
+@pytest.mark.parametrize("form", ["suction", "suction-on-contact"])
+def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path, plugin, form):
+    # on contact: the bridges of pairs apart are in the history too
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
-    lmp(tmp_path / "a", setup(plugin, "suction") + f"run {STEPS}\nwrite_restart ../half.restart\n"
+    lmp(tmp_path / "a", setup(plugin, form) + f"run {STEPS}\nwrite_restart ../half.restart\n"
         f"run {STEPS}\n" + DUMP.format("forces.dump"))
-    lmp(tmp_path / "b", preamble(plugin) + "read_restart ../half.restart\n" + pair("suction") + f"run {STEPS}\n"
+    lmp(tmp_path / "b", preamble(plugin) + "read_restart ../half.restart\n" + pair(form) + f"run {STEPS}\n"
         + DUMP.format("forces.dump"))
     a, b = dump(tmp_path / "a" / "forces.dump"), dump(tmp_path / "b" / "forces.dump")
     scale = np.abs(a[:, 4:7]).max()

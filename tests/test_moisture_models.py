@@ -91,3 +91,14 @@ def test_model_three_takes_tau_and_friction():
     assert (m.tau_kpa, m.friction) == (80.5, 0.3)
     with pytest.raises(ValueError, match="friction"):
         moisture.model_three(80.5, -0.1)
+
+
+def test_bridges_on_contact_is_passed_to_the_pair_style_and_off_by_default():
+    import numpy as np
+    from granlab.config import MoistureSection
+    radii = np.array([0.005, 0.003])
+    default = moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5, friction_fines=0.3), radii)
+    assert default.args == "suction 80500.0" and default.friction == 0.3
+    contact = moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5, friction_fines=0.3,
+                                                     bridges="contact"), radii)
+    assert contact.args == "suction 80500.0 bridges contact" and "formed on contact" in contact.note

@@ -102,6 +102,9 @@ class MoistureSection:
     bridge_law: str = spec("exponential", units="-", choices=("exponential", "toroidal"),
                            doc="Model I in the pair style: the PFC macros' exponential form with the bridge's "
                                "Fmax and Scr (fast), or the toroidal bridge itself (about 100 x slower)")
+    bridges: str = spec("reach", units="-", choices=("reach", "contact"),
+                        doc="reach: every pair within the moisture reach attracts (DEMP-3D, the report's "
+                            "models); contact: a pair once it has touched, until rupture (PFC3D, report 9.5.1)")
 
     def check(self) -> None:
         need = {"exponential": ("fmax_n", "scr_m"), "liquid_bridge": (), "suction": (), "hybrid": ()}

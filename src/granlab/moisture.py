@@ -7,6 +7,7 @@ SI units unless a name says otherwise (kPa, percent).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -265,7 +266,17 @@ def suction_of(m) -> tuple[float, str]:
 def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
     """pair granlab/hill's moisture for a [moisture] section (config.MoistureSection); ``radii_m``
     are the particles' radii, ``bed()`` gives (radii, positions) of the dropped bed for Model I.
-    None when the stage is dry."""
+    None when the stage is dry. With ``bridges = "contact"`` a pair attracts only once it has
+    touched, until its gap passes the reach (PFC3D's moisture contacts, report 9.5.1)."""
+    form = moisture_form(m, radii_m, bed)
+    if form is None or m.bridges == "reach":
+        return form
+    return dataclasses.replace(form, args=form.args + " bridges contact",
+                               note=form.note + "; bridges formed on contact, held to rupture")
+
+
+def moisture_form(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
+    """The moisture form of the model and its parameters (report Chapters 5-7)."""
     rmax = float(np.max(radii_m))
     if m.model == "none":
         return None

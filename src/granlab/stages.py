@@ -291,7 +291,7 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 
 
 # keys added after runs existed: left out at their default, so that older dry runs stay valid
-LATER_DEFAULTS = {"contact": {"pair_style": "auto"}}
+LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach"}}
 
 
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:

@@ -61,8 +61,8 @@ void FixGranlabHillHistory::add(int i, double tag, const double *xi, double sign
   double *s = slots[i];
   const int n = static_cast<int>(s[0]);
   if (n == MAXSLOTS)
-    error->one(FLERR, "granlab/hill: a particle touches more than {} others at step {}; the bed is "
-               "overlapping badly (lower the time step)", MAXSLOTS, update->ntimestep);
+    error->one(FLERR, "granlab/hill: a particle touches (or is bridged to) more than {} others at step {}; "
+               "the bed is overlapping badly (lower the time step)", MAXSLOTS, update->ntimestep);
   double *slot = &s[1 + SLOT * n];
   slot[0] = tag;
   slot[1] = sign * xi[0], slot[2] = sign * xi[1], slot[3] = sign * xi[2];

@@ -6,7 +6,9 @@
    partner's tag and the overlap, on both particles of an owned pair with
    opposite signs), migrate with their atoms, and are then looked up for the
    new list. The per-particle slots also go to restart files. An overlap not
-   touched in a step is zero at the next (zeroed when the contact opens).
+   touched in a step is zero at the next (zeroed when the contact opens); with
+   'bridges contact' a pair apart keeps its entry (overlap zero) while its
+   bridge holds.
 
    It also forces a rebuild when a particle has moved half of
    (skin - moisture reach) since the last one: LAMMPS rebuilds at skin/2,

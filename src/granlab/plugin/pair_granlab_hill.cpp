@@ -29,7 +29,7 @@ using namespace LAMMPS_NS;
 static const char *const FORMS[] = {"none", "exponential", "suction", "bridge"};
 
 PairGranlabHill::PairGranlabHill(LAMMPS *lmp) :
-    Pair(lmp), moisture(NONE), coulomb_absolute(0), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
+    Pair(lmp), moisture(NONE), coulomb_absolute(0), bridge_on_contact(false), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
     gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), maxrad(0.0), history(nullptr)
 {
   single_enable = 1;
@@ -69,6 +69,7 @@ void PairGranlabHill::settings(int narg, char **arg)
 {
   moisture = NONE;
   coulomb_absolute = 0;
+  bridge_on_contact = false;
   auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
   int iarg = 0;
   while (iarg < narg) {
@@ -81,9 +82,18 @@ void PairGranlabHill::settings(int narg, char **arg)
       iarg += 2;
       continue;
     }
+    if (key == "bridges" && iarg + 1 < narg) {
+      const std::string when = arg[iarg + 1];
+      if (when != "reach" && when != "contact")
+        error->all(FLERR, "pair granlab/hill: bridges must be 'reach' (every pair within the moisture reach, "
+                   "DEMP-3D) or 'contact' (a pair once it has touched, until rupture: PFC3D)");
+      bridge_on_contact = when == "contact";
+      iarg += 2;
+      continue;
+    }
     if (key != "moisture" || iarg + 1 >= narg)
       error->all(FLERR, "pair granlab/hill: expected 'moisture none | exponential Fmax Rm Scr | suction tau | "
-                 "bridge V theta gamma' and/or 'coulomb signed | absolute'");
+                 "bridge V theta gamma', 'bridges reach | contact' and/or 'coulomb signed | absolute'");
     const std::string form = arg[iarg + 1];
     const int left = narg - iarg - 2;
     if (form == "none") {
@@ -173,8 +183,11 @@ void PairGranlabHill::init_style()
     if (moisture == EXPONENTIAL) form = fmt::format(" Fmax {} N, Rm {} m, Scr {} m", fmax, rm, scr);
     if (moisture == SUCTION) form = fmt::format(" tau {} Pa (Fmax = tau pi R0^2, decay R0)", tau);
     if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
-    utils::logmesg(lmp, "granlab/hill: moisture {}{}; reach {} m beyond contact, neighbour skin {} m; "
-                   "{} neighbour list; Coulomb limit on the {} normal force\n", FORMS[moisture], form, reach,
+    utils::logmesg(lmp, "granlab/hill: moisture {}{}; {}reach {} m beyond contact, neighbour skin {} m; "
+                   "{} neighbour list; Coulomb limit on the {} normal force\n", FORMS[moisture], form,
+                   moisture == NONE ? "" : (bridge_on_contact ? "bridges formed on contact, held to rupture; "
+                                                              : "every pair within the reach attracted; "),
+                   reach,
                    neighbor->skin, size_list ? "size-based" : "per-type cut-off",
                    coulomb_absolute == 1 ? "absolute" : (coulomb_absolute == 2 ? "elastic (before moisture)" : "signed net"));
   }
@@ -296,8 +309,17 @@ void PairGranlabHill::compute(int eflag, int vflag)
       const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
 
       if (delta <= 0.0) {    // apart: moisture only, central and attractive; the overlap is zeroed
-        if (update_history) history->touched(i, jj) = 0;
-        if (fm == 0.0) continue;
+        // 'bridges contact': only a pair that has touched (its flag kept while apart) attracts,
+        // until the gap passes the rupture distance (fm = 0 there or beyond the reach)
+        const bool bridged = bridge_on_contact && history->touched(i, jj) && fm != 0.0;
+        if (update_history) {
+          history->touched(i, jj) = bridged;
+          if (bridged) {
+            double *stored = history->overlap(i, jj);
+            stored[0] = stored[1] = stored[2] = 0.0;
+          }
+        }
+        if (fm == 0.0 || (bridge_on_contact && !bridged)) continue;
         const double fx = -fm * nx, fy = -fm * ny, fz = -fm * nz;
         f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
         if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;

@@ -45,6 +45,7 @@ class PairGranlabHill : public Pair {
  protected:
   int moisture;
   int coulomb_absolute;                 // 0: mu max(Fn, 0) (memo); 1: mu |Fn| (LAMMPS granular);
+  bool bridge_on_contact;               // moisture acts once a pair has touched, until rupture (PFC3D, report 9.5.1)
                                         // 2: mu max(Fn + Fm, 0) (friction blind to moisture)
   double fmax, rm, scr;                 // exponential form (PFC macros, memo eq. 10)
   double tau;                           // suction (Models II/III): Fmax = tau pi R0^2
