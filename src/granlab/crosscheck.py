@@ -566,8 +566,8 @@ def write_bed_csv(beds: dict[str, BedState], path: Path) -> None:
 
 @dataclass(frozen=True)
 class PlateLoad:
-    """The plate released on the bed's highest point under it and loaded at once with the
-    chain's triangular pulse (report 4.2.4), for the pulse and a quarter of it after."""
+    """The LWD plate and the chain's triangular pulse (report 4.2.4), run for the pulse and a
+    quarter of it after."""
 
     radius_m: float
     thickness_m: float
