@@ -155,10 +155,17 @@ def test_moist_spheres_released_beyond_rupture_stay_put(tmp_path, plugin):
     assert x[1][0] - x[0][0] == RI + RJ + gap and x[0][0] == 0.0
 
 
-def test_a_pulled_apart_pair_loses_its_attraction_at_the_rupture_distance(tmp_path, plugin):
-    # j moves away from i at 1 m/s from contact; no integrator for i: its force is the attraction
-    lmp = run_lammps(header(plugin) + pair_row(np.array([0.0])) + f"""
-pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR}
+def gap_and_force(lmp) -> tuple[float, float]:
+    x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
+    return x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]
+
+
+def pulled_apart(tmp_path, plugin, start_gap: float, options: str = "", back_steps: int = 0):
+    """j moves away from i at 1 m/s for 3 mm; no integrator for i: its force is the attraction.
+    Sampled every 0.1 mm: (gaps, forces); then, if asked, j comes back ``back_steps`` um and
+    gives (gap, force) there."""
+    lmp = run_lammps(header(plugin) + pair_row(np.array([start_gap])) + f"""
+pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR} {options}
 pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
 fix pull jside move linear 1.0 0 0
 timestep 1e-6
@@ -167,13 +174,26 @@ run 0
     samples = []
     for _ in range(30):
         lmp.command("run 100")
-        x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
-        samples.append((x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]))
+        samples.append(gap_and_force(lmp))
+    back = None
+    if back_steps:
+        lmp.command("unfix pull")
+        lmp.command("fix back jside move linear -1.0 0 0")
+        lmp.command(f"run {back_steps}")
+        back = gap_and_force(lmp)
     lmp.close()
     gap, force = np.array(samples).T
+    return gap, force, back
+
+
+def exponential_form(gap: np.ndarray) -> list[float]:
+    return [FMAX * math.exp(-0.5 * g / RM) for g in gap]
+
+
+def test_a_pulled_apart_pair_loses_its_attraction_at_the_rupture_distance(tmp_path, plugin):
+    gap, force, _ = pulled_apart(tmp_path, plugin, 0.0)
     assert np.all(force[gap < 2 * SCR - 1e-9] > 0.0) and np.all(force[gap >= 2 * SCR] == 0.0)
-    np.testing.assert_allclose(force[gap < 2 * SCR], [FMAX * math.exp(-0.5 * g / RM) for g in gap[gap < 2 * SCR]],
-                               rtol=1e-9)
+    np.testing.assert_allclose(force[gap < 2 * SCR], exponential_form(gap[gap < 2 * SCR]), rtol=1e-9)
 
 
 def test_with_bridges_on_contact_a_pair_apart_that_never_touched_is_not_attracted(tmp_path, plugin):
@@ -193,29 +213,11 @@ run 2000
 
 
 def test_with_bridges_on_contact_a_touched_pair_pulled_apart_holds_its_bridge_to_rupture(tmp_path, plugin):
-    # the pair starts touching (a bridge forms in its first steps) and is pulled apart: the attraction of the
-    # exponential form acts until the gap passes 2 Scr, then none, also when j comes back inside
-    lmp = run_lammps(header(plugin) + pair_row(np.array([-5e-6])) + f"""
-pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR} bridges contact
-pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
-fix pull jside move linear 1.0 0 0
-timestep 1e-6
-run 0
-""", tmp_path)
-    samples = []
-    for _ in range(30):
-        lmp.command("run 100")
-        x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
-        samples.append((x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]))
-    lmp.command("unfix pull")
-    lmp.command("fix back jside move linear -1.0 0 0")
-    lmp.command("run 1500")     # back to 1.5 mm: inside the reach, but the bridge has broken
-    x = np.array(lmp.numpy.extract_atom("x")[:2], dtype=float)
-    back = (x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0])
-    lmp.close()
-    gap, force = np.array(samples).T
+    # touching for its first steps (the bridge forms), then pulled apart: the exponential form's
+    # attraction until the gap passes 2 Scr, none beyond, none when j comes back to 1.5 mm
+    gap, force, back = pulled_apart(tmp_path, plugin, -5e-6, "bridges contact", back_steps=1500)
     inside = (gap > 0.0) & (gap < 2 * SCR - 1e-9)
-    np.testing.assert_allclose(force[inside], [FMAX * math.exp(-0.5 * g / RM) for g in gap[inside]], rtol=1e-9)
+    np.testing.assert_allclose(force[inside], exponential_form(gap[inside]), rtol=1e-9)
     assert np.all(force[gap >= 2 * SCR] == 0.0)
     assert 0.0 < back[0] < 2 * SCR and back[1] == 0.0
 

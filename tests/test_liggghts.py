@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import os
 
+import numpy as np
 import pytest
 
 from conftest import granlab_cli
@@ -79,3 +80,18 @@ def test_a_small_bed_settles_alike_on_lammps_and_liggghts(tmp_path):
     assert g.fill_height_m == pytest.approx(a.fill_height_m, rel=0.06)
     assert g.solid_fraction == pytest.approx(a.solid_fraction, rel=0.06)
     assert 0.2 < a.solid_fraction < 0.7
+
+
+@needs_liggghts
+def test_liggghts_capillary_bridge_breaks_at_lians_gap_and_stays_near_model_one(tmp_path):
+    # easo/capillary/viscous (Soulie's fit) against granlab's toroidal Model I, same volume,
+    # angle and surface tension; measured: rupture 2.118 against 2.120 mm (sampling 8 um), force
+    # +23 % at contact, within 5 % from 0.6 to 1.5 mm, -10 % near rupture
+    cfg, _ = load_config("lwd", "paper")
+    c = cc.compare_capillary(cfg, tmp_path)
+    assert c.rupture_liggghts_m == pytest.approx(c.rupture_model_one_m, rel=0.01)
+    inside = (c.gap_m > 0.3 * c.rupture_model_one_m) & (c.gap_m < 0.7 * c.rupture_model_one_m)
+    assert inside.sum() > 50
+    np.testing.assert_allclose(c.liggghts_n[inside], c.model_one_n[inside], rtol=0.06)
+    assert 1.1 < c.liggghts_n[0] / c.model_one_n[0] < 1.4
+    assert "rupture gap" in cc.capillary_table(c)

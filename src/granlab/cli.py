@@ -137,6 +137,10 @@ def cmd_crosscheck(args) -> int:
     rows = cc.crosscheck(cfg, args.out / "work", timesteps=timesteps, with_liggghts="liggghts" in engines)
     print(cc.table(rows))
     cc.write_csv(rows, args.out / "crosscheck.csv")
+    if "liggghts" in engines:
+        cap = cc.compare_capillary(cfg, args.out / "work" / "capillary")
+        print(cc.capillary_table(cap))
+        cc.write_capillary_csv(cap, args.out / "capillary.csv")
     if args.bed_s > 0:
         demo, _ = load_config("lwd", "demo")
         beds = cc.settle_bed(demo, args.out / "work", args.bed_s, [e for e in ("lammps", "liggghts", "kernel")

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import engine
+from . import moisture as moist
 from .config import ChainConfig
 from .contact import effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, sphere_mass
 from .decks import preamble
@@ -720,3 +721,88 @@ def write_plate_csv(plates: dict[str, PlateState], path: Path) -> None:
         w.writerow(["engine", "peak_deflection_um", "final_deflection_um", "wall_s"])
         for name, p in plates.items():
             w.writerow([name, p.peak_deflection_um, p.final_deflection_um, p.wall_s])
+
+
+# ---- LIGGGHTS's capillary bridge (easo/capillary/viscous) against granlab's Model I (issue 8) ----
+
+@dataclass(frozen=True)
+class CapillaryPair:
+    """Two granite spheres touching, then pulled apart at constant speed: the bridge force on
+    the one at rest against the gap. Default: the report's 8 % PFC example (Scr = 1.06 mm,
+    V = (2 Scr)^3, report 5.1) on an unequal 10 mm / 6 mm pair, gamma_DEM = 7.56 N/m."""
+
+    ri: float = 5e-3
+    rj: float = 3e-3
+    volume_m3: float = (2 * 1.06e-3) ** 3
+    theta_rad: float = 0.0
+    gamma_n_m: float = 7.56
+    speed_m_s: float = 0.5
+    dt_s: float = 1e-6
+
+    @property
+    def liquid_content(self) -> float:
+        """LIGGGHTS's surfaceLiquidContentInitial giving Vbond = 0.05 c (V_i + V_j) = V (measured:
+        the value is taken as a fraction of the solid volume, not the percent its manual says)."""
+        return self.volume_m3 / (0.05 * 4.0 / 3.0 * math.pi * (self.ri**3 + self.rj**3))
+
+    def model_one(self, gap: np.ndarray) -> np.ndarray:
+        """granlab's Model I force (toroidal bridge, report eqs. 9-12) at these full gaps."""
+        return np.array([moist.bridge_force(0.5 * g, self.ri, self.rj, self.volume_m3, self.theta_rad,
+                                            self.gamma_n_m) for g in gap])
+
+
+def capillary_liggghts(cfg: ChainConfig, workdir: Path, pair: CapillaryPair) -> np.ndarray:
+    """Rows (gap, force on the sphere at rest; + attractive) from LIGGGHTS."""
+    from . import liggghts
+    from .decks import render
+    rupture = moist.rupture_gap(pair.volume_m3, pair.theta_rad)
+    steps = int(math.ceil(1.5 * rupture / pair.speed_m_s / pair.dt_s))
+    deck = render("liggghts_capillary.lig.j2", {
+        "skin": 2.0 * rupture, **liggghts.material_tables(cfg, 1, cfg.contact.damping_alpha),
+        "max_ratio": 1.0 + 2.0 * rupture / min(pair.ri, pair.rj), "liquid_content": pair.liquid_content,
+        "gamma": pair.gamma_n_m, "theta_deg": math.degrees(pair.theta_rad), "ri": pair.ri, "rj": pair.rj,
+        # touching by 10 steps' travel: the bridge forms on contact
+        "start_x": pair.ri + pair.rj - 10 * pair.speed_m_s * pair.dt_s, "density": cfg.particle.density_kg_m3,
+        "speed": pair.speed_m_s, "dt": pair.dt_s, "every": max(1, steps // 400), "steps": steps})
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "capillary.lig").write_text(deck)
+    liggghts.run_deck("capillary pair", workdir, "capillary.lig")
+    rows = np.loadtxt(workdir / "capillary.txt", comments="#", ndmin=2)
+    return rows[rows[:, 0] > 0.0]
+
+
+@dataclass(frozen=True)
+class CapillaryComparison:
+    gap_m: np.ndarray
+    liggghts_n: np.ndarray
+    model_one_n: np.ndarray
+    rupture_liggghts_m: float       # first sampled gap without force
+    rupture_model_one_m: float      # Lian et al. (1 + theta/2) V^(1/3)
+
+
+def compare_capillary(cfg: ChainConfig, workdir: Path, pair: CapillaryPair = CapillaryPair()) -> CapillaryComparison:
+    rows = capillary_liggghts(cfg, workdir, pair)
+    gap, force = rows[:, 0], rows[:, 1]
+    broken = gap[force == 0.0]
+    return CapillaryComparison(gap, force, pair.model_one(gap), float(broken.min()) if len(broken) else math.nan,
+                               moist.rupture_gap(pair.volume_m3, pair.theta_rad))
+
+
+def capillary_table(c: CapillaryComparison, points: int = 8) -> str:
+    lines = ["liquid bridge pulled apart: LIGGGHTS easo/capillary/viscous (Soulie fit) against granlab Model I "
+             "(toroidal bridge)",
+             f"{'gap (mm)':>9s} {'LIGGGHTS (N)':>13s} {'Model I (N)':>12s} {'ratio':>7s}"]
+    inside = np.nonzero(c.liggghts_n > 0.0)[0]
+    for k in inside[np.linspace(0, len(inside) - 1, points).astype(int)] if len(inside) else []:
+        ratio = c.liggghts_n[k] / c.model_one_n[k] if c.model_one_n[k] else math.nan
+        lines.append(f"{1e3 * c.gap_m[k]:9.3f} {c.liggghts_n[k]:13.5g} {c.model_one_n[k]:12.5g} {ratio:7.3f}")
+    lines.append(f"rupture gap: LIGGGHTS {1e3 * c.rupture_liggghts_m:.3f} mm (first sample without force), "
+                 f"Model I {1e3 * c.rupture_model_one_m:.3f} mm (Lian et al.)")
+    return "\n".join(lines)
+
+
+def write_capillary_csv(c: CapillaryComparison, path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["gap_m", "liggghts_n", "model_one_n"])
+        w.writerows(zip(c.gap_m.tolist(), c.liggghts_n.tolist(), c.model_one_n.tolist()))
