@@ -434,28 +434,40 @@ def bed_state(cfg: ChainConfig, final_dump: Path, wall_s: float) -> BedState:
     return BedState(float(np.mean(z)), top, sf, float(np.max(np.linalg.norm(v, axis=1))), wall_s)
 
 
-def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
+def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float,
+                  bridge: "CapillaryPair | None" = None) -> BedState:
     """The bed on LAMMPS: the drop stage's bare deck (pair granular, the cylinder and the base,
-    gravity; bench.bare_deck)."""
+    gravity; bench.bare_deck); with a bridge, pair granlab/hill with it, formed on contact."""
     from .bench import bare_deck
+    from .plugin import plugin_path
     (workdir / "particles.data").write_text(data)
+    moist_pair = hill_bridge_pair(cfg, bridge) if bridge else None
     deck = bare_deck(scene, "read_data particles.data", scene.steps(seconds),
-                     after="write_dump all custom final.dump id radius x y z vx vy vz modify sort id")
+                     after="write_dump all custom final.dump id radius x y z vx vy vz modify sort id",
+                     plugin=str(plugin_path()) if bridge else None, pair=moist_pair,
+                     skin=scene.common["skin"] + bridge.rupture_m if bridge else 0.0)
+    (workdir / "settle.lmp").write_text(deck)
     started = time.perf_counter()
     engine.run_commands(deck, workdir).close()
     return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
 
 
-def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
-    """The same bed on LIGGGHTS-PUBLIC (Hertz with the restitution that gives alpha)."""
+def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float,
+                    bridge: "CapillaryPair | None" = None) -> BedState:
+    """The same bed on LIGGGHTS-PUBLIC (Hertz with the restitution that gives alpha); with a
+    bridge, its easo/capillary/viscous model of the same volume (formed on contact)."""
     from . import liggghts
     from .decks import render
     n = len(cfg.mixture.radii_m)
     # one more atom type for the steel of the walls (its material; no atoms of it)
     (workdir / "particles.data").write_text(data.replace(f"{n} atom types", f"{n + 1} atom types"))
     c = scene.common
+    capillary = bridge and {"max_ratio": 1.0 + 2.0 * bridge.rupture_m / cfg.mixture.min_radius_m,
+                            "liquid_content": bridge.liquid_content, "gamma": bridge.gamma_n_m,
+                            "theta_deg": math.degrees(bridge.theta_rad)}
     deck = render("liggghts_settle.lig.j2", {
-        "skin": c["skin"], "classes": n, **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha),
+        "skin": c["skin"] + (bridge.rupture_m if bridge else 0.0), "classes": n,
+        **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha), "capillary": capillary,
         "radius": c["container_radius"], "gravity": c["gravity"], "dt": scene.dt, "steps": scene.steps(seconds)})
     (workdir / "settle.lig").write_text(deck)
     started = time.perf_counter()
@@ -495,18 +507,21 @@ def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: fl
 SETTLERS = {"lammps": settle_lammps, "liggghts": settle_liggghts, "kernel": settle_kernel}
 
 
-def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps", "liggghts")) -> dict[str, BedState]:
+def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps", "liggghts"),
+               bridge: "CapillaryPair | None" = None) -> dict[str, BedState]:
     """The chain's suspended packing (its drop stage's data file) settling for a fixed time on
-    each engine, at the chain's time step."""
+    each engine, at the chain's time step; with a bridge, moist from the start (LAMMPS and
+    LIGGGHTS only)."""
     from .chains import STAGES
     from .stages import stage_scene, suspended_particles
     scene = stage_scene(STAGES[f"{cfg.test}-drop"], cfg)
     data, _ = suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)
     out = {}
     for name in engines:
-        sub = workdir / f"settle-{name}"
+        sub = workdir / (f"settle-{name}" + ("-moist" if bridge else ""))
         sub.mkdir(parents=True, exist_ok=True)
-        out[name] = dataclasses.replace(SETTLERS[name](cfg, sub, data, scene, seconds), steps=scene.steps(seconds))
+        state = SETTLERS[name](cfg, sub, data, scene, seconds, **({"bridge": bridge} if bridge else {}))
+        out[name] = dataclasses.replace(state, steps=scene.steps(seconds))
     return out
 
 
@@ -745,17 +760,40 @@ class CapillaryPair:
         the value is taken as a fraction of the solid volume, not the percent its manual says)."""
         return self.volume_m3 / (0.05 * 4.0 / 3.0 * math.pi * (self.ri**3 + self.rj**3))
 
+    @property
+    def rupture_m(self) -> float:
+        return moist.rupture_gap(self.volume_m3, self.theta_rad)
+
+    @classmethod
+    def in_bed(cls, cfg: ChainConfig) -> "CapillaryPair":
+        """The report's 8 % bridge between two particles of the bed's mean radius."""
+        r = float(np.mean(cfg.mixture.radii_m))
+        return cls(ri=r, rj=r)
+
     def model_one(self, gap: np.ndarray) -> np.ndarray:
         """granlab's Model I force (toroidal bridge, report eqs. 9-12) at these full gaps."""
         return np.array([moist.bridge_force(0.5 * g, self.ri, self.rj, self.volume_m3, self.theta_rad,
                                             self.gamma_n_m) for g in gap])
 
 
+def hill_bridge_pair(cfg: ChainConfig, pair: CapillaryPair) -> tuple[str, str]:
+    """pair granlab/hill with Model I as the chains run it (moisture.bridge_law: the PFC
+    exponential form with the bridge's Fmax and Scr) for a bridge of this volume, formed on contact."""
+    from .config import MoistureSection
+    from .stages import mixture_radii
+    m = MoistureSection(model="liquid_bridge", bridge_volume_m3=pair.volume_m3, contact_angle_rad=pair.theta_rad,
+                        surface_tension_n_m=pair.gamma_n_m, bridges="contact")
+    form = moist.pair_moisture(m, mixture_radii(cfg)[0])
+    p, c = cfg.particle.material(), cfg.contact
+    return (f"granlab/hill moisture {form.args}",
+            f"{effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} {c.damping_alpha!r} {c.friction_particle!r}")
+
+
 def capillary_liggghts(cfg: ChainConfig, workdir: Path, pair: CapillaryPair) -> np.ndarray:
     """Rows (gap, force on the sphere at rest; + attractive) from LIGGGHTS."""
     from . import liggghts
     from .decks import render
-    rupture = moist.rupture_gap(pair.volume_m3, pair.theta_rad)
+    rupture = pair.rupture_m
     steps = int(math.ceil(1.5 * rupture / pair.speed_m_s / pair.dt_s))
     deck = render("liggghts_capillary.lig.j2", {
         "skin": 2.0 * rupture, **liggghts.material_tables(cfg, 1, cfg.contact.damping_alpha),
@@ -785,7 +823,7 @@ def compare_capillary(cfg: ChainConfig, workdir: Path, pair: CapillaryPair = Cap
     gap, force = rows[:, 0], rows[:, 1]
     broken = gap[force == 0.0]
     return CapillaryComparison(gap, force, pair.model_one(gap), float(broken.min()) if len(broken) else math.nan,
-                               moist.rupture_gap(pair.volume_m3, pair.theta_rad))
+                               pair.rupture_m)
 
 
 def capillary_table(c: CapillaryComparison, points: int = 8) -> str:

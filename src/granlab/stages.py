@@ -175,7 +175,7 @@ class Scene:
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
                 "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
                 "body_on": None, "body_off": None, "load": None, "hammer": None, "fine": None,
-                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, **extra}
+                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None, **extra}
 
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
@@ -248,6 +248,10 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
                         c.impact_time_s, [f"impact_{i}.restart"])
         p["body_on"] = scene.disc(c, f"$({start}+{c.lift_m!r})", roles)
+        if i > 1:
+            # particles that came to rest on the disc's top face (splashes) rise with it: lifted
+            # through them, the disc would enclose them (the paper DCP bed, impact 5)
+            p["riders"] = {"top": f"f_{c.name}[1]+{c.thickness_m!r}", "lift": c.lift_m}
         phases.append(p)
     what = f"{c.name} left on the bed, bed settles" if c.stays else f"{c.name} removed, bed settles"
     if not c.stays:

@@ -306,12 +306,13 @@ void PairGranlabHill::compute(int eflag, int vflag)
       const double r = sqrt(rsq);
       const double nx = dx / r, ny = dy / r, nz = dz / r;    // from j to i
       const double delta = radsum - r;
+      // 'bridges contact': a pair apart attracts only if it has touched (its flag kept while
+      // apart), until the gap passes the rupture distance (fm = 0 there or beyond the reach)
+      if (delta <= 0.0 && bridge_on_contact && !history->touched(i, jj)) continue;
       const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
 
       if (delta <= 0.0) {    // apart: moisture only, central and attractive; the overlap is zeroed
-        // 'bridges contact': only a pair that has touched (its flag kept while apart) attracts,
-        // until the gap passes the rupture distance (fm = 0 there or beyond the reach)
-        const bool bridged = bridge_on_contact && history->touched(i, jj) && fm != 0.0;
+        const bool bridged = bridge_on_contact && fm != 0.0;
         if (update_history) {
           history->touched(i, jj) = bridged;
           if (bridged) {
@@ -319,7 +320,7 @@ void PairGranlabHill::compute(int eflag, int vflag)
             stored[0] = stored[1] = stored[2] = 0.0;
           }
         }
-        if (fm == 0.0 || (bridge_on_contact && !bridged)) continue;
+        if (fm == 0.0) continue;
         const double fx = -fm * nx, fy = -fm * ny, fz = -fm * nz;
         f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
         if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
