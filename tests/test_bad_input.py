@@ -35,6 +35,7 @@ COMMANDS = [
     (["run", "lwd", "--run", "{run}", "--set", "plate.mass_kg"], 2, "--set 'plate.mass_kg': expected section.key=value"),
     (["status", "--run", "{run}"], 2, "is not a granlab run directory"),
     (["crosscheck", "--out", "{run}", "--dt-us", "-1"], 2, "time steps must be > 0"),
+    (["crosscheck", "--out", "{run}", "--moist-bed-s", "0.5"], 2, "add liggghts to --engines"),
 ]
 
 

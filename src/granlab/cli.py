@@ -131,6 +131,9 @@ def cmd_crosscheck(args) -> int:
     unknown = engines - {"lammps", "kernel", "liggghts"}
     if unknown or not {"lammps", "kernel"} <= engines:
         raise ConfigError(f"--engines {args.engines}: give lammps,kernel and optionally liggghts")
+    if args.moist_bed_s < 0 or (args.moist_bed_s and "liggghts" not in engines):
+        raise ConfigError("--moist-bed-s SECONDS (> 0) compares with LIGGGHTS's capillary model: add liggghts "
+                          "to --engines")
     if "liggghts" in engines:
         from .liggghts import binary
         binary()   # a clear message before anything runs when it is missing
@@ -148,6 +151,14 @@ def cmd_crosscheck(args) -> int:
         seeds = cc.seed_beds(demo, args.out / "work", args.bed_s, args.bed_seeds) if "lammps" in engines else []
         print(cc.bed_table(beds, args.bed_s, demo, seeds))
         cc.write_bed_csv(beds, args.out / "bed.csv")
+    if args.moist_bed_s > 0:
+        # the DCP demo bed (one 10 mm size class: one bridge volume fits every pair), dry and moist
+        dcp, _ = load_config("dcp", "demo")
+        bridge = cc.CapillaryPair.in_bed(dcp)
+        for label, b in (("dry", None), ("moist", bridge)):
+            beds = cc.settle_bed(dcp, args.out / "work", args.moist_bed_s, ("lammps", "liggghts"), bridge=b)
+            print(f"{label}: " + cc.bed_table(beds, args.moist_bed_s, dcp))
+            cc.write_bed_csv(beds, args.out / f"bed-{label}.csv")
     if args.plate:
         demo, _ = load_config("lwd", "demo")
         settle, seat = args.plate
@@ -260,6 +271,9 @@ def parser() -> argparse.ArgumentParser:
                         "takes about 1 ms per step)")
     p.add_argument("--bed-seeds", type=int, default=1, metavar="N",
                    help="with --bed-s: also settle the packings of N - 1 more seeds on LAMMPS (their spread)")
+    p.add_argument("--moist-bed-s", type=float, default=0.0, metavar="SECONDS",
+                   help="with liggghts: settle the DCP demo bed dry and with the report's 8 %% liquid bridge "
+                        "(granlab/hill Model I, LIGGGHTS easo/capillary/viscous; bridges form on contact)")
     p.add_argument("--plate", type=float, nargs=2, default=None, metavar=("SETTLE_S", "SEAT_S"),
                    help="also load the demo LWD plate on the demo bed settled SETTLE_S and the plate seated "
                         "SEAT_S on LAMMPS, then the chain's pulse on LAMMPS and the kernel from that state")
