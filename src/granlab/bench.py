@@ -27,19 +27,17 @@ DT_FACTORS = (1.0, 0.5, 0.25)
 
 
 def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str = "",
-              plugin: str | None = None, pair: tuple[str, str] | None = None, skin: float = 0.0) -> str:
-    """Bare LAMMPS on the stage's particles: pair granular, fixed walls, gravity, nothing else
-    (``extra``: commands before the run, e.g. a body of the plugin at ``plugin``; ``after``:
-    commands once the run is over; ``pair``: another pair style and its coefficients for all
-    types, with ``skin`` if it reaches further)."""
+              plugin: str | None = None) -> str:
+    """Bare LAMMPS on the stage's particles: pair granular (a moist scene: its own pair style,
+    granlab/hill of the plugin at ``plugin``), fixed walls, gravity, nothing else (``extra``:
+    commands before the run, e.g. a body of the plugin; ``after``: commands once the run is over)."""
     c = scene.common
-    style, coeff = pair or ("granular", c["pair_args"])
     return preamble(plugin) + f"""{read}
 timestep {c['dt']!r}
-neighbor {skin or c['skin']!r} bin
+neighbor {c['skin']!r} bin
 neigh_modify delay 0 every 1 check yes
-pair_style {style}
-pair_coeff * * {coeff}
+pair_style {c['pair_style'] if scene.moisture else 'granular'}
+pair_coeff * * {c['pair_args']}
 fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
 fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
 fix integrate all nve/sphere

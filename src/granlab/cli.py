@@ -154,10 +154,9 @@ def cmd_crosscheck(args) -> int:
     if args.moist_bed_s > 0:
         # the DCP demo bed (one 10 mm size class: one bridge volume fits every pair), dry and moist
         dcp, _ = load_config("dcp", "demo")
-        bridge = cc.CapillaryPair.in_bed(dcp)
-        for label, b in (("dry", None), ("moist", bridge)):
-            beds = cc.settle_bed(dcp, args.out / "work", args.moist_bed_s, ("lammps", "liggghts"), bridge=b)
-            print(f"{label}: " + cc.bed_table(beds, args.moist_bed_s, dcp))
+        for label, c in (("dry", dcp), ("moist", cc.CapillaryPair().moist(dcp))):
+            beds = cc.settle_bed(c, args.out / "work", args.moist_bed_s, ("lammps", "liggghts"))
+            print(f"{label}: " + cc.bed_table(beds, args.moist_bed_s, c))
             cc.write_bed_csv(beds, args.out / f"bed-{label}.csv")
     if args.plate:
         demo, _ = load_config("lwd", "demo")

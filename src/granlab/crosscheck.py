@@ -434,37 +434,32 @@ def bed_state(cfg: ChainConfig, final_dump: Path, wall_s: float) -> BedState:
     return BedState(float(np.mean(z)), top, sf, float(np.max(np.linalg.norm(v, axis=1))), wall_s)
 
 
-def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float,
-                  bridge: "CapillaryPair | None" = None) -> BedState:
+def settle_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
     """The bed on LAMMPS: the drop stage's bare deck (pair granular, the cylinder and the base,
-    gravity; bench.bare_deck); with a bridge, pair granlab/hill with it, formed on contact."""
+    gravity; bench.bare_deck); a moist scene with its pair granlab/hill."""
     from .bench import bare_deck
     from .plugin import plugin_path
     (workdir / "particles.data").write_text(data)
-    moist_pair = hill_bridge_pair(cfg, bridge) if bridge else None
     deck = bare_deck(scene, "read_data particles.data", scene.steps(seconds),
                      after="write_dump all custom final.dump id radius x y z vx vy vz modify sort id",
-                     plugin=str(plugin_path()) if bridge else None, pair=moist_pair,
-                     skin=scene.common["skin"] + bridge.rupture_m if bridge else 0.0)
+                     plugin=str(plugin_path()) if scene.moisture else None)
     (workdir / "settle.lmp").write_text(deck)
     started = time.perf_counter()
     engine.run_commands(deck, workdir).close()
     return bed_state(cfg, workdir / "final.dump", time.perf_counter() - started)
 
 
-def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float,
-                    bridge: "CapillaryPair | None" = None) -> BedState:
-    """The same bed on LIGGGHTS-PUBLIC (Hertz with the restitution that gives alpha); with a
-    bridge, its easo/capillary/viscous model of the same volume (formed on contact)."""
+def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: float) -> BedState:
+    """The same bed on LIGGGHTS-PUBLIC (Hertz with the restitution that gives alpha); a moist
+    scene (Model I) with its easo/capillary/viscous model of the same bridge volume."""
     from . import liggghts
     from .decks import render
     n = len(cfg.mixture.radii_m)
     # one more atom type for the steel of the walls (its material; no atoms of it)
     (workdir / "particles.data").write_text(data.replace(f"{n} atom types", f"{n + 1} atom types"))
     c = scene.common
-    capillary = bridge and {"max_ratio": 1.0 + 2.0 * bridge.rupture_m / cfg.mixture.min_radius_m,
-                            "liquid_content": bridge.liquid_content, "gamma": bridge.gamma_n_m,
-                            "theta_deg": math.degrees(bridge.theta_rad)}
+    bridge = CapillaryPair.of_bed(cfg) if scene.moisture else None
+    capillary = bridge.liggghts(cfg.mixture.min_radius_m) if bridge else None
     deck = render("liggghts_settle.lig.j2", {
         "skin": c["skin"] + (bridge.rupture_m if bridge else 0.0), "classes": n,
         **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha), "capillary": capillary,
@@ -507,37 +502,41 @@ def settle_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: fl
 SETTLERS = {"lammps": settle_lammps, "liggghts": settle_liggghts, "kernel": settle_kernel}
 
 
-def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps", "liggghts"),
-               bridge: "CapillaryPair | None" = None) -> dict[str, BedState]:
-    """The chain's suspended packing (its drop stage's data file) settling for a fixed time on
-    each engine, at the chain's time step; with a bridge, moist from the start (LAMMPS and
-    LIGGGHTS only)."""
+def suspended_data(cfg: ChainConfig) -> str:
+    """The chain's suspended packing as its drop stage writes it (a LAMMPS data file)."""
+    from .stages import suspended_particles
+    return suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)[0]
+
+
+def settle_scene(cfg: ChainConfig):
+    """The drop stage's scene; moist from the start when the configuration has moisture."""
     from .chains import STAGES
-    from .stages import stage_scene, suspended_particles
-    scene = stage_scene(STAGES[f"{cfg.test}-drop"], cfg)
-    data, _ = suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)
+    from .stages import Scene, stage_scene
+    return Scene(cfg, moist=True) if cfg.moisture.model != "none" else stage_scene(STAGES[f"{cfg.test}-drop"], cfg)
+
+
+def settle_bed(cfg: ChainConfig, workdir: Path, seconds: float, engines=("lammps", "liggghts")) -> dict[str, BedState]:
+    """The chain's suspended packing (its drop stage's data file) settling for a fixed time on
+    each engine, at the chain's time step; with moisture (Model I, LAMMPS and LIGGGHTS) moist
+    from the start."""
+    scene = settle_scene(cfg)
+    data = suspended_data(cfg)
+    moist = scene.moisture is not None
     out = {}
     for name in engines:
-        sub = workdir / (f"settle-{name}" + ("-moist" if bridge else ""))
+        sub = workdir / (f"settle-{name}" + ("-moist" if moist else ""))
         sub.mkdir(parents=True, exist_ok=True)
-        state = SETTLERS[name](cfg, sub, data, scene, seconds, **({"bridge": bridge} if bridge else {}))
-        out[name] = dataclasses.replace(state, steps=scene.steps(seconds))
+        out[name] = dataclasses.replace(SETTLERS[name](cfg, sub, data, scene, seconds), steps=scene.steps(seconds))
     return out
 
 
 def seed_beds(cfg: ChainConfig, workdir: Path, seconds: float, seeds: int) -> list[BedState]:
     """The same bed settled on LAMMPS from the suspended packings of other seeds (numerics.seed
     + 1, + 2, ...): the seed-to-seed spread the engines' differences are measured against."""
-    from .chains import STAGES
-    from .stages import stage_scene, suspended_particles
     out = []
     for k in range(1, seeds):
         c = dataclasses.replace(cfg, numerics=dataclasses.replace(cfg.numerics, seed=cfg.numerics.seed + k))
-        data, _ = suspended_particles(c, c.container.radius_m + 2.0 * c.mixture.max_radius_m)
-        sub = workdir / f"settle-lammps-seed{k}"
-        sub.mkdir(parents=True, exist_ok=True)
-        scene = stage_scene(STAGES[f"{c.test}-drop"], c)
-        out.append(dataclasses.replace(settle_lammps(c, sub, data, scene, seconds), steps=scene.steps(seconds)))
+        out.append(settle_bed(c, workdir / f"seed{k}", seconds, ("lammps",))["lammps"])
     return out
 
 
@@ -690,10 +689,8 @@ PLATES = {"lammps": plate_lammps, "kernel": plate_kernel,
 def settled_bed_data(cfg: ChainConfig, workdir: Path, scene, seconds: float) -> str:
     """The chain's suspended packing settled on LAMMPS for a fixed time, as a data file."""
     from .bench import bare_deck
-    from .stages import suspended_particles
-    data, _ = suspended_particles(cfg, cfg.container.radius_m + 2.0 * cfg.mixture.max_radius_m)
     workdir.mkdir(parents=True, exist_ok=True)
-    (workdir / "particles.data").write_text(data)
+    (workdir / "particles.data").write_text(suspended_data(cfg))
     engine.run_commands(bare_deck(scene, "read_data particles.data", scene.steps(seconds),
                                   after="write_data settled.data"), workdir).close()
     return (workdir / "settled.data").read_text()
@@ -765,28 +762,29 @@ class CapillaryPair:
         return moist.rupture_gap(self.volume_m3, self.theta_rad)
 
     @classmethod
-    def in_bed(cls, cfg: ChainConfig) -> "CapillaryPair":
-        """The report's 8 % bridge between two particles of the bed's mean radius."""
-        r = float(np.mean(cfg.mixture.radii_m))
-        return cls(ri=r, rj=r)
+    def of_bed(cls, cfg: ChainConfig) -> "CapillaryPair":
+        """The configuration's Model I bridge between two particles of the bed's mean radius."""
+        r, m = float(np.mean(cfg.mixture.radii_m)), cfg.moisture
+        return cls(ri=r, rj=r, volume_m3=m.bridge_volume_m3, theta_rad=m.contact_angle_rad,
+                   gamma_n_m=m.surface_tension_n_m)
+
+    def liggghts(self, rmin: float) -> dict:
+        """The easo/capillary/viscous settings (liggghts_macros.lig.j2), its cut-off past the
+        rupture gap of the smallest particles."""
+        return {"max_ratio": 1.0 + 2.0 * self.rupture_m / rmin, "liquid_content": self.liquid_content,
+                "gamma": self.gamma_n_m, "theta_deg": math.degrees(self.theta_rad)}
+
+    def moist(self, cfg: ChainConfig) -> ChainConfig:
+        """The configuration with this bridge as its Model I moisture, formed on contact."""
+        from .config import MoistureSection
+        return dataclasses.replace(cfg, moisture=MoistureSection(
+            model="liquid_bridge", bridge_volume_m3=self.volume_m3, contact_angle_rad=self.theta_rad,
+            surface_tension_n_m=self.gamma_n_m, bridges="contact"))
 
     def model_one(self, gap: np.ndarray) -> np.ndarray:
         """granlab's Model I force (toroidal bridge, report eqs. 9-12) at these full gaps."""
         return np.array([moist.bridge_force(0.5 * g, self.ri, self.rj, self.volume_m3, self.theta_rad,
                                             self.gamma_n_m) for g in gap])
-
-
-def hill_bridge_pair(cfg: ChainConfig, pair: CapillaryPair) -> tuple[str, str]:
-    """pair granlab/hill with Model I as the chains run it (moisture.bridge_law: the PFC
-    exponential form with the bridge's Fmax and Scr) for a bridge of this volume, formed on contact."""
-    from .config import MoistureSection
-    from .stages import mixture_radii
-    m = MoistureSection(model="liquid_bridge", bridge_volume_m3=pair.volume_m3, contact_angle_rad=pair.theta_rad,
-                        surface_tension_n_m=pair.gamma_n_m, bridges="contact")
-    form = moist.pair_moisture(m, mixture_radii(cfg)[0])
-    p, c = cfg.particle.material(), cfg.contact
-    return (f"granlab/hill moisture {form.args}",
-            f"{effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} {c.damping_alpha!r} {c.friction_particle!r}")
 
 
 def capillary_liggghts(cfg: ChainConfig, workdir: Path, pair: CapillaryPair) -> np.ndarray:
@@ -797,8 +795,7 @@ def capillary_liggghts(cfg: ChainConfig, workdir: Path, pair: CapillaryPair) -> 
     steps = int(math.ceil(1.5 * rupture / pair.speed_m_s / pair.dt_s))
     deck = render("liggghts_capillary.lig.j2", {
         "skin": 2.0 * rupture, **liggghts.material_tables(cfg, 1, cfg.contact.damping_alpha),
-        "max_ratio": 1.0 + 2.0 * rupture / min(pair.ri, pair.rj), "liquid_content": pair.liquid_content,
-        "gamma": pair.gamma_n_m, "theta_deg": math.degrees(pair.theta_rad), "ri": pair.ri, "rj": pair.rj,
+        "capillary": pair.liggghts(min(pair.ri, pair.rj)), "ri": pair.ri, "rj": pair.rj,
         # touching by 10 steps' travel: the bridge forms on contact
         "start_x": pair.ri + pair.rj - 10 * pair.speed_m_s * pair.dt_s, "density": cfg.particle.density_kg_m3,
         "speed": pair.speed_m_s, "dt": pair.dt_s, "every": max(1, steps // 400), "steps": steps})
