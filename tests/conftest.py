@@ -94,3 +94,14 @@ def tiny_sweep(tmp_path_factory):
     interrupted = proc.wait()
     second = subprocess.run(cmd, capture_output=True, text=True, check=False)
     return out, interrupted, "".join(first), second
+
+
+def tiny_plates(tmp_path: Path, engines: tuple[str, ...]):
+    """The LWD plate loaded on the tiny bed (settled 1 s, seated 0.3 s, a 5 + 5 ms pulse) on
+    each engine from the same seated state (crosscheck.loaded_bed)."""
+    import dataclasses
+    from granlab import crosscheck as cc
+    from granlab.config import load_config
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    plate = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.005, fall_s=0.005, after_s=0.0025)
+    return cc.loaded_bed(cfg, tmp_path, 1.0, 0.3, plate, engines=engines), plate

@@ -3,6 +3,9 @@ law, LAMMPS against the kernel, at dt = 0.25 us."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from granlab import crosscheck as cc
@@ -59,15 +62,12 @@ def test_the_kernel_reads_the_same_bed_and_moves_it_as_lammps(tmp_path):
 def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_the_kernel(tmp_path):
     """Issue 5: granlab's plate (fix granlab/body) and the kernel's disc, from the same seated
     state under the same pulse: the peak deflection within 1 % under the same tangential rules."""
-    import dataclasses
-    from conftest import TINY
-    cfg, _ = load_config("lwd", "demo", files=(TINY,))
-    load = dataclasses.replace(cc.PlateLoad.of(cfg), rise_s=0.005, fall_s=0.005)
-    plates = cc.plate_bed(cfg, tmp_path, 1.0, 0.3, load, engines=("lammps", "kernel-lammps-rules"))
+    from conftest import tiny_plates
+    plates, load = tiny_plates(tmp_path, ("lammps", "kernel-lammps-rules"))
     a, b = plates["lammps"], plates["kernel-lammps-rules"]
-    assert a.peak_deflection_um > 5.0
-    assert b.peak_deflection_um == pytest.approx(a.peak_deflection_um, rel=0.01)
-    assert "kernel-lammps-rules / LAMMPS - 1" in cc.plate_table(plates, load)
+    assert a.peak_sink_um > 5.0
+    assert b.peak_sink_um == pytest.approx(a.peak_sink_um, rel=0.01)
+    assert "kernel-lammps-rules / LAMMPS - 1" in cc.loaded_table(plates, load)
 
 
 def test_a_moist_pair_released_inside_rupture_meets_alike_on_both_engines(tmp_path):
@@ -88,3 +88,34 @@ def test_a_moist_pair_released_beyond_rupture_stays_apart_on_both_engines(tmp_pa
     assert rows["final gap (m)"].lammps == pytest.approx(scene.gap, rel=1e-12)
     assert rows["final gap (m)"].kernel == pytest.approx(scene.gap, rel=1e-12)
     assert rows["max overlap (m)"].lammps == rows["max overlap (m)"].kernel == 0.0
+
+
+def test_the_kernel_cone_rod_has_granlab_bodys_profile():
+    """Report 4.3.3 profile (apex 60 deg, tip 1 mm, rod 10 mm, tip's lowest point at z = 0):
+    1 mm overlaps below the tip sphere, on the cone face and beside the rod, worked by hand."""
+    from granlab.kernel.dem import ConeRod
+    cone = ConeRod(0.01, 60.0, 0.001, 13.0, 0.0)
+    s3 = math.sqrt(3.0)
+    # face point at z = 5 mm: rho = (z - z_apex) tan 30 deg, z_apex = 1 mm - 1 mm / sin 30 deg = -1 mm
+    face = np.array([0.006 / s3, 0.0, 0.005]) + 0.004 * np.array([s3 / 2.0, 0.0, -0.5])
+    x = np.array([[0.0, 0.0, -0.004], face, [0.02, 0.0, 0.1]])
+    delta, n, rbody = cone.contact(0.0, x, np.array([0.005, 0.005, 0.011]))
+    np.testing.assert_allclose(delta, [0.001, 0.001, 0.001], atol=1e-15)
+    np.testing.assert_allclose(n, [[0, 0, -1], [s3 / 2.0, 0, -0.5], [1, 0, 0]], atol=1e-12)
+    np.testing.assert_allclose(rbody, [0.001, 0.0, 0.0])
+
+
+def test_one_cone_blow_on_a_small_bed_sinks_alike_on_lammps_and_the_kernel(tmp_path):
+    """Issue 5: granlab's cone-rod (fix granlab/body cone) and the kernel's, one triangular blow
+    (105 kN, 50 + 50 us) from the same seated state on the tiny DCP bed: the sink within 2 %
+    under the same tangential rules (measured -0.87 % with a 1.2 s settle, 0.3 s seat)."""
+    import dataclasses
+    from conftest import TINY_DCP
+    cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,))
+    cone = cc.LoadedBody.cone(cfg, after_s=0.005)
+    states = cc.loaded_bed(cfg, tmp_path, 1.2, 0.3, cone, engines=("lammps", "kernel-lammps-rules"))
+    a, b = states["lammps"], states["kernel-lammps-rules"]
+    assert a.peak_sink_um > 500.0
+    assert b.peak_sink_um == pytest.approx(a.peak_sink_um, rel=0.02)
+    assert "cone-rod, one blow" in cc.loaded_table(states, cone)
+    assert dataclasses.replace(cone, after_s=0.0).seconds == pytest.approx(1e-4)

@@ -28,6 +28,37 @@ def test_rendered_deck_matches_golden(name):
     assert deck == golden.read_text()
 
 
+def liggghts_config():
+    import dataclasses
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    return dataclasses.replace(cfg, numerics=dataclasses.replace(cfg.numerics, engine="liggghts"))
+
+
+@pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
+def test_rendered_liggghts_deck_matches_golden(name):
+    files = prepare(STAGES[name], Scene(liggghts_config()), PARENT)
+    golden = GOLDEN / f"{name}.lig"
+    if os.environ.get("GRANLAB_UPDATE_GOLDEN"):
+        golden.write_text(files["deck.lmp"])
+    assert files["deck.lmp"] == golden.read_text()
+
+
+@pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
+def test_liggghts_decks_use_only_what_liggghts_3_8_reads(name):
+    """No granlab plugin, no immediate-variable formats, no triple quotes, no 'radius' in
+    atom-style variables, no 'run pre no' (issue 8; liggghts.dialect, base.lig.j2)."""
+    import re
+    files = prepare(STAGES[name], Scene(liggghts_config()), PARENT)
+    deck = "\n".join(ln for ln in files["deck.lmp"].splitlines() if not ln.startswith("#"))
+    assert "granlab/" not in deck and "plugin" not in deck and '"""' not in deck
+    assert not re.search(r"\$\([^)]*:%", deck)
+    assert not re.search(r"^variable\s+\S+\s+atom\s.*(?<![_a-z])radius", deck, re.M)
+    assert "pre no" not in deck
+    assert all(" update_on_run_end yes" in ln for ln in deck.splitlines() if ln.startswith("compute "))
+    for stl in re.findall(r"file (\S+\.stl)", deck):
+        assert files[stl].startswith("solid disc")
+
+
 def test_extension_deck_continues_from_the_stage_restart():
     cfg, _ = load_config("lwd", "demo", files=(TINY,))
     own = dict(PARENT, events=[{"phase": 3, "tag": "impact3", "t_start_s": 1.0, "body_z_start_m": 0.05}])

@@ -95,3 +95,100 @@ def test_liggghts_capillary_bridge_breaks_at_lians_gap_and_stays_near_model_one(
     np.testing.assert_allclose(c.liggghts_n[inside], c.model_one_n[inside], rtol=0.06)
     assert 1.1 < c.liggghts_n[0] / c.model_one_n[0] < 1.4
     assert "rupture gap" in cc.capillary_table(c)
+
+
+@needs_liggghts
+def test_a_liggghts_body_falls_under_gravity_and_its_load_like_the_equation_of_motion(tmp_path):
+    """The LIGGGHTS body (mesh disc moved by its tracker atom) released above the bed, before
+    it touches: z(t) = z0 + vz0 t - g t^2/2 - F t^3 / (6 M t_rise) while the pulse rises."""
+    import dataclasses
+    from conftest import TINY
+    from granlab.chains import STAGES
+    from granlab.stages import stage_scene
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    scene = stage_scene(STAGES["lwd-load"], cfg)
+    load = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.004, fall_s=0.004, after_s=0.002)
+    data = cc.settled_bed_data(cfg, tmp_path / "bed", stage_scene(STAGES["lwd-drop"], cfg), 0.02)
+    z0, vz0 = cc.rest_z(cc.bed_from_data(data), load.footprint_m) + 0.05, -0.1
+    (tmp_path / "plate").mkdir()
+    cc.loaded_liggghts(cfg, tmp_path / "plate", data, scene, load, z0, vz0)
+    t, z, vz = np.loadtxt(tmp_path / "plate" / "plate.txt", ndmin=2).T
+    g, rising = scene.common["gravity"], t < load.rise_s
+    assert rising.sum() > 100
+    expected = z0 + vz0 * t - 0.5 * g * t**2 - load.peak_n * t**3 / (6.0 * load.mass_kg * load.rise_s)
+    # velocity Verlet is exact to O(dt^2) here (the load is cubic in t); measured 1e-11 m
+    np.testing.assert_allclose(z[rising], expected[rising], rtol=0, atol=1e-9)
+    assert z[-1] > z0 - 0.01   # it has not reached the bed
+
+
+@needs_liggghts
+def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_liggghts(tmp_path):
+    """Issue 8: the LWD plate as a LIGGGHTS body, from the same seated state under the same
+    pulse as granlab's fix granlab/body on LAMMPS: measured +0.57 % peak deflection on the tiny
+    bed (the demo bed: -15 %, half of it LIGGGHTS's incremental tangential spring, README)."""
+    from conftest import tiny_plates
+    plates, load = tiny_plates(tmp_path, ("lammps", "liggghts"))
+    a, b = plates["lammps"], plates["liggghts"]
+    assert a.peak_sink_um > 5.0
+    assert b.peak_sink_um == pytest.approx(a.peak_sink_um, rel=0.02)
+    assert "liggghts / LAMMPS - 1" in cc.loaded_table(plates, load)
+
+
+@needs_liggghts
+def test_the_lwd_chain_runs_on_liggghts_from_the_same_stage_files(tmp_path):
+    """Issue 8: `granlab run lwd --engine liggghts` on the tiny scene: every stage complete with
+    the engine recorded, the same engine-neutral outputs (histories, summary, Delta and E_LWD)."""
+    import json
+    from conftest import TINY
+    run = tmp_path / "lig run"
+    proc = granlab_cli("run", "lwd", "--run", str(run), "--config", str(TINY), "--engine", "liggghts")
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["engine"] == "LIGGGHTS-PUBLIC 3.8.0"
+    assert len(summary["peak_deflections_um"]) == 3 and summary["delta_um"] > 0.0
+    assert summary["e_lwd_mpa"] > 0.0
+    for name in ("lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"):
+        man = json.loads((run / name / "stage.json").read_text())
+        assert man["status"] == "complete" and man["engine"].startswith("LIGGGHTS")
+        assert (run / name / "history.csv").exists() and (run / name / "bed.dump").exists()
+    # the bed dump holds the particles only, not the bodies' tracker atom
+    assert len((run / "lwd-load" / "bed.dump").read_text().splitlines()) == 9 + 120
+    status = granlab_cli("status", "--run", str(run))
+    assert status.returncode == 0 and "lwd-load" in status.stdout
+
+
+@pytest.mark.parametrize("args, key", [
+    (("run", "dcp", "--engine", "liggghts"), "numerics.engine = 'liggghts' runs the LWD chain only"),
+    (("run", "lwd", "--engine", "liggghts", "--set", "moisture.model=exponential", "--set", "moisture.fmax_n=0.2",
+      "--set", "moisture.scr_m=0.001"), "needs granlab's pair granlab/hill"),
+    (("run", "lwd", "--engine", "liggghts", "--set", "contact.pair_style=hill"), "contact.pair_style"),
+    (("run", "lwd", "--engine", "liggghts", "--np", "2"), "--np 2"),
+])
+def test_what_liggghts_cannot_do_is_refused_before_anything_runs(tmp_path, args, key):
+    proc = granlab_cli(*args[:2], "--run", str(tmp_path / "r"), *args[2:])
+    assert proc.returncode == 2, proc.stderr
+    assert key in proc.stderr
+    assert not any((tmp_path / "r").glob("*-drop"))
+
+
+@needs_liggghts
+def test_a_liggghts_chain_killed_inside_compaction_and_a_load_pulse_resumes_to_completion(tmp_path):
+    """Issue 7 on LIGGGHTS: killed into the second lid impact and into the second load pulse, the
+    same command resumes from the last impact's restart (the lid's mesh placed again, the plate's
+    restored from the restart) and completes with every phase once."""
+    import json
+    import sys
+    from conftest import TINY
+    from test_resume import kill_after
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "granlab", "run", "lwd", "--run", str(run), "--config", str(TINY),
+           "--engine", "liggghts"]
+    kill_after(cmd, f"{run}/.lwd-compact.*/impact_1.restart", 0.3)
+    kill_after(cmd, f"{run}/.lwd-load.*/impact_1.restart", 0.3)
+    proc = granlab_cli(*cmd[3:])
+    assert proc.returncode == 0, proc.stderr
+    for name, phases in (("lwd-compact", [1, 2, 3]), ("lwd-load", [1, 2, 3])):
+        man = json.loads((run / name / "stage.json").read_text())
+        assert man["resumed_after_phases"] >= 1
+        assert [e["phase"] for e in man["events"]] == phases
+    assert json.loads((run / "summary.json").read_text())["delta_um"] > 0.0

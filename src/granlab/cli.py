@@ -26,6 +26,8 @@ def _config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one value (repeatable)")
     p.add_argument("--np", type=int, default=1, help="MPI ranks (1 = in-process LAMMPS)")
+    p.add_argument("--engine", choices=["lammps", "liggghts"], default=None,
+                   help="the DEM engine (numerics.engine; LIGGGHTS: Debian's package, dry LWD chain)")
 
 
 def _launch(args):
@@ -37,7 +39,14 @@ def _launch(args):
 
 def _cfg(args, test: str):
     from .runs import resolve_config
-    return resolve_config(args.run, test, args.preset, tuple(args.config), tuple(args.set))
+    sets = tuple(args.set) + ((f"numerics.engine={args.engine}",) if args.engine else ())
+    cfg = resolve_config(args.run, test, args.preset, tuple(args.config), sets)
+    if cfg.numerics.engine == "liggghts":
+        from .liggghts import binary
+        binary()   # a clear message before anything runs when it is missing
+        if args.np != 1:
+            raise ConfigError(f"--np {args.np}: granlab runs LIGGGHTS on one rank (--np 1)")
+    return cfg
 
 
 def cmd_stage(args) -> int:
@@ -125,8 +134,9 @@ def cmd_crosscheck(args) -> int:
     timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc.TIMESTEPS_S
     if any(d <= 0 for d in timesteps):
         raise ConfigError("--dt-us: time steps must be > 0")
-    if args.bed_s < 0 or args.bed_seeds < 1 or (args.plate and min(args.plate) <= 0):
-        raise ConfigError("--bed-s must be >= 0, --bed-seeds >= 1 and --plate SETTLE_S SEAT_S both > 0 (seconds)")
+    if args.bed_s < 0 or args.bed_seeds < 1 or any(b and min(b) <= 0 for b in (args.plate, args.cone)):
+        raise ConfigError("--bed-s must be >= 0, --bed-seeds >= 1, --plate and --cone SETTLE_S SEAT_S all > 0 "
+                          "(seconds)")
     engines = set(args.engines.split(","))
     unknown = engines - {"lammps", "kernel", "liggghts"}
     if unknown or not {"lammps", "kernel"} <= engines:
@@ -160,10 +170,17 @@ def cmd_crosscheck(args) -> int:
             cc.write_bed_csv(beds, args.out / f"bed-{label}.csv")
     if args.plate:
         demo, _ = load_config("lwd", "demo")
-        settle, seat = args.plate
-        plates = cc.plate_bed(demo, args.out / "work", settle, seat)
-        print(cc.plate_table(plates, cc.PlateLoad.of(demo)))
-        cc.write_plate_csv(plates, args.out / "plate.csv")
+        plate = cc.LoadedBody.plate(demo)
+        plates = cc.loaded_bed(demo, args.out / "work", *args.plate, plate,
+                               engines=cc.LOADED_ENGINES_LIGGGHTS if "liggghts" in engines else cc.LOADED_ENGINES)
+        print(cc.loaded_table(plates, plate))
+        cc.write_loaded_csv(plates, args.out / "plate.csv")
+    if args.cone:
+        dcp, _ = load_config("dcp", "demo")
+        cone = cc.LoadedBody.cone(dcp)
+        cones = cc.loaded_bed(dcp, args.out / "work", *args.cone, cone)
+        print(cc.loaded_table(cones, cone))
+        cc.write_loaded_csv(cones, args.out / "cone.csv")
     png = args.out / "crosscheck.png"
     print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
     return 0
@@ -276,6 +293,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--plate", type=float, nargs=2, default=None, metavar=("SETTLE_S", "SEAT_S"),
                    help="also load the demo LWD plate on the demo bed settled SETTLE_S and the plate seated "
                         "SEAT_S on LAMMPS, then the chain's pulse on LAMMPS and the kernel from that state")
+    p.add_argument("--cone", type=float, nargs=2, default=None, metavar=("SETTLE_S", "SEAT_S"),
+                   help="also one blow of the demo DCP cone-rod on the DCP demo bed settled SETTLE_S, the cone "
+                        "seated SEAT_S on LAMMPS, then the blow on LAMMPS and the kernel from that state")
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")

@@ -180,6 +180,9 @@ class NumericsSection:
                                      doc="interval between history samples")
     max_overlap_fraction: float = spec(0.1, 0, 1.0, open_low=True, units="-",
                                        doc="stop as unstable beyond this overlap / particle radius")
+    engine: str = spec("lammps", units="-", choices=("lammps", "liggghts"),
+                       doc="the DEM engine: LAMMPS (granlab's plugin) or Debian's LIGGGHTS-PUBLIC 3.8 "
+                           "(dry LWD chain; bodies as meshes moved by a tracker atom)")
     checkpoint_interval_s: float = spec(0.05, 0.0, 100.0, units="s",
                                         doc="a settling phase (the drop) writes a restart this often, "
                                             "so a killed run resumes inside it; 0 = off")
@@ -332,6 +335,20 @@ class ChainConfig:
                               f"{column:.3g} m tall in a {rc} m radius container; lower the count or "
                               "widen the container")
 
+        if self.numerics.engine == "liggghts":
+            self.check_liggghts()
+
+    def check_liggghts(self) -> None:
+        """What granlab's LAMMPS path does and LIGGGHTS-PUBLIC cannot (issue 8): refused here,
+        before anything runs, not approximated."""
+        if self.moisture.model != "none":
+            raise ConfigError(f"moisture.model = '{self.moisture.model}' needs granlab's pair granlab/hill, "
+                              "which LIGGGHTS does not have: use numerics.engine = 'lammps' (or moisture "
+                              "model 'none' on LIGGGHTS)")
+        if self.contact.pair_style == "hill":
+            raise ConfigError("contact.pair_style = 'hill' is granlab's LAMMPS pair style: on LIGGGHTS the "
+                              "contacts are its Hertz 'gran' model; use 'auto' or numerics.engine = 'lammps'")
+
     def compaction(self) -> "Compaction":
         raise NotImplementedError
 
@@ -401,6 +418,11 @@ class DcpConfig(ChainConfig):
         if c.tip_radius_m >= c.rod_radius_m:
             raise ConfigError(f"cone.tip_radius_m = {c.tip_radius_m} must be smaller than "
                               f"cone.rod_radius_m = {c.rod_radius_m}")
+        if self.numerics.engine == "liggghts":
+            raise ConfigError("numerics.engine = 'liggghts' runs the LWD chain only: the DCP's cone-rod (a "
+                              "cone with its tip sphere, beside the surcharge) is not built as a LIGGGHTS mesh "
+                              "body, and its falling hammer (blows.model = 'hammer', a contact between two "
+                              "bodies) has no LIGGGHTS counterpart; use numerics.engine = 'lammps' for the DCP")
         b = self.blows
         check_pulse("blows", b.rise_time_s, b.fall_time_s, "blow_time_s", b.blow_time_s)
         if c.min_time_s > c.max_time_s:

@@ -133,6 +133,14 @@ class LammpsGranularCoeffs:
         )
 
 
+def with_tangential_model(text: str, model: str) -> str:
+    """The same pair granular / wall/gran arguments with another of LAMMPS's Mindlin springs:
+    'mindlin' (ours) is the total form F_t = -k_t(delta) xi of the accumulated displacement xi,
+    'mindlin/force' the incremental one dF_t = -k_t(delta) dxi (LAMMPS pair granular manual), the
+    form of LIGGGHTS's 'tangential history' (liggghts.py)."""
+    return text.replace("tangential mindlin ", f"tangential {model} ")
+
+
 def lammps_coeffs(a: Material, b: Material, alpha: float, friction: float) -> LammpsGranularCoeffs:
     """Map the report's pair (a, b) onto LAMMPS inputs (module docstring)."""
     eeff = effective_modulus(a, b)

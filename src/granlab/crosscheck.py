@@ -12,6 +12,7 @@ import csv
 import dataclasses
 import functools
 import math
+import re
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -21,9 +22,10 @@ import numpy as np
 from . import engine
 from . import moisture as moist
 from .config import ChainConfig
+from .errors import ConfigError
 from .contact import effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, sphere_mass
 from .decks import preamble
-from .kernel.dem import Bed, Disc, Kernel, Law, Moisture
+from .kernel.dem import Bed, ConeRod, Disc, Kernel, Law, Moisture
 from .kernel.twobody import head_on_pair
 from .numerics import hertz_contact_time, hertz_max_overlap
 
@@ -455,8 +457,7 @@ def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: 
     from . import liggghts
     from .decks import render
     n = len(cfg.mixture.radii_m)
-    # one more atom type for the steel of the walls (its material; no atoms of it)
-    (workdir / "particles.data").write_text(data.replace(f"{n} atom types", f"{n + 1} atom types"))
+    (workdir / "particles.data").write_text(liggghts.stage_data(data, n))
     c = scene.common
     bridge = CapillaryPair.of_bed(cfg) if scene.moisture else None
     capillary = bridge.liggghts(cfg.mixture.min_radius_m) if bridge else None
@@ -577,31 +578,53 @@ def write_bed_csv(beds: dict[str, BedState], path: Path) -> None:
             w.writerow([name, b.mean_z_m, b.fill_height_m, b.solid_fraction, b.max_speed_m_s, b.wall_s, b.steps])
 
 
-# ---- the LWD plate loaded on the small bed, the same settled particles on each engine (issue 5) ----
+# ---- a body loaded on the small bed, the same settled particles on each engine (issue 5):
+# the LWD plate under its pulse, the DCP cone-rod under one blow ----
 
 @dataclass(frozen=True)
-class PlateLoad:
-    """The LWD plate and the chain's triangular pulse (report 4.2.4), run for the pulse and a
-    quarter of it after."""
+class LoadedBody:
+    """A chain's body loaded by one triangular pulse on the small bed: the LWD plate (report
+    4.2.4; a disc, dims radius and thickness) or the DCP cone-rod (report 4.3.3-4.3.4; dims rod
+    radius, apex angle in degrees, tip radius), released on the highest point under its
+    footprint; run for the pulse and after_s more."""
 
-    radius_m: float
-    thickness_m: float
+    kind: str                      # disc | cone
+    dims: tuple[float, ...]
     mass_kg: float
     peak_n: float
     rise_s: float
     fall_s: float
+    after_s: float
+    test: str = "lwd"              # the chain whose scenes it runs in
 
     @classmethod
-    def of(cls, cfg) -> "PlateLoad":
-        return cls(cfg.plate.radius_m, cfg.plate.thickness_m, cfg.plate.mass_kg, cfg.load.peak_force_n,
-                   cfg.load.rise_time_s, cfg.load.fall_time_s)
+    def plate(cls, cfg) -> "LoadedBody":
+        c, p = cfg.load, cfg.plate
+        return cls("disc", (p.radius_m, p.thickness_m), p.mass_kg, c.peak_force_n, c.rise_time_s, c.fall_time_s,
+                   0.25 * (c.rise_time_s + c.fall_time_s))
+
+    @classmethod
+    def cone(cls, cfg, after_s: float = 0.01) -> "LoadedBody":
+        """One triangular blow (blows.model 'triangle'), followed for after_s."""
+        c, b = cfg.cone, cfg.blows
+        return cls("cone", (c.rod_radius_m, c.apex_angle_deg, c.tip_radius_m), c.mass_kg, b.peak_force_n,
+                   b.rise_time_s, b.fall_time_s, after_s, "dcp")
+
+    @property
+    def footprint_m(self) -> float:
+        return self.dims[0]
 
     @property
     def seconds(self) -> float:
-        return 1.25 * (self.rise_s + self.fall_s)
+        return self.rise_s + self.fall_s + self.after_s
+
+    @property
+    def shape(self) -> str:
+        """fix granlab/body's shape arguments (the cone on the cylinder's axis)."""
+        return " ".join([self.kind, *map(repr, self.dims)])
 
     def force(self, t: float) -> float:
-        """The applied (downward) force at time t (report 4.2.4)."""
+        """The applied (downward) force at time t (report 4.2.4, 4.3.4)."""
         if t < self.rise_s:
             return self.peak_n * t / self.rise_s
         return self.peak_n * max(0.0, (self.rise_s + self.fall_s - t) / self.fall_s)
@@ -611,79 +634,119 @@ class PlateLoad:
         return (f'"{self.peak_n!r}*((time<{r!r})*time/{r!r}+(time>={r!r})*(time<{r + f!r})*'
                 f'({r + f!r}-time)/{f!r})"')
 
+    def kernel_body(self, z0: float, vz0: float):
+        if self.kind == "disc":
+            return Disc(self.dims[0], self.mass_kg, z0, vz0, load=self.force, thickness=self.dims[1])
+        return ConeRod(*self.dims, self.mass_kg, z0, vz0, load=self.force)
+
 
 @dataclass(frozen=True)
-class PlateState:
-    peak_deflection_um: float
-    final_deflection_um: float
+class LoadedState:
+    peak_sink_um: float       # deepest the body went below where the pulse found it
+    final_sink_um: float      # at the end of the run
     wall_s: float
 
 
-def plate_rest_z(bed: Bed, radius: float) -> float:
-    """The highest point of any particle under a disc of this radius (where the plate is released)."""
+def rest_z(bed: Bed, radius: float) -> float:
+    """The highest point of any particle under a disc of this radius (where a body is released)."""
     rim = np.maximum(np.hypot(bed.x[:, 0], bed.x[:, 1]) - radius, 0.0)
     under = rim < bed.r
     return float(np.max(bed.x[under, 2] + np.sqrt(bed.r[under] ** 2 - rim[under] ** 2)))
 
 
-def plate_state(z0: float, z: np.ndarray, wall_s: float) -> PlateState:
-    return PlateState(float(np.max(z0 - z)) * 1e6, float(z0 - z[-1]) * 1e6, wall_s)
+def loaded_state(z0: float, z: np.ndarray, wall_s: float) -> LoadedState:
+    return LoadedState(float(np.max(z0 - z)) * 1e6, float(z0 - z[-1]) * 1e6, wall_s)
 
 
-def plate_deck(scene, load: PlateLoad, z0: float, vz0: float, steps: int, loaded: bool, after: str = "") -> str:
-    """granlab's plate (fix granlab/body) on the bare particles, its height traced to plate.txt."""
+def body_deck(scene, body: LoadedBody, z0: float, vz0: float, steps: int, loaded: bool, after: str = "") -> str:
+    """granlab's body (fix granlab/body) on the bare particles, its height traced to body.txt."""
     from .bench import bare_deck
     from .plugin import plugin_path
-    body = scene.body("plate", f"disc {load.radius_m!r} {load.thickness_m!r}", load.mass_kg, "", vz0,
-                      load=loaded)
+    b = scene.body("body", body.shape, body.mass_kg, "", vz0, load=loaded)
     every = max(1, steps // 2000)
-    plate = ((f"variable load equal {load.deck_force()}\n" if loaded else "")
-             + f"fix plate all granlab/body {body['args']} z {z0!r}\n"
-             f'fix trace all print {every} "$(time:%.12g) $(f_plate[1]:%.12g) $(f_plate[2]:%.12g)" '
-             f"file plate.txt screen no")
-    return bare_deck(scene, "read_data bed.data", steps, extra=plate, after=after, plugin=str(plugin_path()))
+    fix = ((f"variable load equal {body.deck_force()}\n" if loaded else "")
+           + f"fix body all granlab/body {b['args']} z {z0!r}\n"
+           f'fix trace all print {every} "$(time:%.12g) $(f_body[1]:%.12g) $(f_body[2]:%.12g)" '
+           f"file body.txt screen no")
+    return bare_deck(scene, "read_data bed.data", steps, extra=fix, after=after, plugin=str(plugin_path()))
 
 
-def seated_plate(cfg: ChainConfig, workdir: Path, data: str, scene, load: PlateLoad, seconds: float):
-    """The plate released from rest on the bed and left to seat (LAMMPS, no load): the particles
-    (data file), the plate's height and vertical velocity, the start of every engine."""
+def seated_body(cfg: ChainConfig, workdir: Path, data: str, scene, body: LoadedBody, seconds: float):
+    """The body released from rest on the bed and left to seat (LAMMPS, no load): the particles
+    (data file), the body's height and vertical velocity, the start of every engine."""
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "bed.data").write_text(data)
-    z0 = plate_rest_z(bed_from_data(data), load.radius_m)
-    engine.run_commands(plate_deck(scene, load, z0, 0.0, scene.steps(seconds), False,
-                                   after="write_data seated.data"), workdir).close()
-    _, z, vz = np.loadtxt(workdir / "plate.txt", ndmin=2)[-1]
+    z0 = rest_z(bed_from_data(data), body.footprint_m)
+    engine.run_commands(body_deck(scene, body, z0, 0.0, scene.steps(seconds), False,
+                                  after="write_data seated.data"), workdir).close()
+    _, z, vz = np.loadtxt(workdir / "body.txt", ndmin=2)[-1]
     return (workdir / "seated.data").read_text(), float(z), float(vz)
 
 
-def plate_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, load: PlateLoad, z0: float,
-                 vz0: float) -> PlateState:
-    """granlab's plate on LAMMPS, loaded on the seated bed."""
+def loaded_lammps(cfg: ChainConfig, workdir: Path, data: str, scene, body: LoadedBody, z0: float,
+                  vz0: float, tangential: str = "mindlin") -> LoadedState:
+    """granlab's body on LAMMPS, loaded on the seated bed (particle-particle and wall contacts
+    with LAMMPS's Mindlin spring `tangential`, contact.with_tangential_model)."""
+    from .contact import with_tangential_model
     (workdir / "bed.data").write_text(data)
-    deck = plate_deck(scene, load, z0, vz0, scene.steps(load.seconds), True)
-    (workdir / "plate.lmp").write_text(deck)
+    deck = with_tangential_model(body_deck(scene, body, z0, vz0, scene.steps(body.seconds), True), tangential)
+    (workdir / "body.lmp").write_text(deck)
     started = time.perf_counter()
     engine.run_commands(deck, workdir).close()
     wall = time.perf_counter() - started
-    return plate_state(z0, np.loadtxt(workdir / "plate.txt", ndmin=2)[:, 1], wall)
+    return loaded_state(z0, np.loadtxt(workdir / "body.txt", ndmin=2)[:, 1], wall)
 
 
-def plate_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, load: PlateLoad, z0: float,
-                 vz0: float, convention: str = "memo") -> PlateState:
-    """The same plate as a disc of the reference kernel on the same particles (the memo's
-    tangential rules, or LAMMPS's: sliding rule and lever arms, report 9.5.1)."""
+def loaded_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, body: LoadedBody, z0: float,
+                  vz0: float, convention: str = "memo") -> LoadedState:
+    """The same body on the reference kernel on the same particles (the memo's tangential
+    rules, or LAMMPS's: sliding rule and lever arms, report 9.5.1)."""
     bed = bed_from_data(data)
-    disc = Disc(load.radius_m, load.mass_kg, z0, vz0, load=load.force, thickness=load.thickness_m)
-    k = bed_kernel(cfg, bed, scene, [disc], convention)
+    kb = body.kernel_body(z0, vz0)
+    k = bed_kernel(cfg, bed, scene, [kb], convention)
     z = [z0]
     started = time.perf_counter()
-    k.run(load.seconds, every=10, sample=lambda kk: z.append(kk.discs[0].z))
-    z.append(disc.z)
-    return plate_state(z0, np.array(z), time.perf_counter() - started)
+    k.run(body.seconds, every=10, sample=lambda kk: z.append(kk.discs[0].z))
+    z.append(kb.z)
+    return loaded_state(z0, np.array(z), time.perf_counter() - started)
 
 
-PLATES = {"lammps": plate_lammps, "kernel": plate_kernel,
-          "kernel-lammps-rules": functools.partial(plate_kernel, convention="lammps")}
+def loaded_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, body: LoadedBody, z0: float,
+                    vz0: float) -> LoadedState:
+    """The same plate on LIGGGHTS-PUBLIC: the chain's LIGGGHTS body (a mesh disc moved by its
+    tracker atom, macros.lig.j2) under the same pulse."""
+    from . import liggghts
+    from .decks import render
+    if body.kind != "disc":
+        raise ConfigError("a cone-rod has no LIGGGHTS body in granlab (numerics.engine = 'liggghts' runs discs)")
+    n = len(cfg.mixture.radii_m)
+    (workdir / "bed.data").write_text(liggghts.stage_data(data, n))
+    natoms = int(re.search(r"^\s*(\d+)\s+atoms\s*$", data, re.M).group(1))
+    c = scene.common
+    mesh = liggghts.MeshBody("plate", *body.dims, body.mass_kg, natoms + 1, n + 1, c["gravity"], "plate", loaded=True)
+    mesh.write_stl(workdir)
+    plate = {"id": "plate", "z": repr(z0), "vz": vz0, "mesh": mesh,
+             "vars": [("body_z", "v_plate_1"), ("body_vz", "v_plate_2")]}
+    steps = scene.steps(body.seconds)
+    deck = render("liggghts_plate.lig.j2", {
+        "skin": c["skin"], "classes": n, **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha),
+        "radius": c["container_radius"], "gravity": c["gravity"], "dt": scene.dt, "steps": steps,
+        "load": body.deck_force(), "plate": plate, "every": max(1, steps // 2000),
+        "tracker_diameter": liggghts.TRACKER_DIAMETER_M, "tracker_density": liggghts.TRACKER_DENSITY})
+    (workdir / "plate.lig").write_text(deck)
+    started = time.perf_counter()
+    liggghts.run_deck("plate on the small bed", workdir, "plate.lig")
+    wall = time.perf_counter() - started
+    return loaded_state(z0, np.loadtxt(workdir / "plate.txt", ndmin=2)[:, 1], wall)
+
+
+LOADED = {"lammps": loaded_lammps, "kernel": loaded_kernel,
+          "kernel-lammps-rules": functools.partial(loaded_kernel, convention="lammps"),
+          "lammps-incremental": functools.partial(loaded_lammps, tangential="mindlin/force"),
+          "liggghts": loaded_liggghts}
+LOADED_ENGINES = ("lammps", "kernel", "kernel-lammps-rules")
+# with LIGGGHTS (the plate): also LAMMPS with LIGGGHTS's incremental tangential spring (the measured cause)
+LOADED_ENGINES_LIGGGHTS = LOADED_ENGINES + ("lammps-incremental", "liggghts")
 
 
 def settled_bed_data(cfg: ChainConfig, workdir: Path, scene, seconds: float) -> str:
@@ -696,43 +759,46 @@ def settled_bed_data(cfg: ChainConfig, workdir: Path, scene, seconds: float) -> 
     return (workdir / "settled.data").read_text()
 
 
-def plate_bed(cfg: ChainConfig, workdir: Path, settle_s: float, seat_s: float, load: PlateLoad | None = None,
-              engines=tuple(PLATES)) -> dict[str, PlateState]:
-    """The LWD plate loaded on the bed settled for settle_s and seated for seat_s, on each
-    engine from the same state, at the chain's time step (the load stage's scene)."""
+def loaded_bed(cfg: ChainConfig, workdir: Path, settle_s: float, seat_s: float, body: LoadedBody,
+               engines=LOADED_ENGINES) -> dict[str, LoadedState]:
+    """The body loaded on the bed settled for settle_s and seated for seat_s, on each engine
+    from the same state, at the time step of the chain's load stage."""
     from .chains import STAGES
     from .stages import stage_scene
-    scene = stage_scene(STAGES["lwd-load"], cfg)
-    load = load or PlateLoad.of(cfg)
-    data = settled_bed_data(cfg, workdir / "plate-bed", stage_scene(STAGES["lwd-drop"], cfg), settle_s)
-    data, z0, vz0 = seated_plate(cfg, workdir / "plate-seat", data, scene, load, seat_s)
+    scene = stage_scene(STAGES[f"{body.test}-load"], cfg)
+    data = settled_bed_data(cfg, workdir / f"{body.kind}-bed", stage_scene(STAGES[f"{body.test}-drop"], cfg),
+                            settle_s)
+    data, z0, vz0 = seated_body(cfg, workdir / f"{body.kind}-seat", data, scene, body, seat_s)
     out = {}
     for name in engines:
-        sub = workdir / f"plate-{name}"
+        sub = workdir / f"{body.kind}-{name}"
         sub.mkdir(parents=True, exist_ok=True)
-        out[name] = PLATES[name](cfg, sub, data, scene, load, z0, vz0)
+        out[name] = LOADED[name](cfg, sub, data, scene, body, z0, vz0)
     return out
 
 
-def plate_table(plates: dict[str, PlateState], load: PlateLoad) -> str:
-    lines = [f"plate loaded on the small bed (radius {load.radius_m:g} m, {load.mass_kg:g} kg, "
-             f"{load.peak_n:g} N in {load.rise_s:g} + {load.fall_s:g} s)",
-             f"{'engine':20s} {'peak defl. (um)':>16s} {'final defl. (um)':>17s} {'wall s':>7s}"]
-    for name, p in plates.items():
-        lines.append(f"{name:20s} {p.peak_deflection_um:16.4g} {p.final_deflection_um:17.4g} {p.wall_s:7.1f}")
-    a = plates["lammps"]
-    for name, b in plates.items():
+def loaded_table(states: dict[str, LoadedState], body: LoadedBody) -> str:
+    what = (f"plate loaded on the small bed (radius {body.dims[0]:g} m" if body.kind == "disc" else
+            f"cone-rod, one blow on the small bed (rod radius {body.dims[0]:g} m, apex {body.dims[1]:g} deg")
+    lines = [f"{what}, {body.mass_kg:g} kg, {body.peak_n:g} N in {body.rise_s:g} + {body.fall_s:g} s, "
+             f"{body.seconds:g} s in all)",
+             f"{'engine':20s} {'peak sink (um)':>15s} {'final sink (um)':>16s} {'wall s':>7s}"]
+    for name, p in states.items():
+        lines.append(f"{name:20s} {p.peak_sink_um:15.4g} {p.final_sink_um:16.4g} {p.wall_s:7.1f}")
+    a = states["lammps"]
+    for name, b in states.items():
         if name != "lammps":
-            lines.append(f"{name} / LAMMPS - 1: peak deflection {b.peak_deflection_um / a.peak_deflection_um - 1.0:+.2%}")
+            lines.append(f"{name} / LAMMPS - 1: peak {b.peak_sink_um / a.peak_sink_um - 1.0:+.2%}, "
+                         f"final {b.final_sink_um / a.final_sink_um - 1.0:+.2%}")
     return "\n".join(lines)
 
 
-def write_plate_csv(plates: dict[str, PlateState], path: Path) -> None:
+def write_loaded_csv(states: dict[str, LoadedState], path: Path) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["engine", "peak_deflection_um", "final_deflection_um", "wall_s"])
-        for name, p in plates.items():
-            w.writerow([name, p.peak_deflection_um, p.final_deflection_um, p.wall_s])
+        w.writerow(["engine", "peak_sink_um", "final_sink_um", "wall_s"])
+        for name, p in states.items():
+            w.writerow([name, p.peak_sink_um, p.final_sink_um, p.wall_s])
 
 
 # ---- LIGGGHTS's capillary bridge (easo/capillary/viscous) against granlab's Model I (issue 8) ----

@@ -110,7 +110,9 @@ class Launch:
     np: int = 1
     in_process: bool = True
 
-    def describe(self) -> str:
+    def describe(self, engine: str = "lammps") -> str:
+        if engine == "liggghts":
+            return "liggghts, 1 rank"
         return "in-process lammps module" if self.np == 1 and self.in_process else f"mpiexec -n {self.np} lmp"
 
 
@@ -134,6 +136,23 @@ def run_deck(stage: str, workdir: Path, deck: str, launch: Launch) -> None:
     text = log.read_text(errors="replace") if log.exists() else ""
     if DONE_MARKER not in text:
         raise LammpsRunError(stage, error_line(text) or "deck ended without its completion marker", str(log))
+
+
+def run_stage_deck(engine: str, stage: str, workdir: Path, deck: str, launch: Launch) -> None:
+    """A stage's deck on its engine (numerics.engine); the log is log.lammps for either, where
+    status and report look."""
+    if engine == "liggghts":
+        from . import liggghts
+        liggghts.run_deck(stage, workdir, deck, done=DONE_MARKER, log_name="log.lammps")
+    else:
+        run_deck(stage, workdir, deck, launch)
+
+
+def engine_version(engine: str) -> str:
+    if engine == "liggghts":
+        from . import liggghts
+        return liggghts.version()     # 'LIGGGHTS-PUBLIC 3.8.0'
+    return f"LAMMPS {lammps_version()}"
 
 
 def run_commands(commands: str, workdir: Path):

@@ -34,7 +34,7 @@ class LammpsRunError(GranlabError):
 
     def __init__(self, stage: str, error_line: str, log_path: str, engine: str = "LAMMPS"):
         super().__init__(f"stage {stage}: {engine} failed: {error_line} (log: {log_path})")
-        self.stage, self.error_line, self.log_path = stage, error_line, log_path
+        self.stage, self.error_line, self.log_path, self.engine = stage, error_line, log_path, engine
 
 
 class InstabilityError(GranlabError):

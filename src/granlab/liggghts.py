@@ -18,6 +18,8 @@ import os
 import re
 import shutil
 import subprocess
+import dataclasses
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -25,6 +27,9 @@ from .errors import EngineMissing, LammpsRunError
 
 BINARY_ENV = "GRANLAB_LIGGGHTS"
 DONE = "granlab: scene complete"
+# its screen output goes to a file: with -screen none, LIGGGHTS 3.8 crashes reading a mesh (it
+# writes to the missing screen)
+SCREEN = "screen.liggghts"
 
 
 def binary() -> Path:
@@ -58,10 +63,10 @@ def error_line(text: str) -> str:
     return ""
 
 
-def run_deck(name: str, workdir: Path, deck: str, done: str = DONE) -> None:
+def run_deck(name: str, workdir: Path, deck: str, done: str = DONE, log_name: str = "log.liggghts") -> None:
     """Run workdir/deck with workdir as the current directory (argument list, no shell)."""
-    log = workdir / "log.liggghts"
-    proc = subprocess.run([str(binary()), "-in", deck, "-log", log.name, "-echo", "none", "-screen", "none"],
+    log = workdir / log_name
+    proc = subprocess.run([str(binary()), "-in", deck, "-log", log.name, "-echo", "none", "-screen", SCREEN],
                           cwd=workdir, capture_output=True, text=True, check=False)
     text = log.read_text(errors="replace") if log.exists() else ""
     if proc.returncode != 0 or done not in text:
@@ -102,3 +107,124 @@ def tangential_damping_ratio() -> float:
     """LIGGGHTS's tangential damping over the report's g_t = alpha sqrt(m* k_t), at matched normal
     damping: 2 sqrt(5/6) / sqrt(5) = sqrt(2/3)."""
     return 2.0 * math.sqrt(5.0 / 6.0) / math.sqrt(5.0)
+
+
+TRACKER_DIAMETER_M = 1e-3    # the bodies' tracker atom (macros.lig.j2): touches nothing
+TRACKER_DENSITY = 1000.0
+DISC_SEGMENTS = 96
+
+
+def disc_stl(radius: float, thickness: float, segments: int = DISC_SEGMENTS) -> str:
+    """A closed disc (bottom face at z = 0, top at thickness) as an ASCII STL of triangles: a
+    regular polygon whose area is the disc's (vertex radius R sqrt(2 pi / (n sin(2 pi / n))))."""
+    rv = radius * math.sqrt(2.0 * math.pi / (segments * math.sin(2.0 * math.pi / segments)))
+    ring = [(rv * math.cos(2.0 * math.pi * k / segments), rv * math.sin(2.0 * math.pi * k / segments))
+            for k in range(segments)]
+    tris = []
+    for k, (a, b) in enumerate(zip(ring, ring[1:] + ring[:1])):
+        tris += [((0.0, 0.0, 0.0), (*b, 0.0), (*a, 0.0)), ((0.0, 0.0, thickness), (*a, thickness), (*b, thickness)),
+                 ((*a, 0.0), (*b, 0.0), (*b, thickness)), ((*a, 0.0), (*b, thickness), (*a, thickness))]
+    facets = ["  facet normal 0 0 0\n    outer loop\n" + "".join(f"      vertex {x!r} {y!r} {z!r}\n" for x, y, z in t)
+              + "    endloop\n  endfacet\n" for t in tris]
+    return "solid disc\n" + "".join(facets) + "endsolid disc\n"
+
+
+@dataclass(frozen=True)
+class MeshBody:
+    """A granlab body on LIGGGHTS (the body macro of macros.lig.j2): a disc of this mass, its
+    mesh in the file stl (write_stl) under the fix ID fix, moved by the tracker atom tracker_id
+    of the steel type; loaded: the load v_load pushes it down; replaces: the mesh fix ID of the
+    same body's previous placement, removed first."""
+
+    ident: str
+    radius_m: float
+    thickness_m: float
+    mass_kg: float
+    tracker_id: int
+    steel: int
+    gravity: float
+    fix: str
+    loaded: bool = False
+    replaces: str | None = None
+
+    @property
+    def stl(self) -> str:
+        return f"{self.ident}.stl"
+
+    def write_stl(self, workdir: Path) -> None:
+        (workdir / self.stl).write_text(disc_stl(self.radius_m, self.thickness_m))
+
+    # the numbers the macro writes, computed here (templates free of logic)
+    @property
+    def tracker_above_base(self) -> float:
+        return 0.5 * self.thickness_m
+
+    @property
+    def weight_n(self) -> float:
+        return self.mass_kg * self.gravity
+
+    @property
+    def tracker_to_body(self) -> float:
+        """The tracker's mass over the body's: its force is the body's, scaled by it."""
+        return tracker_mass() / self.mass_kg
+
+
+def tracker_mass() -> float:
+    return TRACKER_DENSITY * math.pi / 6.0 * TRACKER_DIAMETER_M**3
+
+
+IMMEDIATE_FORMAT = re.compile(r"\$\(([^()]*(?:\([^()]*\)[^()]*)*):%[-+ #0-9.]*[a-zA-Z]\)")
+TRIPLE_QUOTED = re.compile(r'"""(.*?)"""', re.S)
+
+
+def dialect(deck: str) -> str:
+    """A LAMMPS 2025 deck in LIGGGHTS 3.8's input language (a 2013 LAMMPS parser): immediate
+    variables without their format suffix ($(x:%.9g) -> $(x), printed to 20 digits) and no
+    triple quotes (the events' JSON goes in single quotes); computes current between runs."""
+    deck = IMMEDIATE_FORMAT.sub(lambda m: f"$({m.group(1)})", deck)
+    deck = TRIPLE_QUOTED.sub(lambda m: f"'{m.group(1)}'", deck)
+    return COMPUTE.sub(r"\1 update_on_run_end yes", deck)
+
+
+# every compute is brought up to date at the end of each run (its general keyword after the
+# style): LIGGGHTS refuses a variable that uses a compute between runs otherwise
+COMPUTE = re.compile(r"^(compute\s+\S+\s+\S+\s+\S+)", re.M)
+
+
+def stage_data(data: str, classes: int) -> str:
+    """A LAMMPS data file of spheres for LIGGGHTS: one more atom type, the steel of the walls
+    and bodies (its material)."""
+    return data.replace(f"{classes} atom types", f"{classes + 1} atom types")
+
+
+def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
+    """The LIGGGHTS side of a stage deck (base.lig.j2, macros.lig.j2): atom types 1..types are
+    the particles, types + 1 the steel of walls and bodies; the bodies' tracker atom follows the
+    particles' IDs, created by the drop stage and parked at park_z on the axis."""
+    return {"base_template": "base.lig.j2", "body_macros": "macros.lig.j2", "particles": "particles",
+            "contacts": "c_contacts", "radius": "c_radius", "dump_time": "", "restart_keeps_store_state": False,
+            # a full setup before each settling check: after a body's mesh is placed again, LIGGGHTS
+            # 3.8 loses the new mesh's elements in a 'run pre no' (measured on the demo lid)
+            "check_pre": "",
+            "steel": types + 1,
+            "particle_types": list(range(1, types + 1)), "tracker_id": cfg.mixture.count + 1,
+            "tracker_diameter": TRACKER_DIAMETER_M, "tracker_density": TRACKER_DENSITY,
+            "create_tracker": create_tracker, "tracker_park_z": park_z,
+            **material_tables(cfg, types, cfg.contact.damping_alpha)}
+
+
+def place_meshes(phases: list[dict], persistent: list[dict]) -> dict[str, str]:
+    """Each placement of a body learns the mesh it replaces (the same body placed again: the
+    lid's next impact); returns the meshes' STL files by name."""
+    current = {b["id"]: b["mesh"].fix for b in persistent}
+    files = {}
+    for b in persistent + [p["body_on"] for p in phases if p["body_on"]]:
+        files[b["mesh"].stl] = disc_stl(b["mesh"].radius_m, b["mesh"].thickness_m)
+    for p in phases:
+        b = p["body_on"]
+        if b:
+            b["mesh"] = dataclasses.replace(b["mesh"], replaces=current.get(b["id"]))
+            current[b["id"]] = b["mesh"].fix
+        if p["body_off"]:
+            current.pop(p["body_off"]["id"], None)
+    return files

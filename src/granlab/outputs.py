@@ -26,7 +26,7 @@ HISTORY_BASE = [("phase", "${phase}"), ("time_s", "$(time:%.9g)"), ("mean_z_m", 
                 ("load_n", "$(v_load:%.9g)"), ("load_work_j", "$(v_load_work:%.9g)"),
                 ("kinetic_energy_j", "$(v_kinetic_energy:%.9g)"),
                 ("potential_energy_j", "$(v_potential_energy:%.12g)"),
-                ("max_overlap_fraction", "$(f_guard[2]:%.6g)")]
+                ("max_overlap_fraction", "$(v_max_overlap_fraction:%.6g)")]
 HISTORY_EXTRA = {
     "lwd": [("body_z_m", "$(v_body_z:%.9g)"), ("body_vz_m_s", "$(v_body_vz:%.9g)"),
             ("body_force_n", "$(v_body_force:%.9g)"), ("deflection_um", "$(v_deflection_um:%.9g)")],

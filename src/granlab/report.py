@@ -81,7 +81,8 @@ def run_page(rundir: Path) -> str:
     body += ["<h2>Inputs</h2>"] + [f"<h3>[{esc(sec)}]</h3>" + kv_table(vals) for sec, vals in rec["data"].items()
                                    if isinstance(vals, dict)]
     body += ["<h2>Versions</h2>" + kv_table(versions() | {"recorded granlab": summary.get("granlab_version", ""),
-                                                          "recorded LAMMPS": summary.get("lammps_version", "")})]
+                                                          "recorded LAMMPS": summary.get("lammps_version", ""),
+                                                          "engine of the run": summary.get("engine", "LAMMPS")})]
     return page(f"granlab {test.upper()} run: {rundir.name}", body)
 
 

@@ -63,7 +63,7 @@ def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: engine.Launch,
             progress(f"{name}: complete, skipped")
             results.append(StageResult(name, rundir / name, man, skipped=True))
             continue
-        progress(f"{name}: running ({launch.describe()})")
+        progress(f"{name}: running ({launch.describe(cfg.numerics.engine)})")
         res = stage(rundir, name, cfg, launch, preset)
         progress(f"{name}: done in {res.manifest['wall_time_s']:.1f} s, ended by "
                  f"{', '.join(sorted(set(res.manifest['results']['end_reasons'])))}")
@@ -81,7 +81,7 @@ def complete_manifests(rundir: Path, test: str) -> dict[str, dict]:
 def summary(rundir: Path, cfg: ChainConfig) -> dict:
     """summary.json: the run's key numbers so far (report Tables 13 and 14 quantities)."""
     out: dict = {"test": cfg.test, "granlab_version": __version__, "lammps_version": engine.lammps_version(),
-                 "seed": cfg.numerics.seed, "stages": {}}
+                 "engine": engine.engine_version(cfg.numerics.engine), "seed": cfg.numerics.seed, "stages": {}}
     mans = complete_manifests(rundir, cfg.test)
     for name, man in mans.items():
         out["stages"][name] = {"wall_time_s": man["wall_time_s"], "timestep_s": man["timestep_s"],
@@ -94,5 +94,6 @@ def write_run_outputs(rundir: Path, cfg: ChainConfig) -> None:
     write_json(rundir / "summary.json", summary(rundir, cfg))
     histories = {n: outputs.parse_history(rundir / n, cfg.test) for n in complete_manifests(rundir, cfg.test)}
     attrs = {"config": as_dict(cfg), "test": cfg.test, "granlab_version": __version__,
-             "lammps_version": engine.lammps_version(), "seed": cfg.numerics.seed}
+             "lammps_version": engine.lammps_version(), "engine": engine.engine_version(cfg.numerics.engine),
+             "seed": cfg.numerics.seed}
     outputs.write_hdf5(rundir / "history.h5", histories, attrs)

@@ -180,13 +180,24 @@ class Scene:
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
 
+    @property
+    def engine(self) -> str:
+        return self.cfg.numerics.engine
+
+    def body_ref(self, ident: str, k: int) -> str:
+        """The deck's name of a body's quantity k (fix granlab/body's vector: 1 z, 2 vz, 3 contact
+        force, 13 kinetic and 14 potential energy); on LIGGGHTS the body macro's variable."""
+        return f"f_{ident}[{k}]" if self.engine == "lammps" else f"v_{ident}_{k}"
+
     def body(self, ident: str, shape: str, mass: float, z: str, vz: float, *, material: str = "wall",
              load: bool = False, sets_zref: bool = True, roles: dict[str, int] | None = None,
-             floor: float | None = None) -> dict:
+             floor: float | None = None, placement: str = "") -> dict:
         """A rigid body against the particles: memo eq. 15 moduli, wall friction (C.3, C.4).
 
         ``shape`` is the fix's shape arguments; ``roles`` names the deck variables the body
         drives (name -> its fix vector index). The most recently defined body drives body_*.
+        ``placement`` tells apart the placements of a body placed again (the lid's impacts; on
+        LIGGGHTS its mesh's fix ID, which a restart holding the same ID would put back in place).
         """
         p = self.cfg.particle.material()
         m = self.material(material)
@@ -195,33 +206,51 @@ class Scene:
                 f"{effective_shear_modulus(p, m)!r} {self.cfg.contact.damping_alpha!r} "
                 f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r}"
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
-        variables = [("body_z", f"f_{ident}[1]"), ("body_vz", f"f_{ident}[2]"), ("body_force", f"f_{ident}[3]")]
-        variables += [(name, f"f_{ident}[{i}]") for name, i in (roles or {}).items()]
+        variables = [("body_z", self.body_ref(ident, 1)), ("body_vz", self.body_ref(ident, 2)),
+                     ("body_force", self.body_ref(ident, 3))]
+        variables += [(name, self.body_ref(ident, i)) for name, i in (roles or {}).items()]
         if sets_zref:
-            variables.append(("zref", f"f_{ident}[1]"))
-        return {"id": ident, "args": args, "z": z, "vars": variables}
+            variables.append(("zref", self.body_ref(ident, 1)))
+        out = {"id": ident, "args": args, "z": z, "vz": vz, "vars": variables}
+        if self.engine == "liggghts":
+            out["mesh"] = self.mesh(ident, shape, mass, load, placement)
+        return out
 
-    def disc(self, comp: Compaction, z: str, roles: dict[str, int] | None = None) -> dict:
+    def mesh(self, ident: str, shape: str, mass: float, load: bool, placement: str):
+        """The body as LIGGGHTS's mesh disc and tracker atom (liggghts.MeshBody)."""
+        from .liggghts import MeshBody
+        kind, radius, thickness = shape.split()[:3]
+        if kind != "disc":
+            raise ConfigError(f"a {kind} body has no LIGGGHTS counterpart (numerics.engine = 'liggghts')")
+        return MeshBody(ident, float(radius), float(thickness), mass, self.cfg.mixture.count + 1,
+                        self.particle_types + 1, GRAVITY, f"{ident}_{placement}" if placement else ident,
+                        loaded=load)
+
+    @property
+    def particle_types(self) -> int:
+        return self.atom_types or len(self.cfg.mixture.radii_m)
+
+    def disc(self, comp: Compaction, z: str, roles: dict[str, int] | None = None, placement: str = "") -> dict:
         """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder."""
         shape = f"disc {self.cfg.container.radius_m!r} {comp.thickness_m!r}"
         return self.body(comp.name, shape, comp.mass_kg, z, -comp.initial_speed_m_s, material=comp.material,
-                         roles=roles)
+                         roles=roles, placement=placement)
 
 
-def body_sums(active: list[str]) -> dict[str, str]:
+def body_sums(scene: Scene, active: list[str]) -> dict[str, str]:
     """Deck expressions summed over the bodies present in a phase (settling, energy audit)."""
-    def total(fmt: str) -> str:
-        return "+".join(fmt.format(b) for b in active) or "0"
-    return {"body_speed": total("abs(f_{}[2])"), "body_ke": total("f_{}[13]"), "body_pe": total("f_{}[14]")}
+    def total(k: int, fmt: str = "{}") -> str:
+        return "+".join(fmt.format(scene.body_ref(b, k)) for b in active) or "0"
+    return {"body_speed": total(2, "abs({})"), "body_ke": total(13), "body_pe": total(14)}
 
 
-def mark_active_bodies(phases: list[dict], persistent: list[dict]) -> None:
+def mark_active_bodies(scene: Scene, phases: list[dict], persistent: list[dict]) -> None:
     """Each phase learns which bodies are present while it runs."""
     active = [b["id"] for b in persistent]
     for p in phases:
         if p["body_on"] and p["body_on"]["id"] not in active:
             active.append(p["body_on"]["id"])
-        p["sums"] = body_sums(active)
+        p["sums"] = body_sums(scene, active)
         p["bodies"] = list(active)
         if p["body_off"]:
             active.remove(p["body_off"]["id"])
@@ -244,14 +273,14 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
     min_time = 2.0 * free_fall_time(c.lift_m) + 2.0 * check
     phases = []
     for i in range(1, c.impacts + 1):
-        start = "c_surface" if i == 1 else f"f_{c.name}[1]"
+        start = "c_surface" if i == 1 else scene.body_ref(c.name, 1)
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
                         c.impact_time_s, [f"impact_{i}.restart"])
-        p["body_on"] = scene.disc(c, f"$({start}+{c.lift_m!r})", roles)
+        p["body_on"] = scene.disc(c, f"$({start}+{c.lift_m!r})", roles, placement=f"impact{i}")
         if i > 1:
             # particles that came to rest on the disc's top face (splashes) rise with it: lifted
             # through them, the disc would enclose them (the paper DCP bed, impact 5)
-            p["riders"] = {"top": f"f_{c.name}[1]+{c.thickness_m!r}", "lift": c.lift_m}
+            p["riders"] = {"top": f"{scene.body_ref(c.name, 1)}+{c.thickness_m!r}", "lift": c.lift_m}
         phases.append(p)
     what = f"{c.name} left on the bed, bed settles" if c.stays else f"{c.name} removed, bed settles"
     if not c.stays:
@@ -295,7 +324,8 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 
 
 # keys added after runs existed: left out at their default, so that older dry runs stay valid
-LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach"}}
+LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach"},
+                  "numerics": {"engine": "lammps"}}
 
 
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
@@ -366,7 +396,8 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     rmax = cfg.mixture.max_radius_m
     half = cfg.container.radius_m + 2.0 * rmax
     restarted = bool(extend_s or resume or checkpoint)
-    if stage.parent is None and not restarted:
+    fresh_drop = stage.parent is None and not restarted
+    if fresh_drop:
         files["particles.data"], column = suspended_particles(cfg, half)
         ctx["zcap"] = column + 2.0 * rmax
         ctx["data_file"] = "particles.data"
@@ -387,7 +418,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["persistent_bodies"] = before.bodies_at_end(scene, parent) if before else []
         ctx["stage_vars"] = before.stage_vars(scene, parent) if before else []
         ctx["phases"] = stage.phases(scene, parent)
-    mark_active_bodies(ctx["phases"], ctx["persistent_bodies"])
+    mark_active_bodies(scene, ctx["phases"], ctx["persistent_bodies"])
     mark_checkpoints(ctx["phases"], scene)
     files[progress.PLAN] = plan(ctx["phases"], ctx["persistent_bodies"], scene.dt)
     if resume or checkpoint:
@@ -397,8 +428,26 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["phases"] = ctx["phases"][resume:]
         if checkpoint:
             ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
-    files[DECK] = render(stage.template if not restarted else "chained.lmp.j2", ctx)
+    ctx.update(engine_context(scene, fresh_drop, ctx["zcap"]))
+    if scene.engine == "liggghts":
+        from . import liggghts
+        if fresh_drop:
+            files["particles.data"] = liggghts.stage_data(files["particles.data"], scene.particle_types)
+        files.update(liggghts.place_meshes(ctx["phases"], ctx["persistent_bodies"]))
+    deck = render(stage.template if not restarted else "chained.lmp.j2", ctx)
+    files[DECK] = deck if scene.engine == "lammps" else liggghts.dialect(deck)
     return files
+
+
+def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
+    """What the deck templates take from the engine: its base template and body macros, the
+    group of the particles and their contact count (LAMMPS: granlab/guard's)."""
+    if scene.engine == "liggghts":
+        from .liggghts import stage_context
+        return stage_context(scene.cfg, scene.particle_types, fresh_drop, 0.5 * zcap)
+    return {"base_template": "base.lmp.j2", "body_macros": "macros.lmp.j2", "particles": "all",
+            "contacts": "f_guard", "radius": "radius", "dump_time": " time yes", "restart_keeps_store_state": True,
+            "check_pre": "pre no "}
 
 
 def plan(phases: list[dict], persistent: list[dict], dt: float) -> str:
@@ -579,13 +628,13 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
             atomic_write_text(work / fname, text)
         started = time.time()
         status = {"stage": name, "status": "running", "started": started, "pid": os.getpid(),
-                  "launch": launch.describe(),
+                  "launch": launch.describe(cfg.numerics.engine),
                   "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"),
                   "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
                   "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}
         write_json(work / "stage.json", dict(own or {}, **status))
         with progress.watch(name, work):
-            engine.run_deck(name, work, DECK, launch)
+            engine.run_stage_deck(cfg.numerics.engine, name, work, DECK, launch)
         wall = time.time() - started + spent
         history = outputs.parse_history(work, stage.test)
         bad = analysis.check_finite(history)
@@ -607,9 +656,10 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
             "inputs": stage_inputs(cfg, stage),
             "final_restart_sha256": sha256_file(work / FINAL_RESTART),
             "granlab_version": __version__, "lammps_version": engine.lammps_version(),
+            "engine": engine.engine_version(cfg.numerics.engine),
             "seed": cfg.numerics.seed, "timestep_s": scene.dt, "timestep_source": scene.timestep.source,
             "rayleigh_time_s": scene.timestep.rayleigh_s, "contact_time_s": scene.timestep.contact_time_s,
-            "launch": launch.describe(), "events": events,
+            "launch": launch.describe(cfg.numerics.engine), "events": events,
             "wall_time_s": wall + ((own or {}).get("wall_time_s", 0.0) if extend_s else 0.0),
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],
             "resumed_after_phases": done,
@@ -629,7 +679,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
         cause = unstable_cause(exc.error_line)
         if cause:
             raise InstabilityError(f"stage {name}: {cause} (the log is in {failed / 'log.lammps'})") from None
-        raise LammpsRunError(name, exc.error_line, str(failed / "log.lammps")) from None
+        raise LammpsRunError(name, exc.error_line, str(failed / "log.lammps"), engine=exc.engine) from None
     except Exception:
         shutil.rmtree(work, ignore_errors=True)
         raise

@@ -1,6 +1,6 @@
 """Many-body part of granlab's reference kernel (DESIGN 6): spheres with translation and
-rotation, the container's base and cylinder, discs moving vertically with mass and a load
-(lid, plate, surcharge), gravity; velocity Verlet (as LAMMPS nve/sphere) or the fourth-order
+rotation, the container's base and cylinder, bodies moving vertically with mass and a load
+(discs: lid, plate, surcharge; the DCP cone-rod), gravity; velocity Verlet (as LAMMPS nve/sphere) or the fourth-order
 Runge-Kutta integrator DEMP-3D used (report 9.5.2).
 
 Written from DESIGN 2 and the memo (report Appendix D), vectorised with numpy, not from LAMMPS:
@@ -76,6 +76,58 @@ class Disc:
     load: Callable[[float], float] = lambda t: 0.0   # downward applied force (N) at time t
     force: float = 0.0                                 # contact force on the disc (N, + up)
     thickness: float = 0.02
+
+    def contact(self, z: float, x: np.ndarray, r: np.ndarray):
+        """Overlap, normal (disc -> particle) and radius of curvature (0: faces and rim count as
+        a wall, R_eff the particle's)."""
+        delta, n = disc_contact(self, z, x, r)
+        return delta, n, np.zeros(len(r))
+
+
+@dataclass
+class ConeRod:
+    """The DCP cone-rod moving vertically (report 4.3.3): a rod of radius rod_radius above a cone
+    of apex angle apex_deg that ends in a tip sphere of radius tip_radius, tangent to the cone;
+    z is the tip's lowest point, the axis at axis (x, y). The same profile as fix granlab/body's."""
+
+    rod_radius: float
+    apex_deg: float
+    tip_radius: float
+    mass: float
+    z: float
+    vz: float = 0.0
+    load: Callable[[float], float] = lambda t: 0.0
+    force: float = 0.0
+    axis: tuple[float, float] = (0.0, 0.0)
+
+    def contact(self, z: float, x: np.ndarray, r: np.ndarray):
+        """Overlap, normal (body -> particle) and the body's radius of curvature at the contact
+        (the tip sphere's; 0 on the faces) of spheres against the cone-rod."""
+        th = np.radians(0.5 * self.apex_deg)
+        st, ct = np.sin(th), np.cos(th)
+        p = x - np.array([self.axis[0], self.axis[1], 0.0])
+        rho = np.hypot(p[:, 0], p[:, 1])
+        er = np.column_stack([p[:, 0], p[:, 1]]) / np.maximum(rho, 1e-300)[:, None]
+        zc = z + self.tip_radius                     # the tip sphere's centre
+        za = zc - self.tip_radius / st               # the cone's apex
+        zb = za + self.rod_radius * ct / st          # where the cone meets the rod
+        t = rho * st + (p[:, 2] - za) * ct           # along the generatrix from the apex
+        t1, t2 = self.tip_radius * ct / st, self.rod_radius / st
+        tip, face = t < t1, (t >= t1) & (t <= t2)
+        rod, rim = (t > t2) & (p[:, 2] >= zb), (t > t2) & (p[:, 2] < zb)
+        dist = np.empty(len(r))
+        n = np.zeros((len(r), 3))
+        d = p - np.array([0.0, 0.0, zc])
+        dist[tip] = np.linalg.norm(d[tip], axis=1) - self.tip_radius
+        n[tip] = d[tip] / np.maximum(dist[tip] + self.tip_radius, 1e-300)[:, None]
+        dist[face] = rho[face] * ct - (p[face, 2] - za) * st
+        n[face] = np.column_stack([ct * er[face], np.full(face.sum(), -st)])
+        dist[rod] = rho[rod] - self.rod_radius
+        n[rod, :2] = er[rod]
+        e = p[rim] - np.column_stack([self.rod_radius * er[rim], np.full(rim.sum(), zb)])
+        dist[rim] = np.linalg.norm(e, axis=1)
+        n[rim] = e / np.maximum(dist[rim], 1e-300)[:, None]
+        return r - dist, n, np.where(tip, self.tip_radius, 0.0)
 
 
 @dataclass
@@ -260,6 +312,7 @@ class Kernel:
         """Particles touching a wall: their indices, overlap, normal (wall -> particle) and the
         wall's vertical velocity."""
         r = self.bed.r
+        rbody = np.zeros(len(r))
         if name == "base":
             delta = r - x[:, 2]
             n = np.tile([0.0, 0.0, 1.0], (len(r), 1))
@@ -271,16 +324,18 @@ class Kernel:
             vwall = np.zeros(len(r))
         else:
             k = int(name[4:])
-            delta, n = disc_contact(self.discs[k], discs[k][0], x, r)
+            delta, n, rbody = self.discs[k].contact(discs[k][0], x, r)
             vwall = np.full(len(r), discs[k][1])
         idx = np.nonzero(delta > 0.0)[0]
-        return idx, delta[idx], n[idx], vwall[idx]
+        # R_eff: the particle's against a face, r rb / (r + rb) on a curved body (the cone's tip)
+        reff = np.where(rbody[idx] > 0.0, r[idx] * rbody[idx] / (r[idx] + rbody[idx]), r[idx])
+        return idx, delta[idx], n[idx], vwall[idx], reff
 
     def wall_forces(self, x, v, w, discs, f, tq, commit: bool) -> np.ndarray:
         b = self.bed
         disc_f = np.zeros(len(self.discs))
         for name in self.walls():
-            idx, delta, n, vwall = self.wall_contacts(name, x, discs)
+            idx, delta, n, vwall, reff = self.wall_contacts(name, x, discs)
             xi_all = self.wall_xi[name]
             arm = b.r[idx] - (0.0 if self.convention == "lammps" else 0.5) * delta
             # the particle's surface against the wall's at the contact point (arm -arm n)
@@ -288,7 +343,7 @@ class Kernel:
             vn = dot(vr, n)
             vt = vr - vn[:, None] * n
             xi = rotate_history(xi_all[idx], n, 0.5 * dot(w[idx], n), self.dt)
-            fn, ft, xi_new = contact_forces(self.pw, b.r[idx], b.m[idx], delta, vn, vt, xi, np.zeros_like(delta),
+            fn, ft, xi_new = contact_forces(self.pw, reff, b.m[idx], delta, vn, vt, xi, np.zeros_like(delta),
                                             self.dt, self.convention)
             fc = fn[:, None] * n + ft
             if commit:
