@@ -29,6 +29,8 @@ VARIANTS = {
     "granular (dry)": {"contact": {"pair_style": "granular"}},
     "hill dry": {"contact": {"pair_style": "hill"}},
     "hill suction 250 kPa": {"moisture": {"model": "hybrid", "tau_kpa": 250.0}},
+    "hill suction 250 kPa, bridges contact": {"moisture": {"model": "hybrid", "tau_kpa": 250.0,
+                                                           "bridges": "contact"}},
     "hill exponential (PFC 8 %)": {"moisture": {"model": "exponential", "fmax_n": 0.225111633,
                                                 "scr_m": 0.001064675}},
     "hill bridge (PFC 8 % volume)": {"moisture": {"model": "liquid_bridge", "bridge_volume_m3": (2 * 0.001064675) ** 3}},

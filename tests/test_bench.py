@@ -36,5 +36,20 @@ def test_bench_runs_bare_lammps_over_the_same_drop_steps(bench_out):
     t = pd.read_csv(out / "bench-lwd.csv")
     assert (t["bare_particle_steps_per_s"] > 0).all() and (t["drop_steps"] > 1000).all()
     for _, r in t.iterrows():
-        bare = (out / "np1" / "members" / f"n120_dt{r['dt_factor']:g}" / "bare-drop" / "log.lammps").read_text()
+        member = out / "np1" / "members" / f"n120_dt{r['dt_factor']:g}"
+        bare = (member / "bare-drop" / "log.lammps").read_text()
         assert f"run {r['drop_steps']}" in bare and "pair_style granular" in bare
+        # timed again right before the bare run: the member's own drop deck
+        assert (member / "timed-drop" / "deck.lmp").read_text() == (member / "lwd-drop" / "deck.lmp").read_text()
+
+
+def test_bench_measures_the_time_step_on_one_seated_bed_against_its_chaos_floor(bench_out):
+    """Whole chains at other dt pack differently; the same seated bed loaded at each dt, and at
+    the default dt from two 1e-9 m disturbances of it, tells the time step's own error."""
+    out, stdout = bench_out
+    t = pd.read_csv(out / "same-bed-lwd.csv")
+    assert sorted(t.loc[t["perturbed"] == 0, "dt_factor"]) == [0.5, 1.0]
+    assert t.loc[(t["perturbed"] == 0) & (t["dt_factor"] == 0.5), "error"].item() == 0.0
+    assert (t.loc[t["perturbed"] > 0, "dt_factor"] == 1.0).all() and len(t) == 4
+    assert (t["peak_sink_um"] > 0.0).all()
+    assert "chaos floor" in stdout

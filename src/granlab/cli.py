@@ -220,7 +220,10 @@ def cmd_bench(args) -> int:
         table = bench.bench(test, args.out, args.preset, tuple(args.config), tuple(args.dt_factors),
                             tuple(args.counts) if args.counts else None, tuple(args.ranks), args.jobs)
         print(bench.text(table, test))
-        print(f"wrote {args.out / f'bench-{test}.csv'} and {args.out / f'bench-{test}.png'}")
+        same = bench.same_bed(test, args.out, args.preset, tuple(args.config), tuple(args.dt_factors))
+        print(bench.same_bed_text(same, test))
+        print(f"wrote {args.out / f'bench-{test}.csv'}, {args.out / f'same-bed-{test}.csv'} and "
+              f"{args.out / f'bench-{test}.png'}")
     return 0
 
 

@@ -481,6 +481,21 @@ def bed_from_data(data: str) -> Bed:
     return Bed(a[:, 4:7].copy(), vel[:, 1:4].copy(), vel[:, 4:7].copy(), r, a[:, 3] * 4.0 / 3.0 * math.pi * r**3)
 
 
+def perturbed_data(data: str, eps_m: float, seed: int) -> str:
+    """The same data file with every particle moved by eps_m times a standard normal deviate
+    in each direction: the state an engine would reach after a round-off-sized disturbance."""
+    head, rest = data.split("Atoms # sphere")
+    atoms, tail = rest.split("Velocities")
+    rng = np.random.default_rng(seed)
+    lines = []
+    for ln in atoms.strip("\n").splitlines():
+        c = ln.split()
+        if len(c) >= 7:
+            c[4:7] = [repr(float(v) + eps_m * float(d)) for v, d in zip(c[4:7], rng.standard_normal(3))]
+        lines.append(" ".join(c))
+    return head + "Atoms # sphere\n\n" + "\n".join(ln for ln in lines if ln) + "\n\nVelocities" + tail
+
+
 def bed_kernel(cfg: ChainConfig, bed: Bed, scene, discs=(), convention: str = "memo") -> Kernel:
     pp, pw = bed_laws(cfg)
     return Kernel(bed, pp, pw, dt=scene.dt, rc=cfg.container.radius_m, gravity=scene.common["gravity"],
@@ -759,16 +774,29 @@ def settled_bed_data(cfg: ChainConfig, workdir: Path, scene, seconds: float) -> 
     return (workdir / "settled.data").read_text()
 
 
+def load_scene(cfg: ChainConfig, body: LoadedBody):
+    """The chain's load stage's scene (its time step)."""
+    from .chains import STAGES
+    from .stages import stage_scene
+    return stage_scene(STAGES[f"{body.test}-load"], cfg)
+
+
+def seated_start(cfg: ChainConfig, workdir: Path, settle_s: float, seat_s: float, body: LoadedBody):
+    """The chain's suspended packing settled settle_s on LAMMPS, the body released on it and
+    seated seat_s: the particles (data file), the body's height and vertical velocity."""
+    from .chains import STAGES
+    from .stages import stage_scene
+    data = settled_bed_data(cfg, workdir / f"{body.kind}-bed", stage_scene(STAGES[f"{body.test}-drop"], cfg),
+                            settle_s)
+    return seated_body(cfg, workdir / f"{body.kind}-seat", data, load_scene(cfg, body), body, seat_s)
+
+
 def loaded_bed(cfg: ChainConfig, workdir: Path, settle_s: float, seat_s: float, body: LoadedBody,
                engines=LOADED_ENGINES) -> dict[str, LoadedState]:
     """The body loaded on the bed settled for settle_s and seated for seat_s, on each engine
     from the same state, at the time step of the chain's load stage."""
-    from .chains import STAGES
-    from .stages import stage_scene
-    scene = stage_scene(STAGES[f"{body.test}-load"], cfg)
-    data = settled_bed_data(cfg, workdir / f"{body.kind}-bed", stage_scene(STAGES[f"{body.test}-drop"], cfg),
-                            settle_s)
-    data, z0, vz0 = seated_body(cfg, workdir / f"{body.kind}-seat", data, scene, body, seat_s)
+    data, z0, vz0 = seated_start(cfg, workdir, settle_s, seat_s, body)
+    scene = load_scene(cfg, body)
     out = {}
     for name in engines:
         sub = workdir / f"{body.kind}-{name}"

@@ -303,12 +303,13 @@ void PairGranlabHill::compute(int eflag, int vflag)
         if (update_history) history->touched(i, jj) = 0;
         continue;
       }
+      // 'bridges contact': a pair apart attracts only if it has touched (its flag kept while
+      // apart), until the gap passes the rupture distance (fm = 0 there or beyond the reach);
+      // one that has not is left before any square root
+      if (bridge_on_contact && rsq >= radsum * radsum && !history->touched(i, jj)) continue;
       const double r = sqrt(rsq);
       const double nx = dx / r, ny = dy / r, nz = dz / r;    // from j to i
       const double delta = radsum - r;
-      // 'bridges contact': a pair apart attracts only if it has touched (its flag kept while
-      // apart), until the gap passes the rupture distance (fm = 0 there or beyond the reach)
-      if (delta <= 0.0 && bridge_on_contact && !history->touched(i, jj)) continue;
       const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
 
       if (delta <= 0.0) {    // apart: moisture only, central and attractive; the overlap is zeroed
