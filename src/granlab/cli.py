@@ -168,19 +168,15 @@ def cmd_crosscheck(args) -> int:
             beds = cc.settle_bed(c, args.out / "work", args.moist_bed_s, ("lammps", "liggghts"))
             print(f"{label}: " + cc.bed_table(beds, args.moist_bed_s, c))
             cc.write_bed_csv(beds, args.out / f"bed-{label}.csv")
-    if args.plate:
-        demo, _ = load_config("lwd", "demo")
-        plate = cc.LoadedBody.plate(demo)
-        plates = cc.loaded_bed(demo, args.out / "work", *args.plate, plate,
-                               engines=cc.LOADED_ENGINES_LIGGGHTS if "liggghts" in engines else cc.LOADED_ENGINES)
-        print(cc.loaded_table(plates, plate))
-        cc.write_loaded_csv(plates, args.out / "plate.csv")
-    if args.cone:
-        dcp, _ = load_config("dcp", "demo")
-        cone = cc.LoadedBody.cone(dcp)
-        cones = cc.loaded_bed(dcp, args.out / "work", *args.cone, cone)
-        print(cc.loaded_table(cones, cone))
-        cc.write_loaded_csv(cones, args.out / "cone.csv")
+    loaded_engines = cc.LOADED_ENGINES_LIGGGHTS if "liggghts" in engines else cc.LOADED_ENGINES
+    for name, times, test, make in (("plate", args.plate, "lwd", cc.LoadedBody.plate),
+                                    ("cone", args.cone, "dcp", cc.LoadedBody.cone)):
+        if times:
+            demo, _ = load_config(test, "demo")
+            body = make(demo)
+            states = cc.loaded_bed(demo, args.out / "work", *times, body, engines=loaded_engines)
+            print(cc.loaded_table(states, body))
+            cc.write_loaded_csv(states, args.out / f"{name}.csv")
     png = args.out / "crosscheck.png"
     print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
     return 0

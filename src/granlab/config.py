@@ -419,10 +419,11 @@ class DcpConfig(ChainConfig):
             raise ConfigError(f"cone.tip_radius_m = {c.tip_radius_m} must be smaller than "
                               f"cone.rod_radius_m = {c.rod_radius_m}")
         if self.numerics.engine == "liggghts":
-            raise ConfigError("numerics.engine = 'liggghts' runs the LWD chain only: the DCP's cone-rod (a "
-                              "cone with its tip sphere, beside the surcharge) is not built as a LIGGGHTS mesh "
-                              "body, and its falling hammer (blows.model = 'hammer', a contact between two "
-                              "bodies) has no LIGGGHTS counterpart; use numerics.engine = 'lammps' for the DCP")
+            raise ConfigError("numerics.engine = 'liggghts' runs the LWD chain only: the DCP on LIGGGHTS (the "
+                              "surcharge and the cone-rod as two mesh bodies at once) does not hold up on the "
+                              "demo scene (LIGGGHTS 3.8 loses the surcharge mesh's elements, README), and the "
+                              "falling hammer (blows.model = 'hammer') has no LIGGGHTS counterpart; use "
+                              "numerics.engine = 'lammps' for the DCP")
         b = self.blows
         check_pulse("blows", b.rise_time_s, b.fall_time_s, "blow_time_s", b.blow_time_s)
         if c.min_time_s > c.max_time_s:

@@ -728,31 +728,30 @@ def loaded_kernel(cfg: ChainConfig, workdir: Path, data: str, scene, body: Loade
 
 def loaded_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, body: LoadedBody, z0: float,
                     vz0: float) -> LoadedState:
-    """The same plate on LIGGGHTS-PUBLIC: the chain's LIGGGHTS body (a mesh disc moved by its
-    tracker atom, macros.lig.j2) under the same pulse."""
+    """The same body on LIGGGHTS-PUBLIC: the chain's LIGGGHTS body (a mesh moved by its tracker
+    atom, macros.lig.j2) under the same pulse."""
     from . import liggghts
     from .decks import render
-    if body.kind != "disc":
-        raise ConfigError("a cone-rod has no LIGGGHTS body in granlab (numerics.engine = 'liggghts' runs discs)")
     n = len(cfg.mixture.radii_m)
     (workdir / "bed.data").write_text(liggghts.stage_data(data, n))
-    natoms = int(re.search(r"^\s*(\d+)\s+atoms\s*$", data, re.M).group(1))
     c = scene.common
-    mesh = liggghts.MeshBody("plate", *body.dims, body.mass_kg, natoms + 1, n + 1, c["gravity"], "plate", loaded=True)
+    mesh = scene.mesh("body", body.shape, body.mass_kg, True, "", "wall")
+    mesh = dataclasses.replace(mesh, walls=(mesh,), fresh=(mesh.fix,))
     mesh.write_stl(workdir)
-    plate = {"id": "plate", "z": repr(z0), "vz": vz0, "mesh": mesh,
-             "vars": [("body_z", "v_plate_1"), ("body_vz", "v_plate_2")]}
+    loaded = {"id": "body", "z": repr(z0), "vz": vz0, "mesh": mesh,
+              "vars": [("body_z", "v_body_1"), ("body_vz", "v_body_2")]}
     steps = scene.steps(body.seconds)
-    deck = render("liggghts_plate.lig.j2", {
+    deck = render("liggghts_body.lig.j2", {
         "skin": c["skin"], "classes": n, **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha),
         "radius": c["container_radius"], "gravity": c["gravity"], "dt": scene.dt, "steps": steps,
-        "load": body.deck_force(), "plate": plate, "every": max(1, steps // 2000),
-        "tracker_diameter": liggghts.TRACKER_DIAMETER_M, "tracker_density": liggghts.TRACKER_DENSITY})
-    (workdir / "plate.lig").write_text(deck)
+        "load": body.deck_force(), "body": loaded, "every": max(1, steps // 2000),
+        "tracker_diameter": liggghts.TRACKER_DIAMETER_M, "tracker_density": liggghts.TRACKER_DENSITY,
+        "bodies_wall": liggghts.BODIES_WALL})
+    (workdir / "body.lig").write_text(deck)
     started = time.perf_counter()
-    liggghts.run_deck("plate on the small bed", workdir, "plate.lig")
+    liggghts.run_deck(f"{body.kind} on the small bed", workdir, "body.lig")
     wall = time.perf_counter() - started
-    return loaded_state(z0, np.loadtxt(workdir / "plate.txt", ndmin=2)[:, 1], wall)
+    return loaded_state(z0, np.loadtxt(workdir / "body.txt", ndmin=2)[:, 1], wall)
 
 
 LOADED = {"lammps": loaded_lammps, "kernel": loaded_kernel,
@@ -760,7 +759,7 @@ LOADED = {"lammps": loaded_lammps, "kernel": loaded_kernel,
           "lammps-incremental": functools.partial(loaded_lammps, tangential="mindlin/force"),
           "liggghts": loaded_liggghts}
 LOADED_ENGINES = ("lammps", "kernel", "kernel-lammps-rules")
-# with LIGGGHTS (the plate): also LAMMPS with LIGGGHTS's incremental tangential spring (the measured cause)
+# with LIGGGHTS: also LAMMPS with LIGGGHTS's incremental tangential spring (the measured cause)
 LOADED_ENGINES_LIGGGHTS = LOADED_ENGINES + ("lammps-incremental", "liggghts")
 
 

@@ -14,7 +14,11 @@ from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, cha
 SURCHARGE_ROLES = {"surcharge_z": 1, "surcharge_vz": 2}
 CONE_ROLES = {"cone_z": 1, "cone_vz": 2, "cone_force": 3, "load_work": 10}
 ENERGY_TOLERANCE_J = 0.5  # energy growth beyond the load's work that marks a blow unstable
-PENETRATION = ("penetration_mm", "(v_zrelease-f_cone[1])*1000.0")   # below the release point
+
+
+def penetration(scene: Scene) -> tuple[str, str]:
+    """The tip's depth below its release point (mm)."""
+    return ("penetration_mm", f"(v_zrelease-{scene.body_ref('cone', 1)})*1000.0")
 
 
 def surcharge(scene: Scene, z: str) -> dict:
@@ -50,13 +54,13 @@ def cone_phases(scene: Scene, parent: dict) -> list[dict]:
     c = scene.cfg.cone
     p = scene.phase(1, "cone", "cone-rod released at the base of the surcharge, sinks and settles "
                     "(report 4.3.3)", c.min_time_s, c.max_time_s, [FINAL_RESTART])
-    p["body_on"] = cone(scene, "$(f_surcharge[1])")
-    p["defines"] = [("zrelease", "$(f_cone[1]:%.12g)"), PENETRATION]
+    p["body_on"] = cone(scene, f"$({scene.body_ref('surcharge', 1)})")
+    p["defines"] = [("zrelease", f"$({scene.body_ref('cone', 1)}:%.12g)"), penetration(scene)]
     return [p]
 
 
 def release_vars(scene: Scene, man: dict) -> list:
-    return [("zrelease", repr(man["results"]["tip_release_z_m"])), PENETRATION]
+    return [("zrelease", repr(man["results"]["tip_release_z_m"])), penetration(scene)]
 
 
 # ---- blows ------------------------------------------------------------------------------------

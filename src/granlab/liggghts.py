@@ -109,55 +109,107 @@ def tangential_damping_ratio() -> float:
     return 2.0 * math.sqrt(5.0 / 6.0) / math.sqrt(5.0)
 
 
-TRACKER_DIAMETER_M = 1e-3    # the bodies' tracker atom (macros.lig.j2): touches nothing
+TRACKER_DIAMETER_M = 1e-3    # the bodies' tracker atoms (macros.lig.j2): touch nothing
 TRACKER_DENSITY = 1000.0
+TRACKER_SLOTS = {"cone": 2}  # the DCP cone-rod's tracker beside the surcharge's; every other body: 1
+WORK_SCALE = 1e-6            # the load's work rides on the tracker's x velocity: vx = WORK_SCALE W
 DISC_SEGMENTS = 96
+CONE_SEGMENTS, TIP_RINGS = 48, 4
+
+
+def stl(name: str, tris: list) -> str:
+    """Triangles as an ASCII STL solid."""
+    facets = ["  facet normal 0 0 0\n    outer loop\n" + "".join(f"      vertex {x!r} {y!r} {z!r}\n" for x, y, z in t)
+              + "    endloop\n  endfacet\n" for t in tris]
+    return f"solid {name}\n" + "".join(facets) + f"endsolid {name}\n"
+
+
+def equal_area_ring(radius: float, z: float, segments: int) -> list[tuple[float, float, float]]:
+    """A regular polygon at height z whose area is the circle's (vertex radius
+    R sqrt(2 pi / (n sin(2 pi / n))))."""
+    rv = radius * math.sqrt(2.0 * math.pi / (segments * math.sin(2.0 * math.pi / segments)))
+    return [(rv * math.cos(2.0 * math.pi * k / segments), rv * math.sin(2.0 * math.pi * k / segments), z)
+            for k in range(segments)]
+
+
+def band(lower: list, upper: list) -> list:
+    """The side triangles between two rings of as many points, facing out."""
+    n = len(lower)
+    return [t for k in range(n) for t in ((lower[k], lower[(k + 1) % n], upper[(k + 1) % n]),
+                                          (lower[k], upper[(k + 1) % n], upper[k]))]
+
+
+def cap(ring: list, centre: tuple, down: bool) -> list:
+    n = len(ring)
+    return [(centre, ring[(k + 1) % n], ring[k]) if down else (centre, ring[k], ring[(k + 1) % n]) for k in range(n)]
 
 
 def disc_stl(radius: float, thickness: float, segments: int = DISC_SEGMENTS) -> str:
-    """A closed disc (bottom face at z = 0, top at thickness) as an ASCII STL of triangles: a
-    regular polygon whose area is the disc's (vertex radius R sqrt(2 pi / (n sin(2 pi / n))))."""
-    rv = radius * math.sqrt(2.0 * math.pi / (segments * math.sin(2.0 * math.pi / segments)))
-    ring = [(rv * math.cos(2.0 * math.pi * k / segments), rv * math.sin(2.0 * math.pi * k / segments))
-            for k in range(segments)]
-    tris = []
-    for k, (a, b) in enumerate(zip(ring, ring[1:] + ring[:1])):
-        tris += [((0.0, 0.0, 0.0), (*b, 0.0), (*a, 0.0)), ((0.0, 0.0, thickness), (*a, thickness), (*b, thickness)),
-                 ((*a, 0.0), (*b, 0.0), (*b, thickness)), ((*a, 0.0), (*b, thickness), (*a, thickness))]
-    facets = ["  facet normal 0 0 0\n    outer loop\n" + "".join(f"      vertex {x!r} {y!r} {z!r}\n" for x, y, z in t)
-              + "    endloop\n  endfacet\n" for t in tris]
-    return "solid disc\n" + "".join(facets) + "endsolid disc\n"
+    """A closed disc (bottom face at z = 0, top at thickness), its faces of the disc's area."""
+    low, high = equal_area_ring(radius, 0.0, segments), equal_area_ring(radius, thickness, segments)
+    return stl("disc", cap(low, (0.0, 0.0, 0.0), True) + cap(high, (0.0, 0.0, thickness), False) + band(low, high))
+
+
+def cone_rod_stl(rod_radius: float, apex_deg: float, tip_radius: float, length: float,
+                 segments: int = CONE_SEGMENTS, rings: int = TIP_RINGS) -> str:
+    """The DCP cone-rod (report 4.3.3, fix granlab/body's profile) closed, the tip's lowest point
+    at z = 0: the tip sphere up to where the cone touches it, the cone to the rod's radius, the
+    rod up to `length` above the tip, a flat top."""
+    th = math.radians(0.5 * apex_deg)
+    zc = tip_radius                                       # the tip sphere's centre
+    za = zc - tip_radius / math.sin(th)                   # the cone's apex
+    zb = za + rod_radius / math.tan(th)                   # where the cone meets the rod
+    # tip sphere rings from the pole to the tangent circle (polar angle 90 deg - theta)
+    polar = [(0.5 * math.pi - th) * (k + 1) / rings for k in range(rings)]
+    tip = [equal_area_ring(tip_radius * math.sin(a), zc - tip_radius * math.cos(a), segments) for a in polar]
+    rod_low, rod_top = equal_area_ring(rod_radius, zb, segments), equal_area_ring(rod_radius, length, segments)
+    tris = cap(tip[0], (0.0, 0.0, 0.0), True)
+    for lower, upper in zip(tip, tip[1:] + [rod_low, rod_top]):
+        tris += band(lower, upper)
+    return stl("cone_rod", tris + cap(rod_top, (0.0, 0.0, length), False))
 
 
 @dataclass(frozen=True)
 class MeshBody:
-    """A granlab body on LIGGGHTS (the body macro of macros.lig.j2): a disc of this mass, its
-    mesh in the file stl (write_stl) under the fix ID fix, moved by the tracker atom tracker_id
-    of the steel type; loaded: the load v_load pushes it down; replaces: the mesh fix ID of the
-    same body's previous placement, removed first."""
+    """A granlab body on LIGGGHTS (the body macro of macros.lig.j2): a disc (dims radius,
+    thickness) or the cone-rod (rod radius, apex angle in degrees, tip radius, rod length) of
+    this mass with its axis at `axis`, its mesh in the file stl under the fix ID fix, moved by
+    the tracker atom tracker_id; loaded: the load v_load pushes it down (and
+    its work is kept); replaces: the fix ID of the same body's previous placement, removed first."""
 
     ident: str
-    radius_m: float
-    thickness_m: float
+    kind: str
+    dims: tuple[float, ...]
     mass_kg: float
     tracker_id: int
-    steel: int
+    material_type: int           # the atom type whose material it has (steel, or the particles')
     gravity: float
     fix: str
     loaded: bool = False
     replaces: str | None = None
+    axis: tuple[float, float] = (0.0, 0.0)
+    # LIGGGHTS takes one wall/gran fix for all meshes (BODIES_WALL): the bodies it holds once this
+    # one is placed (empty: another body's macro defines it), whether it exists before (removed
+    # first), and the bodies whose drive is new there (the others' drives are set again after it)
+    walls: tuple["MeshBody", ...] = ()
+    unwall: bool = False
+    fresh: tuple[str, ...] = ()
 
     @property
     def stl(self) -> str:
         return f"{self.ident}.stl"
 
+    def stl_text(self) -> str:
+        return disc_stl(*self.dims) if self.kind == "disc" else cone_rod_stl(*self.dims)
+
     def write_stl(self, workdir: Path) -> None:
-        (workdir / self.stl).write_text(disc_stl(self.radius_m, self.thickness_m))
+        (workdir / self.stl).write_text(self.stl_text())
 
     # the numbers the macro writes, computed here (templates free of logic)
     @property
     def tracker_above_base(self) -> float:
-        return 0.5 * self.thickness_m
+        """Where the tracker sits above the body's z (inside it: mid-thickness, mid-rod)."""
+        return 0.5 * (self.dims[1] if self.kind == "disc" else self.dims[3])
 
     @property
     def weight_n(self) -> float:
@@ -168,9 +220,28 @@ class MeshBody:
         """The tracker's mass over the body's: its force is the body's, scaled by it."""
         return tracker_mass() / self.mass_kg
 
+    @property
+    def work_scale(self) -> float:
+        return WORK_SCALE
+
+    @property
+    def work_force(self) -> float:
+        """fx = tracker mass * WORK_SCALE * power: the tracker's vx integrates the load's work."""
+        return tracker_mass() * WORK_SCALE
+
 
 def tracker_mass() -> float:
     return TRACKER_DENSITY * math.pi / 6.0 * TRACKER_DIAMETER_M**3
+
+
+def tracker_id(cfg, ident: str) -> int:
+    """The body's tracker atom: after the particles' IDs, one per body present at a time."""
+    return cfg.mixture.count + TRACKER_SLOTS.get(ident, 1)
+
+
+def trackers(cfg) -> list[int]:
+    """The chain's tracker atoms (the DCP has the surcharge and the cone-rod at once)."""
+    return [cfg.mixture.count + k for k in range(1, (2 if cfg.test == "dcp" else 1) + 1)]
 
 
 IMMEDIATE_FORMAT = re.compile(r"\$\(([^()]*(?:\([^()]*\)[^()]*)*):%[-+ #0-9.]*[a-zA-Z]\)")
@@ -199,32 +270,43 @@ def stage_data(data: str, classes: int) -> str:
 
 def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
     """The LIGGGHTS side of a stage deck (base.lig.j2, macros.lig.j2): atom types 1..types are
-    the particles, types + 1 the steel of walls and bodies; the bodies' tracker atom follows the
-    particles' IDs, created by the drop stage and parked at park_z on the axis."""
+    the particles, types + 1 the steel of walls and bodies; the bodies' tracker atoms follow the
+    particles' IDs, created by the drop stage and parked at park_z outside the cylinder."""
     return {"base_template": "base.lig.j2", "body_macros": "macros.lig.j2", "particles": "particles",
             "contacts": "c_contacts", "radius": "c_radius", "dump_time": "", "restart_keeps_store_state": False,
             # a full setup before each settling check: after a body's mesh is placed again, LIGGGHTS
             # 3.8 loses the new mesh's elements in a 'run pre no' (measured on the demo lid)
             "check_pre": "",
             "steel": types + 1,
-            "particle_types": list(range(1, types + 1)), "tracker_id": cfg.mixture.count + 1,
+            "particle_types": list(range(1, types + 1)), "trackers": trackers(cfg),
             "tracker_diameter": TRACKER_DIAMETER_M, "tracker_density": TRACKER_DENSITY,
-            "create_tracker": create_tracker, "tracker_park_z": park_z,
+            "create_tracker": create_tracker, "tracker_park_z": park_z, "bodies_wall": BODIES_WALL,
+            "tracker_park_x": cfg.container.radius_m + cfg.mixture.max_radius_m,
             **material_tables(cfg, types, cfg.contact.damping_alpha)}
+
+
+BODIES_WALL = "bodies_wall"
 
 
 def place_meshes(phases: list[dict], persistent: list[dict]) -> dict[str, str]:
     """Each placement of a body learns the mesh it replaces (the same body placed again: the
-    lid's next impact); returns the meshes' STL files by name."""
-    current = {b["id"]: b["mesh"].fix for b in persistent}
-    files = {}
-    for b in persistent + [p["body_on"] for p in phases if p["body_on"]]:
-        files[b["mesh"].stl] = disc_stl(b["mesh"].radius_m, b["mesh"].thickness_m)
+    lid's next impact) and the bodies the one wall fix holds after it; a phase that removes a
+    body learns those left (walls_after_off). Returns the meshes' STL files by name."""
+    current: dict[str, MeshBody] = {b["id"]: b["mesh"] for b in persistent}
+    if persistent:
+        last = persistent[-1]
+        last["mesh"] = dataclasses.replace(last["mesh"], walls=tuple(current.values()),
+                                           fresh=tuple(m.fix for m in current.values()))
+    files = {b["mesh"].stl: b["mesh"].stl_text() for b in persistent + [p["body_on"] for p in phases if p["body_on"]]}
     for p in phases:
         b = p["body_on"]
         if b:
-            b["mesh"] = dataclasses.replace(b["mesh"], replaces=current.get(b["id"]))
-            current[b["id"]] = b["mesh"].fix
+            had, old = bool(current), current.get(b["id"])
+            current[b["id"]] = b["mesh"]
+            b["mesh"] = dataclasses.replace(b["mesh"], replaces=old.fix if old else None, unwall=had,
+                                            walls=tuple(current.values()), fresh=(b["mesh"].fix,))
+            current[b["id"]] = b["mesh"]
         if p["body_off"]:
             current.pop(p["body_off"]["id"], None)
+            p["walls_after_off"] = tuple(current.values())
     return files

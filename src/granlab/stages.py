@@ -174,7 +174,7 @@ class Scene:
         return {"index": index, "tag": tag, "what": what, "fixed": self.cfg.settle.fixed_durations,
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
                 "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
-                "body_on": None, "body_off": None, "load": None, "hammer": None, "fine": None,
+                "body_on": None, "body_off": None, "walls_after_off": (), "load": None, "hammer": None, "fine": None,
                 "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None, **extra}
 
     def material(self, which: str) -> Material:
@@ -213,18 +213,23 @@ class Scene:
             variables.append(("zref", self.body_ref(ident, 1)))
         out = {"id": ident, "args": args, "z": z, "vz": vz, "vars": variables}
         if self.engine == "liggghts":
-            out["mesh"] = self.mesh(ident, shape, mass, load, placement)
+            out["mesh"] = self.mesh(ident, shape, mass, load, placement, material)
         return out
 
-    def mesh(self, ident: str, shape: str, mass: float, load: bool, placement: str):
-        """The body as LIGGGHTS's mesh disc and tracker atom (liggghts.MeshBody)."""
-        from .liggghts import MeshBody
-        kind, radius, thickness = shape.split()[:3]
-        if kind != "disc":
-            raise ConfigError(f"a {kind} body has no LIGGGHTS counterpart (numerics.engine = 'liggghts')")
-        return MeshBody(ident, float(radius), float(thickness), mass, self.cfg.mixture.count + 1,
-                        self.particle_types + 1, GRAVITY, f"{ident}_{placement}" if placement else ident,
-                        loaded=load)
+    def mesh(self, ident: str, shape: str, mass: float, load: bool, placement: str, material: str):
+        """The body as a LIGGGHTS mesh and tracker atom (liggghts.MeshBody): the shape's own
+        numbers ('disc R H', 'cone Rrod apex Rtip axis X Y'); the cone's rod reaches half the
+        suspended column above its tip (above the surcharge for the whole test, inside the box)."""
+        from .liggghts import MeshBody, tracker_id
+        words = shape.split()
+        axis = tuple(map(float, words[words.index("axis") + 1:][:2])) if "axis" in words else (0.0, 0.0)
+        dims = tuple(map(float, words[1:3 if words[0] == "disc" else 4]))
+        if words[0] == "cone":
+            dims += (0.5 * suspended_column(self.cfg),)
+        # its atom type carries its material: the steel's, or the particles' (the DCP surcharge)
+        steel = self.particle_types + 1
+        return MeshBody(ident, words[0], dims, mass, tracker_id(self.cfg, ident), 1 if material == "particle" else steel,
+                        GRAVITY, f"{ident}_{placement}" if placement else ident, loaded=load, axis=axis)
 
     @property
     def particle_types(self) -> int:
