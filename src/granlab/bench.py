@@ -18,7 +18,7 @@ import pandas as pd
 
 from . import engine, outputs
 from .chains import CHAINS, STAGES
-from .config import as_dict, load_config, merge, with_overrides
+from .config import load_config, merge, with_overrides
 from .decks import preamble
 from .progress import say
 from .rundir import atomic_write_text, read_json
@@ -59,10 +59,8 @@ def bench_members(test: str, preset: str, files: tuple[Path, ...], dt_factors, c
     out = []
     for count in counts:
         cfg0, _ = with_overrides(test, merge(base, nested({"mixture.count": count})))
-        dt0 = {"numerics.timestep_s": chain_timestep(cfg0).dt_s}
-        if test == "dcp":
-            from .dcp import load_timestep
-            dt0["blows.timestep_s"] = load_timestep(cfg0).dt_s
+        # the chain's time step and the load stage's (the same key on the LWD)
+        dt0 = {"numerics.timestep_s": chain_timestep(cfg0).dt_s} | dict([load_timestep_key(test, cfg0)])
         for f in dt_factors:
             dotted = {"mixture.count": count, **{k: f * v for k, v in dt0.items()}}
             cfg, _ = with_overrides(test, merge(base, nested(dotted)))
@@ -138,7 +136,7 @@ def same_bed(test: str, out: Path, preset: str = "demo", files: tuple[Path, ...]
     one seated bed at each dt (LAMMPS). Whole chains at other time steps pack differently (the
     packing is chaotic), so their Delta/DPI differences mix that in; here the state is one."""
     from . import crosscheck as cc
-    cfg, _ = load_config(test, preset, files)
+    cfg, base = load_config(test, preset, files)
     body = cc.LoadedBody.plate(cfg) if test == "lwd" else cc.LoadedBody.cone(cfg)
     data, z0, vz0 = cc.seated_start(cfg, out / "same-bed", settle_s, seat_s, body)
     key, dt0 = load_timestep_key(test, cfg)
@@ -146,7 +144,7 @@ def same_bed(test: str, out: Path, preset: str = "demo", files: tuple[Path, ...]
     runs = [(f, 0) for f in dt_factors] + [(1.0, k) for k in range(1, PERTURBED + 1)]
     rows = []
     for f, k in runs:
-        cfg_f, _ = with_overrides(test, merge(as_dict(cfg), nested({key: f * dt0})))
+        cfg_f, _ = with_overrides(test, merge(base, nested({key: f * dt0})))
         scene = cc.load_scene(cfg_f, body)
         sub = out / "same-bed" / (f"dt{f:g}" + (f"-perturbed{k}" if k else ""))
         sub.mkdir(parents=True, exist_ok=True)

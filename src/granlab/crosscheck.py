@@ -12,7 +12,6 @@ import csv
 import dataclasses
 import functools
 import math
-import re
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path

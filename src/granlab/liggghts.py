@@ -109,10 +109,8 @@ def tangential_damping_ratio() -> float:
     return 2.0 * math.sqrt(5.0 / 6.0) / math.sqrt(5.0)
 
 
-TRACKER_DIAMETER_M = 1e-3    # the bodies' tracker atoms (macros.lig.j2): touch nothing
+TRACKER_DIAMETER_M = 1e-3    # the bodies' tracker atom (macros.lig.j2): touches nothing
 TRACKER_DENSITY = 1000.0
-TRACKER_SLOTS = {"cone": 2}  # the DCP cone-rod's tracker beside the surcharge's; every other body: 1
-WORK_SCALE = 1e-6            # the load's work rides on the tracker's x velocity: vx = WORK_SCALE W
 DISC_SEGMENTS = 96
 CONE_SEGMENTS, TIP_RINGS = 48, 4
 
@@ -174,8 +172,8 @@ class MeshBody:
     """A granlab body on LIGGGHTS (the body macro of macros.lig.j2): a disc (dims radius,
     thickness) or the cone-rod (rod radius, apex angle in degrees, tip radius, rod length) of
     this mass with its axis at `axis`, its mesh in the file stl under the fix ID fix, moved by
-    the tracker atom tracker_id; loaded: the load v_load pushes it down (and
-    its work is kept); replaces: the fix ID of the same body's previous placement, removed first."""
+    the tracker atom tracker_id; loaded: the load v_load pushes it down; replaces: the fix ID
+    of the same body's previous placement, removed first."""
 
     ident: str
     kind: str
@@ -220,28 +218,14 @@ class MeshBody:
         """The tracker's mass over the body's: its force is the body's, scaled by it."""
         return tracker_mass() / self.mass_kg
 
-    @property
-    def work_scale(self) -> float:
-        return WORK_SCALE
-
-    @property
-    def work_force(self) -> float:
-        """fx = tracker mass * WORK_SCALE * power: the tracker's vx integrates the load's work."""
-        return tracker_mass() * WORK_SCALE
-
 
 def tracker_mass() -> float:
     return TRACKER_DENSITY * math.pi / 6.0 * TRACKER_DIAMETER_M**3
 
 
-def tracker_id(cfg, ident: str) -> int:
-    """The body's tracker atom: after the particles' IDs, one per body present at a time."""
-    return cfg.mixture.count + TRACKER_SLOTS.get(ident, 1)
-
-
-def trackers(cfg) -> list[int]:
-    """The chain's tracker atoms (the DCP has the surcharge and the cone-rod at once)."""
-    return [cfg.mixture.count + k for k in range(1, (2 if cfg.test == "dcp" else 1) + 1)]
+def tracker_id(cfg) -> int:
+    """The bodies' tracker atom, after the particles' IDs (the LWD chain has one body at a time)."""
+    return cfg.mixture.count + 1
 
 
 IMMEDIATE_FORMAT = re.compile(r"\$\(([^()]*(?:\([^()]*\)[^()]*)*):%[-+ #0-9.]*[a-zA-Z]\)")
@@ -270,7 +254,7 @@ def stage_data(data: str, classes: int) -> str:
 
 def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
     """The LIGGGHTS side of a stage deck (base.lig.j2, macros.lig.j2): atom types 1..types are
-    the particles, types + 1 the steel of walls and bodies; the bodies' tracker atoms follow the
+    the particles, types + 1 the steel of walls and bodies; the bodies' tracker atom follows the
     particles' IDs, created by the drop stage and parked at park_z outside the cylinder."""
     return {"base_template": "base.lig.j2", "body_macros": "macros.lig.j2", "particles": "particles",
             "contacts": "c_contacts", "radius": "c_radius", "dump_time": "", "restart_keeps_store_state": False,
@@ -278,7 +262,7 @@ def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
             # 3.8 loses the new mesh's elements in a 'run pre no' (measured on the demo lid)
             "check_pre": "",
             "steel": types + 1,
-            "particle_types": list(range(1, types + 1)), "trackers": trackers(cfg),
+            "particle_types": list(range(1, types + 1)), "tracker_id": tracker_id(cfg),
             "tracker_diameter": TRACKER_DIAMETER_M, "tracker_density": TRACKER_DENSITY,
             "create_tracker": create_tracker, "tracker_park_z": park_z, "bodies_wall": BODIES_WALL,
             "tracker_park_x": cfg.container.radius_m + cfg.mixture.max_radius_m,

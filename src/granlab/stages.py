@@ -114,7 +114,7 @@ class Scene:
             # a bed of one size class has one atom type: granlab/hill then uses a size-based list
             # and needs the moisture reach in the skin; with several, per-type cut-offs hold it
             "skin": (n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m)
-                    + (reach if (self.atom_types or len(cfg.mixture.radii_m)) == 1 else 0.0),
+                    + (reach if self.particle_types == 1 else 0.0),
             "pair_style": pair_style,
             "pair_args": pair_args,
             "moisture_note": self.moisture.note if self.moisture else "none (dry)",
@@ -228,7 +228,7 @@ class Scene:
             dims += (0.5 * suspended_column(self.cfg),)
         # its atom type carries its material: the steel's, or the particles' (the DCP surcharge)
         steel = self.particle_types + 1
-        return MeshBody(ident, words[0], dims, mass, tracker_id(self.cfg, ident), 1 if material == "particle" else steel,
+        return MeshBody(ident, words[0], dims, mass, tracker_id(self.cfg), 1 if material == "particle" else steel,
                         GRAVITY, f"{ident}_{placement}" if placement else ident, loaded=load, axis=axis)
 
     @property
