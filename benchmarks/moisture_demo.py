@@ -2,10 +2,15 @@
 seed-to-seed scatter (the dry law comparison is benchmarks/hill_vs_granular.py).
 
 Each seed gets one dry drop, shared by its members (copied into each member's run directory,
-so the chain skips it). Members run in parallel worker processes (--jobs). Prints one table:
-member, seed, surface height after plate placement, solid fraction, Delta, E_LWD, wall time.
+so the chain skips it); with moisture.added=after_compaction the dry compaction is shared too.
+Members run in parallel worker processes (--jobs). --set applies to every moist member;
+--all-seeds runs every member on the three seeds. Prints one table: member, seed, surface
+height after plate placement, solid fraction, Delta, E_LWD, wall time; then each member's
+mean and spread over its seeds.
 
     python benchmarks/moisture_demo.py --run /tmp/moisture-demo --jobs 2
+    python benchmarks/moisture_demo.py --run /tmp/wetted --all-seeds --set moisture.added=after_compaction \
+        --set moisture.bridges=contact
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -34,18 +40,21 @@ def granlab(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "granlab", *args], check=True, capture_output=True, text=True)
 
 
-def drop(root: Path, seed: int) -> Path:
+def dry_stages(root: Path, seed: int, stages: tuple[str, ...]) -> Path:
+    """The dry stages the members of a seed start from, run once."""
     base = root / f"drop-{seed}-auto"
-    if not (base / "lwd-drop" / "stage.json").exists():
-        granlab("stage", "lwd-drop", "--run", str(base), "--preset", "demo", "--set", f"numerics.seed={seed}")
-    return base / "lwd-drop"
+    for stage in stages:
+        if not (base / stage / "stage.json").exists():
+            granlab("stage", stage, "--run", str(base), "--preset", "demo", "--set", f"numerics.seed={seed}")
+    return base
 
 
-def member(root: Path, name: str, sets: tuple[str, ...], seed: int) -> dict:
+def member(root: Path, name: str, sets: tuple[str, ...], seed: int, shared: tuple[str, ...]) -> dict:
     run = root / f"{name.replace(' ', '_')}-{seed}"
-    if not (run / "lwd-drop").exists():
-        run.mkdir(parents=True, exist_ok=True)
-        shutil.copytree(drop(root, seed), run / "lwd-drop")
+    run.mkdir(parents=True, exist_ok=True)
+    for stage in shared:
+        if not (run / stage).exists():
+            shutil.copytree(dry_stages(root, seed, shared) / stage, run / stage)
     started = time.time()
     args = ["run", "lwd", "--run", str(run), "--preset", "demo", "--set", f"numerics.seed={seed}"]
     for s in sets:
@@ -61,11 +70,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", type=Path, required=True, help="directory for the members' runs")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="for every moist member")
+    ap.add_argument("--all-seeds", action="store_true", help="every member on the three seeds")
     a = ap.parse_args()
     a.run.mkdir(parents=True, exist_ok=True)
-    for seed in SEEDS:  # the drops first (shared), then the members
-        drop(a.run, seed)
-    work = [(name, sets, seed) for name, (sets, seeds) in MEMBERS.items() for seed in seeds]
+    shared = ("lwd-drop", "lwd-compact") if "moisture.added=after_compaction" in a.set else ("lwd-drop",)
+    for seed in SEEDS:  # the shared dry stages first, then the members
+        dry_stages(a.run, seed, shared)
+    work = [(name, sets + (tuple(a.set) if sets else ()), seed, shared)
+            for name, (sets, seeds) in MEMBERS.items() for seed in (SEEDS if a.all_seeds else seeds)]
     with ThreadPoolExecutor(a.jobs) as pool:
         rows = list(pool.map(lambda w: member(a.run, *w), work))
     print(f"{'member':22s} {'seed':>9s} {'surface m':>10s} {'solid fr':>9s} {'Delta um':>9s} {'E_LWD MPa':>10s} "
@@ -73,6 +86,10 @@ def main() -> None:
     for r in rows:
         print(f"{r['member']:22s} {r['seed']:9d} {r['surface_m']:10.5f} {r['solid_fraction']:9.4f} "
               f"{r['delta_um']:9.2f} {r['e_lwd_mpa']:10.1f} {r['wall_s']:7.0f}")
+    for name in MEMBERS:
+        deltas = [r["delta_um"] for r in rows if r["member"] == name]
+        print(f"{name:22s} Delta over {len(deltas)} seed(s): mean {statistics.mean(deltas):.1f} um, "
+              f"range {min(deltas):.1f}-{max(deltas):.1f} um")
     (a.run / "moisture_demo.json").write_text(json.dumps(rows, indent=1))
 
 

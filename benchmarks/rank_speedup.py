@@ -1,7 +1,10 @@
 """2-rank speed-up on a paper bed (issue 7): bare LAMMPS (pair granular, fixed walls, gravity,
 granlab's x-y decomposition from its preamble) continues a restart of the bed for N steps on 1
-and on 2 MPI ranks, repeated; prints particle-steps per second and the speed-up. The bed is a
-run's restart (a stage's final.restart or a drop checkpoint) with that run's configuration.
+and on 2 MPI ranks, repeated; prints particle-steps per second and the speed-up. Then the machine's own ceiling:
+two independent 1-rank copies of the same deck run side by side (no MPI between them); their
+combined rate over one copy's alone bounds what any 2-rank run can reach on this machine (shared
+memory bandwidth and caches, the hypervisor's two vCPUs). The bed is a run's restart (a stage's
+final.restart or a drop checkpoint) with that run's configuration.
 
     python benchmarks/rank_speedup.py --run runs/dcp-paper --restart runs/dcp-paper/dcp-drop/final.restart
 """
@@ -13,6 +16,7 @@ import re
 import shutil
 import statistics
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from granlab import engine
@@ -36,19 +40,42 @@ def main() -> None:
     args.work.mkdir(parents=True, exist_ok=True)
     shutil.copy(args.restart, args.work / "bed.restart")
     (args.work / "deck.lmp").write_text(bare_deck(scene, "read_restart bed.restart", args.steps))
-    rates = {}
+    rates, loops = {}, {}
     for np_ in (1, 2):
-        walls, loops = [], []
+        walls, loops[np_] = [], []
         for _ in range(args.repeats):
             start = time.perf_counter()
-            engine.run_deck(f"bare np{np_}", args.work, "deck.lmp", engine.Launch(np=np_, in_process=False))
+            loops[np_].append(loop_time(args.work, np_))
             walls.append(time.perf_counter() - start)
-            # LAMMPS's own time of the time-stepping loop (without reading the restart)
-            loops.append(float(re.search(r"Loop time of (\S+)", (args.work / "log.lammps").read_text()).group(1)))
-        rates[np_] = cfg.mixture.count * args.steps / statistics.median(loops)
+        rates[np_] = cfg.mixture.count * args.steps / statistics.median(loops[np_])
         print(f"{np_} rank(s): {args.steps} steps of {cfg.mixture.count} particles, wall {', '.join(f'{w:.1f}' for w in walls)} s, "
-              f"loop {', '.join(f'{w:.1f}' for w in loops)} s, {rates[np_]:.3g} particle-steps/s (median loop)", flush=True)
-    print(f"speed-up 2 ranks / 1 rank (loop time): {rates[2] / rates[1]:.2f} (goal 1.7)")
+              f"loop {', '.join(f'{w:.1f}' for w in loops[np_])} s, {rates[np_]:.3g} particle-steps/s (median loop)", flush=True)
+    speedup = rates[2] / rates[1]
+    print(f"speed-up 2 ranks / 1 rank (loop time): {speedup:.2f} (goal 1.7)")
+    one = statistics.median(loops[1])
+    ceilings = [sum(one / t for t in side_by_side(args.work)) for _ in range(args.repeats)]
+    ceiling = statistics.median(ceilings)
+    print(f"machine ceiling, two 1-rank copies side by side, combined rate / one alone: "
+          f"{', '.join(f'{c:.2f}' for c in ceilings)} (median {ceiling:.2f}); the 2-rank run reaches "
+          f"{speedup / ceiling:.0%} of it")
+
+
+def loop_time(work: Path, np_: int) -> float:
+    """LAMMPS's own time of the time-stepping loop (without reading the restart) of work/deck.lmp."""
+    engine.run_deck(f"bare np{np_}", work, "deck.lmp", engine.Launch(np=np_, in_process=False))
+    return float(re.search(r"Loop time of (\S+)", (work / "log.lammps").read_text()).group(1))
+
+
+def side_by_side(work: Path) -> list[float]:
+    """Loop times of two independent 1-rank copies of work's deck started together."""
+    copies = []
+    for name in ("copy-a", "copy-b"):
+        (work / name).mkdir(exist_ok=True)
+        for f in ("deck.lmp", "bed.restart"):
+            shutil.copy(work / f, work / name / f)
+        copies.append(work / name)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return list(pool.map(lambda d: loop_time(d, 1), copies))
 
 
 if __name__ == "__main__":

@@ -109,3 +109,21 @@ def test_a_particle_resting_on_a_lifted_compaction_disc_rises_with_it(tmp_path, 
     lmp.close()
     assert z.max() == pytest.approx(0.0251 + lift, abs=2e-4)    # the rider, still on the face
     assert z.max() - 0.005 >= plate_z + 0.01 - 1e-4
+
+
+def test_a_particle_resting_on_the_removed_lid_leaves_the_bed_with_it(tmp_path, plugin):
+    """Report 4.2.3: the lid is removed before the plate is placed. What rests on its top face
+    goes with it (the riders macro without a lift); left on the bed, a stone on the surface
+    would seat the plate on itself (the 2-rank demo outlier). The others keep their IDs."""
+    from granlab.decks import environment
+    riders = environment().get_template("macros.lmp.j2").module.riders
+    deck = scene(plugin, particle_gravity=True, floor=True, plate_mass=2.0, plate_z=0.0101).replace(
+        "create_atoms 1 region layer", "create_atoms 1 region layer\ncreate_atoms 1 single 0.0 0.0 0.0251 units box")
+    removal = riders({"top": "f_plate[1]+0.01", "lift": None}) + "\nthermo_style custom step atoms\nunfix plate\n"
+    lmp = run_lammps(deck + "run 200\n" + removal + "run 10\n", tmp_path)
+    ids = np.array(lmp.numpy.extract_atom("id"), dtype=int)[: lmp.get_natoms()]
+    z = np.array(lmp.numpy.extract_atom("x"), dtype=float)[: lmp.get_natoms(), 2]
+    lmp.close()
+    layer = 36    # the 6 x 6 layer under the disc (0.0101 m lattice over 0.06 m)
+    assert len(ids) == layer and sorted(ids) == list(range(1, layer + 1))    # the rider (ID 37) is gone
+    assert z.max() < 0.0101

@@ -201,6 +201,26 @@ def test_a_moist_chain_shares_the_dry_drop_and_runs_granlab_hill(tiny_run, tmp_p
     assert wet["delta_um"] > 0 and wet["delta_um"] != dry["delta_um"]
 
 
+def test_a_bed_moistened_after_compaction_shares_the_dry_compaction(tiny_run, tmp_path):
+    # moisture.added = after_compaction: the compaction stays dry (its inputs are the dry run's),
+    # the plate and the load see the moisture
+    rundir, _ = tiny_run
+    wet = tmp_path / "wetted"
+    wet.mkdir()
+    for name in ("lwd-drop", "lwd-compact"):
+        shutil.copytree(rundir / name, wet / name)
+    sets = ["--set", "moisture.model=hybrid", "--set", "moisture.tau_kpa=250", "--set", "moisture.added=after_compaction"]
+    proc = granlab_cli("run", "lwd", "--run", str(wet), "--config", str(TINY), *sets)
+    assert proc.returncode == 0, proc.stderr
+    assert "lwd-compact: complete, skipped" in proc.stdout + proc.stderr
+    assert "granlab/hill moisture suction 250000.0" in (wet / "lwd-plate" / "deck.lmp").read_text()
+    man = json.loads((wet / "lwd-plate" / "stage.json").read_text())
+    assert man["inputs"]["moisture"]["added"] == "after_compaction"
+    dry, moist = (json.loads((d / "summary.json").read_text()) for d in (rundir, wet))
+    assert moist["solid_fraction"]["after_compaction"] == dry["solid_fraction"]["after_compaction"]
+    assert moist["delta_um"] != dry["delta_um"]
+
+
 def test_every_stage_leaves_a_snapshot_and_dumps_when_asked(tiny_run, tmp_path):
     rundir, _ = tiny_run
     for name in ("lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"):

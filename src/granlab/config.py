@@ -105,6 +105,10 @@ class MoistureSection:
     bridges: str = spec("reach", units="-", choices=("reach", "contact"),
                         doc="reach: every pair within the moisture reach attracts (DEMP-3D, the report's "
                             "models); contact: a pair once it has touched, until rupture (PFC3D, report 9.5.1)")
+    added: str = spec("after_drop", units="-", choices=("after_drop", "after_compaction"),
+                      doc="after_drop: the dry bed is moistened, then compacted (report 4.2.2, 4.3.2); "
+                          "after_compaction: compacted dry, moistened before the plate or cone (the "
+                          "moisture's effect on the bed's response apart from its effect on compaction)")
 
     def check(self) -> None:
         need = {"exponential": ("fmax_n", "scr_m"), "liquid_bridge": (), "suction": (), "hybrid": ()}

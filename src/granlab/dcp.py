@@ -181,7 +181,7 @@ CHAIN = ["dcp-drop", "dcp-compact", "dcp-cone", "dcp-load"]
 register(
     Stage("dcp-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("dcp-compact", "dcp-drop", BASE_SECTIONS + ("moisture", "surcharge"), compact_phases_dcp,
-          bodies_at_end=compact_at_end, results=compact_results_dcp),
+          bodies_at_end=compact_at_end, results=compact_results_dcp, compaction=True),
     Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("moisture", "surcharge", "cone"), cone_phases,
           bodies_at_end=cone_at_end, inherits_bodies=True, results=cone_results, stage_vars=release_vars),
     Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("moisture", "surcharge", "cone", "blows"), load_phases,

@@ -82,7 +82,8 @@ def summary(res: dict, cfg: LwdConfig) -> dict:
 CHAIN = ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]
 register(
     Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
-    Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("moisture", "compact"), compact_phases, results=compact_results),
+    Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("moisture", "compact"), compact_phases, results=compact_results,
+          compaction=True),
     Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("moisture", "compact", "plate"), plate_phases,
           bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m),
     Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("moisture", "compact", "plate", "load"), load_phases,

@@ -58,10 +58,17 @@ class Stage:
     pulse: Callable[["Scene", str], dict | None] | None = None       # load of an extended impact
     impact_restart: str = "impact"       # restart after impact N: {impact_restart}_N.restart
     stage_vars: Callable[["Scene", dict], list] = lambda scene, parent: []
+    compaction: bool = False             # the lid's or the surcharge's drops
 
     @property
     def test(self) -> str:
         return self.name.split("-")[0]
+
+    def moist(self, cfg: ChainConfig) -> bool:
+        """Moisture on: every stage after the dry drop (report 4.2.2), or after the compaction."""
+        if self.parent is None or cfg.moisture.model == "none":
+            return False
+        return not (self.compaction and cfg.moisture.added == "after_compaction")
 
 
 STAGES: dict[str, Stage] = {}
@@ -175,7 +182,7 @@ class Scene:
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
                 "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
                 "body_on": None, "body_off": None, "walls_after_off": (), "load": None, "hammer": None, "fine": None,
-                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None, **extra}
+                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None, "carried_off": None, **extra}
 
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
@@ -277,6 +284,7 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
     # the disc needs to fall the lift height and rebound before settling can be judged
     min_time = 2.0 * free_fall_time(c.lift_m) + 2.0 * check
     phases = []
+    rider_top = f"{scene.body_ref(c.name, 1)}+{c.thickness_m!r}"  # the disc's top face
     for i in range(1, c.impacts + 1):
         start = "c_surface" if i == 1 else scene.body_ref(c.name, 1)
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
@@ -285,11 +293,14 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
         if i > 1:
             # particles that came to rest on the disc's top face (splashes) rise with it: lifted
             # through them, the disc would enclose them (the paper DCP bed, impact 5)
-            p["riders"] = {"top": f"{scene.body_ref(c.name, 1)}+{c.thickness_m!r}", "lift": c.lift_m}
+            p["riders"] = {"top": rider_top, "lift": c.lift_m}
         phases.append(p)
     what = f"{c.name} left on the bed, bed settles" if c.stays else f"{c.name} removed, bed settles"
     if not c.stays:
         phases[-1]["body_off"] = phases[-1]["body_on"]
+        # what rests on the lid's top face leaves the bed with the lid (left behind, a stone on
+        # the surface would seat the plate on itself)
+        phases[-1]["carried_off"] = {"top": rider_top, "lift": None}
     phases.append(scene.phase(c.impacts + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
                               [FINAL_RESTART]))
     return phases
@@ -310,8 +321,12 @@ def drop_summary(res: dict, test: str) -> dict:
 def compact_results(cfg: ChainConfig, events: list[dict], history) -> dict:
     """Per impact: solid fraction below the disc and its height (report 4.2.2, 4.3.2)."""
     impacts = events[:-1]  # the last phase is the settling
-    return {"solid_fraction_per_impact": [e["solid_fraction"] for e in impacts],
-            "disc_z_per_impact_m": [e["body_z_m"] for e in impacts]}
+    results = {"solid_fraction_per_impact": [e["solid_fraction"] for e in impacts],
+               "disc_z_per_impact_m": [e["body_z_m"] for e in impacts]}
+    if not cfg.compaction().stays:
+        # removed with the lid after its last impact (phase_end counts the atoms before that)
+        results["particles_carried_off"] = impacts[-1]["atoms"] - events[-1]["atoms"]
+    return results
 
 
 BODY_Z_NOW = "$(v_body_z:%.12g)"  # the body's height when the deck reaches this line
@@ -329,13 +344,13 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 
 
 # keys added after runs existed: left out at their default, so that older dry runs stay valid
-LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach"},
+LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach", "added": "after_drop"},
                   "numerics": {"engine": "lammps"}}
 
 
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
     full = as_dict(cfg)
-    sections = [k for k in stage.sections if k != "moisture" or cfg.moisture.model != "none"]
+    sections = [k for k in stage.sections if k != "moisture" or stage.moist(cfg)]
     return {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())
                 and LATER_DEFAULTS.get(k, {}).get(key, object()) != v}
             for k in sections}
@@ -577,7 +592,7 @@ def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> S
     """The scene of a stage: its own time step (blows), moisture after the dry drop."""
     drop_dir = rundir / f"{stage.test}-drop" if rundir is not None else None
     drop = manifest(drop_dir) if drop_dir is not None and stage.parent else None
-    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.parent is not None,
+    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg),
                  atom_types=(drop or {}).get("results", {}).get("atom_types", 1) if drop else 0,
                  bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None)
 
