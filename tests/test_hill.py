@@ -130,6 +130,30 @@ def test_no_friction_when_moisture_outweighs_the_elastic_force(tmp_path, plugin)
     assert f[1] == 0.0
 
 
+def test_deleting_particles_between_runs_keeps_the_others_contact_history(tmp_path, plugin):
+    # two pairs sheared at different rates; the first is deleted between runs (the lid's riders;
+    # delete_atoms moves the last atoms into the freed places): the second pair's tangential
+    # force goes on as if nothing had happened (the history is per particle between runs)
+    deck = header(plugin) + pair_row(np.array([-2e-5, -2e-5])) + f"""
+set atom 1 vy 0.02
+set atom 3 vy 0.05
+pair_style granlab/hill moisture exponential 0.1 {RM} {SCR}
+pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+run 20
+"""
+    forces = []
+    for sub, between in (("kept", ""), ("deleted", "group first id 1 2\ndelete_atoms group first compress no\n")):
+        (tmp_path / sub).mkdir()
+        lmp = run_lammps(deck + between + "run 1\n", tmp_path / sub)
+        f = np.array(lmp.numpy.extract_atom("f")[: lmp.get_natoms()], dtype=float)
+        ids = np.array(lmp.numpy.extract_atom("id")[: lmp.get_natoms()])
+        forces.append(f[list(ids).index(3)])
+        lmp.close()
+    kept, deleted = forces
+    assert abs(kept[1]) > 1e-3      # a tangential force built up over the first run
+    np.testing.assert_allclose(deleted, kept, rtol=1e-12)
+
+
 def released_pair(tmp_path, plugin, gap: float, steps: int) -> np.ndarray:
     lmp = run_lammps(header(plugin) + pair_row(np.array([gap])) + f"""
 pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR}
@@ -160,11 +184,11 @@ def gap_and_force(lmp) -> tuple[float, float]:
     return x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]
 
 
-def pulled_apart(tmp_path, plugin, start_gap: float, options: str = "", back_steps: int = 0):
+def pulled_apart(tmp_path, plugin, start_gap: float, options: str = "", back_steps: int = 0, skin: float = 8e-3):
     """j moves away from i at 1 m/s for 3 mm; no integrator for i: its force is the attraction.
     Sampled every 0.1 mm: (gaps, forces); then, if asked, j comes back ``back_steps`` um and
     gives (gap, force) there."""
-    lmp = run_lammps(header(plugin) + pair_row(np.array([start_gap])) + f"""
+    lmp = run_lammps(header(plugin, skin) + pair_row(np.array([start_gap])) + f"""
 pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR} {options}
 pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
 fix pull jside move linear 1.0 0 0
@@ -212,10 +236,12 @@ run 2000
     assert "bridges formed on contact" in (tmp_path / "log.lammps").read_text()
 
 
-def test_with_bridges_on_contact_a_touched_pair_pulled_apart_holds_its_bridge_to_rupture(tmp_path, plugin):
+@pytest.mark.parametrize("skin", [8e-3, 2e-4], ids=["listed", "held beyond the list"])
+def test_with_bridges_on_contact_a_touched_pair_pulled_apart_holds_its_bridge_to_rupture(tmp_path, plugin, skin):
     # touching for its first steps (the bridge forms), then pulled apart: the exponential form's
-    # attraction until the gap passes 2 Scr, none beyond, none when j comes back to 1.5 mm
-    gap, force, back = pulled_apart(tmp_path, plugin, -5e-6, "bridges contact", back_steps=1500)
+    # attraction until the gap passes 2 Scr, none beyond, none when j comes back to 1.5 mm. With
+    # a 0.2 mm skin the pair leaves the (dry) list at 0.2 mm and its bridge is held from there.
+    gap, force, back = pulled_apart(tmp_path, plugin, -5e-6, "bridges contact", back_steps=1500, skin=skin)
     inside = (gap > 0.0) & (gap < 2 * SCR - 1e-9)
     np.testing.assert_allclose(force[inside], exponential_form(gap[inside]), rtol=1e-9)
     assert np.all(force[gap >= 2 * SCR] == 0.0)

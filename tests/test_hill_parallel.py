@@ -14,7 +14,10 @@ from granlab.decks import preamble
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
 MOIST = {"exponential": "exponential 0.2 0.004 0.0008", "suction": "suction 80500.0",
-         "suction-on-contact": "suction 80500.0 bridges contact"}
+         "suction-on-contact": "suction 80500.0 bridges contact",
+         "suction-on-contact-held": "suction 80500.0 bridges contact"}
+# the skin; 'held': 2 um, so that bridged pairs leave the dry list within the run and are held
+SKIN = {"suction-on-contact-held": 2e-6}
 STEPS = 100
 
 
@@ -42,7 +45,7 @@ velocity all set v_vx v_vy v_vz
 
 def pair(form: str) -> str:
     return f"""
-neighbor 0.0075 bin
+neighbor {SKIN.get(form, 0.0075)} bin
 neigh_modify delay 0 every 1 check yes
 pair_style granlab/hill moisture {MOIST[form]}
 pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
@@ -85,7 +88,7 @@ def test_one_and_two_ranks_give_the_same_forces(tmp_path, plugin, form):
     assert "granlab/hill: moisture" in (tmp_path / "2" / "log.lammps").read_text()
 
 
-@pytest.mark.parametrize("form", ["suction", "suction-on-contact"])
+@pytest.mark.parametrize("form", ["suction", "suction-on-contact", "suction-on-contact-held"])
 def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path, plugin, form):
     # on contact: the bridges of pairs apart are in the history too
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
@@ -99,3 +102,21 @@ def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path
     # without the restored tangential history the forces would differ far more
     log = (tmp_path / "b" / "log.lammps").read_text()
     assert "granlab/hill: moisture suction" in log and "tau 80500 Pa" in log
+
+
+def test_bridges_held_beyond_the_dry_list_give_the_forces_of_a_list_that_holds_them(tmp_path, plugin):
+    # 'bridges contact' with a 2 um skin: bridged pairs that move apart leave the list and are held
+    # (history fix); with a 7.5 mm skin the same pairs stay listed. Same forces to rounding.
+    deck = {form: setup(plugin, form) + f"run {STEPS}\n" + DUMP.format("forces.dump")
+            for form in ("suction-on-contact", "suction-on-contact-held")}
+    for form, text in deck.items():
+        (tmp_path / form).mkdir()
+        lmp(tmp_path / form, text)
+    listed, held = (dump(tmp_path / form / "forces.dump") for form in deck)
+    scale = np.abs(listed[:, 4:7]).max()
+    np.testing.assert_allclose(held[:, 1:4], listed[:, 1:4], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(held[:, 4:7], listed[:, 4:7], rtol=0, atol=1e-8 * scale)
+    log = (tmp_path / "suction-on-contact-held" / "log.lammps").read_text()
+    assert "bridged pairs beyond it held" in log
+    builds = [int(line.split()[-1]) for line in log.splitlines() if line.startswith("Neighbor list builds")]
+    assert builds[-1] >= 10    # the pairs did leave the list

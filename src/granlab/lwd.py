@@ -23,6 +23,12 @@ def plate_phases(scene: Scene, parent: dict) -> list[dict]:
     return [p]
 
 
+def plate_slab(cfg) -> float:
+    """Where the released plate is above the bed: a particle in flight there is under it (and
+    counts for the surface); one higher up lands on the plate's top face (report 4.2.3)."""
+    return cfg.plate.release_gap_m + cfg.plate.thickness_m
+
+
 def plate_at_end(scene: Scene, parent: dict) -> list[dict]:
     # z is restored from the restart file (same fix ID); the number here is the recorded end state
     return [plate(scene, repr(parent["results"]["plate_z_m"]))]
@@ -85,8 +91,9 @@ register(
     Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("moisture", "compact"), compact_phases, results=compact_results,
           compaction=True),
     Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("moisture", "compact", "plate"), plate_phases,
-          bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m),
+          bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m,
+          surface_band=plate_slab),
     Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("moisture", "compact", "plate", "load"), load_phases,
           bodies_at_end=plate_at_end, inherits_bodies=True, results=load_results,
-          surface_radius=lambda cfg: cfg.plate.radius_m, pulse=pulse),
+          surface_radius=lambda cfg: cfg.plate.radius_m, surface_band=plate_slab, pulse=pulse),
 )

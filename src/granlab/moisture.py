@@ -243,6 +243,7 @@ class PairMoisture:
     reach_m: float        # largest surface gap with attraction (added to the neighbour skin)
     friction: float | None  # Model III: particle friction standing for the fines
     note: str             # how the numbers were obtained (stage log, manifest)
+    held: bool = False    # bridges on contact: the list is the dry one, bridged pairs beyond it held
 
 
 def bed_pair_gaps(radii_m: np.ndarray, position_m: np.ndarray, within_m: float) -> np.ndarray:
@@ -271,7 +272,7 @@ def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
     form = moisture_form(m, radii_m, bed)
     if form is None or m.bridges == "reach":
         return form
-    return dataclasses.replace(form, args=form.args + " bridges contact",
+    return dataclasses.replace(form, args=form.args + " bridges contact", held=True,
                                note=form.note + "; bridges formed on contact, held to rupture")
 
 

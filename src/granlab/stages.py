@@ -54,6 +54,10 @@ class Stage:
     inherits_bodies: bool = False        # the parent's bodies carry on (same fix IDs, restored state)
     results: Callable[[ChainConfig, list, object], dict] = lambda cfg, events, history: {}
     surface_radius: Callable[[ChainConfig], float] = lambda cfg: cfg.container.radius_m
+    # particles in flight this close above the bed still count for its surface: the body placed
+    # there must not start inside one (default: the lifted lid or surcharge and splashes)
+    surface_band: Callable[[ChainConfig], float] = lambda cfg: (4.0 * cfg.mixture.max_radius_m
+                                                                + cfg.compaction().lift_m)
     timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # own dt (DCP blows)
     pulse: Callable[["Scene", str], dict | None] | None = None       # load of an extended impact
     impact_restart: str = "impact"       # restart after impact N: {impact_restart}_N.restart
@@ -72,6 +76,9 @@ class Stage:
 
 
 STAGES: dict[str, Stage] = {}
+# passes of the bed-surface search: each takes in the particles in flight within the band above
+# the surface of the pass before (a splash resting on another in flight)
+SURFACE_PASSES = 3
 
 
 def register(*stages: Stage) -> None:
@@ -114,7 +121,8 @@ class Scene:
         self.history_steps = max(1, round(n.history_interval_s / self.dt))
         self.moisture = pair_moisture(cfg.moisture, self.radii(), self.dropped_bed) if self.moist else None
         pair_style, pair_args = self.contact_law()
-        reach = self.moisture.reach_m if self.moisture else 0.0
+        # the reach widens the list unless bridged pairs beyond the dry list are held
+        reach = self.moisture.reach_m if self.moisture and not self.moisture.held else 0.0
         self.common = {
             "granlab_version": __version__,
             "dt": self.dt,
@@ -133,9 +141,6 @@ class Scene:
             "history_steps": self.history_steps,
             "guard_steps": max(1, round(GUARD_INTERVAL_S / self.dt)),
             "guard_limit": n.max_overlap_fraction,
-            # particles in flight this close above the bed still count for its surface: a body
-            # placed there (a lifted lid, a plate) must not start inside one
-            "surface_band": 4.0 * cfg.mixture.max_radius_m + cfg.compaction().lift_m,
             # splashes: particles holding this fraction of the solid may still be in flight when a
             # phase has settled
             "flight_fraction": FLIGHT_FRACTION,
@@ -411,7 +416,8 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     cfg = scene.cfg
     files: dict[str, str] = {}
     ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
-               surface_radius=stage.surface_radius(cfg),
+               surface_radius=stage.surface_radius(cfg), surface_band=stage.surface_band(cfg),
+               surface_passes=surface_passes(SURFACE_PASSES),
                history_mode="append" if extend_s or resume or checkpoint else "file")
     rmax = cfg.mixture.max_radius_m
     half = cfg.container.radius_m + 2.0 * rmax
@@ -595,6 +601,13 @@ def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> S
     return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg),
                  atom_types=(drop or {}).get("results", {}).get("atom_types", 1) if drop else 0,
                  bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None)
+
+
+def surface_passes(n: int) -> list[tuple[int, str, str]]:
+    """(pass, the surface it starts from, its compute) of the bed-surface search; the last is
+    c_surface."""
+    return [(k, "v_surface_rest" if k == 1 else f"v_surface{k - 1}", "surface" if k == n else f"surface{k}")
+            for k in range(1, n + 1)]
 
 
 def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -> dict:

@@ -17,7 +17,7 @@ using namespace FixConst;
 
 FixGranlabHillHistory::FixGranlabHillHistory(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), list(nullptr), slots(nullptr), xbuild(nullptr), trigger(0.0), aligned(nullptr),
-    touch(nullptr), first(nullptr), naligned(0), maxaligned(0), maxfirst(0), mapped(false), dirty(false)
+    touch(nullptr), first(nullptr), naligned(0), maxaligned(0), maxfirst(0), mapped(false), dirty(false), hold(false)
 {
   restart_peratom = 1;
   force_reneighbor = 1;
@@ -42,7 +42,7 @@ FixGranlabHillHistory::~FixGranlabHillHistory()
 
 int FixGranlabHillHistory::setmask()
 {
-  return PRE_EXCHANGE | POST_INTEGRATE | POST_NEIGHBOR;
+  return PRE_EXCHANGE | POST_INTEGRATE | POST_NEIGHBOR | POST_RUN;
 }
 
 // init() comes before every setup and before write_restart moves atoms between ranks: the
@@ -69,13 +69,13 @@ void FixGranlabHillHistory::add(int i, double tag, const double *xi, double sign
   s[0] = n + 1;
 }
 
-const double *FixGranlabHillHistory::find(int i, double tag) const
+int FixGranlabHillHistory::find(int i, double tag) const
 {
   const double *s = slots[i];
   const int n = static_cast<int>(s[0]);
   for (int k = 0; k < n; k++)
-    if (s[1 + SLOT * k] == tag) return &s[1 + SLOT * k + 1];
-  return nullptr;
+    if (s[1 + SLOT * k] == tag) return k;
+  return -1;
 }
 
 // the touching pairs of the current list into the owned particles' slots
@@ -96,12 +96,24 @@ void FixGranlabHillHistory::pack_slots()
       if (j < nlocal) add(j, static_cast<double>(tag[i]), xi, -1.0);
     }
   }
+  static const double none[3] = {0.0, 0.0, 0.0};    // a pair apart has no tangential overlap
+  for (const Held &b : held)
+    if (b.alive) add(b.i, static_cast<double>(b.partner), none, 1.0);
   dirty = false;
 }
 
 void FixGranlabHillHistory::ensure_packed()
 {
   if (dirty) pack_slots();
+}
+
+// the end of a run: the slots are all there is until the next run's list (FixNeighHistory
+// does the same, for delete_atoms and the like between runs)
+void FixGranlabHillHistory::post_run()
+{
+  ensure_packed();
+  mapped = false;
+  held.clear();
 }
 
 void FixGranlabHillHistory::setup_pre_exchange()
@@ -146,20 +158,32 @@ void FixGranlabHillHistory::post_neighbor()
     memory->create(aligned, 3 * maxaligned, "granlab/hill/history:aligned");
     memory->create(touch, maxaligned, "granlab/hill/history:touch");
   }
+  // which slots found a listed pair (MAXSLOTS = 64: one bit each)
+  if (hold) listed.assign(nlocal, 0);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       double *xi = overlap(i, jj);
-      const double *old = find(i, static_cast<double>(tag[j]));
-      double sign = 1.0;
-      if (!old && j < nlocal) old = find(j, static_cast<double>(tag[i])), sign = -1.0;
+      const int ki = find(i, static_cast<double>(tag[j]));
+      const int kj = j < nlocal && (ki < 0 || hold) ? find(j, static_cast<double>(tag[i])) : -1;
+      const double *old = ki >= 0 ? overlap_in(i, ki) : (kj >= 0 ? overlap_in(j, kj) : nullptr);
+      const double sign = ki >= 0 ? 1.0 : -1.0;
       touched(i, jj) = old != nullptr;
       if (old) xi[0] = sign * old[0], xi[1] = sign * old[1], xi[2] = sign * old[2];
       else xi[0] = xi[1] = xi[2] = 0.0;
+      if (hold && ki >= 0) listed[i] |= uint64_t(1) << ki;
+      if (hold && kj >= 0) listed[j] |= uint64_t(1) << kj;
     }
   }
+  // a bridged pair no longer listed (apart by more than the skin): held by each of its owned atoms
+  held.clear();
+  if (hold)
+    for (int i = 0; i < nlocal; i++)
+      for (int k = 0; k < static_cast<int>(slots[i][0]); k++)
+        if (!(listed[i] >> k & 1))
+          held.push_back({i, static_cast<tagint>(slots[i][1 + SLOT * k]), true});
   mapped = true;
   dirty = false;    // the slots still hold these overlaps
 }
@@ -245,5 +269,6 @@ int FixGranlabHillHistory::maxsize_restart()
 
 double FixGranlabHillHistory::memory_usage()
 {
-  return (double) atom->nmax * (WIDTH + 3) * sizeof(double) + (double) maxaligned * (3 * sizeof(double) + 1);
+  return (double) atom->nmax * (WIDTH + 3) * sizeof(double) + (double) maxaligned * (3 * sizeof(double) + 1) +
+         (double) held.capacity() * sizeof(Held);
 }

@@ -13,12 +13,25 @@
    It also forces a rebuild when a particle has moved half of
    (skin - moisture reach) since the last one: LAMMPS rebuilds at skin/2,
    which keeps only touching pairs in a size-based list, and the moisture
-   term acts up to its reach beyond contact. */
+   term acts up to its reach beyond contact.
+
+   With 'bridges contact' the list is the dry one (touching distance plus
+   skin): a bridged pair that is no longer listed after a rebuild is "held"
+   (owner atom, partner tag) and its moisture force is computed from the
+   partner found by its tag, until the bridge ruptures; it goes back to the
+   slots at the next rebuild (and to restart files). Each particle of a pair
+   holds its own entry, so each rank forces its own atoms.
+
+   At the end of every run the overlaps go to the slots: commands between
+   runs (delete_atoms) may move atoms within the arrays. */
 
 #ifndef GRANLAB_FIX_HILL_HISTORY_H
 #define GRANLAB_FIX_HILL_HISTORY_H
 
 #include "fix.h"
+
+#include <cstdint>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -37,6 +50,7 @@ class FixGranlabHillHistory : public Fix {
   void setup_post_neighbor() override;
   void post_neighbor() override;
   void post_integrate() override;
+  void post_run() override;
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
   void set_arrays(int) override;
@@ -54,6 +68,14 @@ class FixGranlabHillHistory : public Fix {
   double *overlap(int i, int jj) { return &aligned[3 * (first[i] + jj)]; }
   char &touched(int i, int jj) { return touch[first[i] + jj]; }
   void changed() { dirty = true; }
+  // bridged pairs outside the list: owner (local index) and partner tag; alive until ruptured
+  struct Held {
+    int i;
+    tagint partner;
+    bool alive;
+  };
+  std::vector<Held> held;
+  void hold_unlisted(bool on) { hold = on; }
 
  private:
   class NeighList *list;
@@ -67,9 +89,12 @@ class FixGranlabHillHistory : public Fix {
   int maxfirst;
   bool mapped;             // aligned holds the current list's overlaps
   bool dirty;              // aligned has overlaps the slots do not hold yet
+  bool hold;               // keep unlisted bridged pairs ('bridges contact' with a dry list)
+  std::vector<uint64_t> listed;    // per owned atom: its slots that found a listed pair
   void pack_slots();
   void add(int i, double tag, const double *xi, double sign);
-  const double *find(int i, double tag) const;
+  int find(int i, double tag) const;       // slot index of tag in i's slots, -1 if none
+  const double *overlap_in(int i, int k) const { return &slots[i][1 + SLOT * k + 1]; }
   void ensure_packed();
 };
 

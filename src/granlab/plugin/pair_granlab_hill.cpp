@@ -164,7 +164,7 @@ void PairGranlabHill::init_style()
   const double reach = moisture_reach(maxrad, maxrad);
   if (size_list) {
     neighbor->add_request(this, NeighConst::REQ_SIZE);
-    if (reach > 0.0 && neighbor->skin <= reach)
+    if (reach > 0.0 && !bridge_on_contact && neighbor->skin <= reach)
       error->all(FLERR, "pair granlab/hill: neighbor skin {:.6g} m must exceed the moisture reach {:.6g} m "
                  "(granlab adds it to the skin for a bed of one atom type)", neighbor->skin, reach);
   } else {
@@ -176,7 +176,15 @@ void PairGranlabHill::init_style()
     history = dynamic_cast<FixGranlabHillHistory *>(
         modify->add_fix("GRANLAB_HILL_HISTORY all granlab/hill/history"));
   if (!history) error->all(FLERR, "pair granlab/hill: cannot create its history fix");
-  history->set_trigger(size_list && reach > 0.0 ? 0.5 * (neighbor->skin - reach) : 0.0);
+  history->set_trigger(size_list && reach > 0.0 && !bridge_on_contact ? 0.5 * (neighbor->skin - reach) : 0.0);
+  // 'bridges contact': the list is the dry one and bridged pairs beyond it are held; their
+  // partners must be ghosts up to the reach
+  history->hold_unlisted(bridge_on_contact && reach > 0.0);
+  if (bridge_on_contact && reach > 0.0 && atom->map_style == Atom::MAP_NONE)
+    error->all(FLERR, "pair granlab/hill: 'bridges contact' needs 'atom_modify map array' (held bridges "
+               "find their partner by its ID)");
+  if (bridge_on_contact && reach > 0.0)
+    comm->cutghostuser = MAX(comm->cutghostuser, 2.0 * maxrad + reach + neighbor->skin);
 
   if (comm->me == 0) {
     std::string form;
@@ -185,7 +193,8 @@ void PairGranlabHill::init_style()
     if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
     utils::logmesg(lmp, "granlab/hill: moisture {}{}; {}reach {} m beyond contact, neighbour skin {} m; "
                    "{} neighbour list; Coulomb limit on the {} normal force\n", FORMS[moisture], form,
-                   moisture == NONE ? "" : (bridge_on_contact ? "bridges formed on contact, held to rupture; "
+                   moisture == NONE ? "" : (bridge_on_contact ? "bridges formed on contact, held to rupture "
+                                                                "(dry list, bridged pairs beyond it held); "
                                                               : "every pair within the reach attracted; "),
                    reach,
                    neighbor->skin, size_list ? "size-based" : "per-type cut-off",
@@ -205,8 +214,9 @@ double PairGranlabHill::init_one(int i, int j)
   e_eff[j][i] = e_eff[i][j], g_eff[j][i] = g_eff[i][j], alpha[j][i] = alpha[i][j], mu[j][i] = mu[i][j];
   // size-based list: binning and ghost cut-off of the largest touching pair (the reach is in
   // the skin); per-type list: the types' largest touching distance plus their reach
+  // ('bridges contact': the dry distance; the history fix holds bridged pairs beyond it)
   if (size_list) return 2.0 * maxrad;
-  return typerad[i] + typerad[j] + moisture_reach(typerad[i], typerad[j]);
+  return typerad[i] + typerad[j] + (bridge_on_contact ? 0.0 : moisture_reach(typerad[i], typerad[j]));
 }
 
 double PairGranlabHill::moisture_reach(double ri, double rj) const
@@ -407,7 +417,31 @@ void PairGranlabHill::compute(int eflag, int vflag)
       }
     }
   }
+  compute_held(update_history);
   if (update_history) history->changed();
+}
+
+// 'bridges contact': the bridged pairs beyond the dry list, moisture only (central, on the
+// owner atom; its partner holds its own entry), until the gap passes the rupture distance
+void PairGranlabHill::compute_held(bool update_history)
+{
+  double **x = atom->x, **f = atom->f;
+  double *radius = atom->radius;
+  for (auto &b : history->held) {
+    if (!b.alive) continue;
+    const int i = b.i, j = atom->map(b.partner);
+    double fm = 0.0, dx = 0.0, dy = 0.0, dz = 0.0, r = 1.0;
+    if (j >= 0) {
+      dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      r = sqrt(dx * dx + dy * dy + dz * dz);
+      fm = moisture_force(-0.5 * (radius[i] + radius[j] - r), radius[i], radius[j]);
+    }
+    if (fm == 0.0) {    // ruptured (or the partner beyond every ghost: further than the reach)
+      if (update_history) b.alive = false;
+      continue;
+    }
+    f[i][0] -= fm * dx / r, f[i][1] -= fm * dy / r, f[i][2] -= fm * dz / r;
+  }
 }
 
 // the central force of a pair at rest (tests and compute pair/local): Hertz minus moisture

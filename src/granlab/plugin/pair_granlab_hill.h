@@ -57,6 +57,7 @@ class PairGranlabHill : public Pair {
   class FixGranlabHillHistory *history;
   void allocate();
   double bridge_force(double s, double r) const;
+  void compute_held(bool update_history);
 };
 
 }    // namespace LAMMPS_NS
