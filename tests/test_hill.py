@@ -102,13 +102,13 @@ run 0
     np.testing.assert_allclose(lepton, expected, rtol=1e-9, atol=1e-12)
 
 
-def sheared_pair(tmp_path, plugin, fm: float, steps: int = 3000) -> tuple[np.ndarray, float]:
+def sheared_pair(tmp_path, plugin, fm: float, steps: int = 3000, options: str = "") -> tuple[np.ndarray, float]:
     """Two spheres held at a fixed overlap, i sliding tangentially at 5 cm/s (no integrator):
     the tangential overlap builds up until the pair slides."""
     delta = 2e-5
     lmp = run_lammps(header(plugin) + pair_row(np.array([-delta])) + f"""
 set atom 1 vy 0.05
-pair_style granlab/hill moisture exponential {fm} {RM} {SCR}
+pair_style granlab/hill moisture exponential {fm} {RM} {SCR} {options}
 pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
 run {steps}
 """, tmp_path)
@@ -122,6 +122,13 @@ def test_coulomb_limit_is_mu_times_the_net_normal_force(tmp_path, plugin):
     net = elastic - 0.3 * elastic
     assert f[0] == pytest.approx(-net, rel=1e-12)          # normal: Hertz minus moisture
     assert -f[1] == pytest.approx(0.4 * net, rel=1e-9)     # sliding at mu (Fe - Fm), not mu Fe
+
+
+def test_with_friction_on_the_elastic_force_the_pair_slides_at_mu_times_the_contact_force(tmp_path, plugin):
+    # moisture.friction_force = "elastic": the bridge's pull is carried by the solid contact
+    f, elastic = sheared_pair(tmp_path, plugin, fm=0.3 * hertz(-2e-5), options="coulomb elastic")
+    assert f[0] == pytest.approx(-0.7 * elastic, rel=1e-12)   # the normal force is still net
+    assert -f[1] == pytest.approx(0.4 * elastic, rel=1e-9)
 
 
 def test_no_friction_when_moisture_outweighs_the_elastic_force(tmp_path, plugin):

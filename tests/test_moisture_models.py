@@ -102,3 +102,14 @@ def test_bridges_on_contact_is_passed_to_the_pair_style_and_off_by_default():
     contact = moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5, friction_fines=0.3,
                                                      bridges="contact"), radii)
     assert contact.args == "suction 80500.0 bridges contact" and "formed on contact" in contact.note
+
+
+def test_friction_on_the_elastic_force_is_passed_to_the_pair_style_and_off_by_default():
+    # the memo's rule (mu times the net normal force) unless asked; test_hill checks both rules
+    import numpy as np
+    from granlab.config import MoistureSection
+    radii = np.array([0.005, 0.003])
+    assert "coulomb" not in moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5), radii).args
+    elastic = moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5, bridges="contact",
+                                                     friction_force="elastic"), radii)
+    assert elastic.args == "suction 80500.0 coulomb elastic bridges contact" and elastic.held

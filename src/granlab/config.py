@@ -105,6 +105,10 @@ class MoistureSection:
     bridges: str = spec("reach", units="-", choices=("reach", "contact"),
                         doc="reach: every pair within the moisture reach attracts (DEMP-3D, the report's "
                             "models); contact: a pair once it has touched, until rupture (PFC3D, report 9.5.1)")
+    friction_force: str = spec("net", units="-", choices=("net", "elastic"),
+                               doc="the normal force of the Coulomb limit: net = elastic minus the moisture "
+                                   "(memo eq. 11, report eqs. 8, 22); elastic = the solid contact's own force, "
+                                   "which carries the bridge's pull (suction as an effective stress)")
     added: str = spec("after_drop", units="-", choices=("after_drop", "after_compaction"),
                       doc="after_drop: the dry bed is moistened, then compacted (report 4.2.2, 4.3.2); "
                           "after_compaction: compacted dry, moistened before the plate or cone (the "

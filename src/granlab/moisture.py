@@ -270,7 +270,12 @@ def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
     None when the stage is dry. With ``bridges = "contact"`` a pair attracts only once it has
     touched, until its gap passes the reach (PFC3D's moisture contacts, report 9.5.1)."""
     form = moisture_form(m, radii_m, bed)
-    if form is None or m.bridges == "reach":
+    if form is None:
+        return None
+    if m.friction_force == "elastic":
+        form = dataclasses.replace(form, args=form.args + " coulomb elastic",
+                                   note=form.note + "; Coulomb limit on the elastic contact force")
+    if m.bridges == "reach":
         return form
     return dataclasses.replace(form, args=form.args + " bridges contact", held=True,
                                note=form.note + "; bridges formed on contact, held to rupture")

@@ -187,7 +187,8 @@ class Scene:
                 "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
                 "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
                 "body_on": None, "body_off": None, "walls_after_off": (), "load": None, "hammer": None, "fine": None,
-                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None, "carried_off": None, **extra}
+                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None,
+                "carried_off": None, **extra}
 
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
@@ -349,7 +350,8 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 
 
 # keys added after runs existed: left out at their default, so that older dry runs stay valid
-LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach", "added": "after_drop"},
+LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach", "added": "after_drop",
+                                                                 "friction_force": "net"},
                   "numerics": {"engine": "lammps"}}
 
 
