@@ -19,7 +19,7 @@ import pandas as pd
 from . import engine, outputs
 from .chains import CHAINS, STAGES
 from .config import load_config, merge, with_overrides
-from .decks import preamble
+from .decks import BED_SPLIT, COLUMN_SPLIT, bed_balance, preamble, render
 from .progress import say
 from .rundir import atomic_write_text, read_json
 from .stages import Scene, chain_timestep, prepare, stage_scene
@@ -29,13 +29,15 @@ DT_FACTORS = (1.0, 0.5, 0.25)
 
 
 def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str = "",
-              plugin: str | None = None) -> str:
+              plugin: str | None = None, settled: bool = False) -> str:
     """Bare LAMMPS on the stage's particles: pair granular (a moist scene: its own pair style,
     granlab/hill of the plugin at ``plugin``), fixed walls, gravity, nothing else (``extra``:
-    commands before the run, e.g. a body of the plugin; ``after``: commands once the run is over)."""
+    commands before the run, e.g. a body of the plugin; ``after``: commands once the run is over).
+    ``settled``: a settled bed, split across MPI ranks as granlab's chained stages split it."""
     c = scene.common
-    return preamble(plugin) + f"""{read}
-timestep {c['dt']!r}
+    split = render("bed_split.lmp.j2", {"rebalance": bed_balance()}) if settled else ""
+    return preamble(plugin, BED_SPLIT if settled else COLUMN_SPLIT) + f"""{read}
+{split}timestep {c['dt']!r}
 neighbor {c['skin']!r} bin
 neigh_modify delay 0 every 1 check yes
 pair_style {c['pair_style'] if scene.moisture else 'granular'}

@@ -62,7 +62,22 @@ def render(template: str, context: dict) -> str:
     return environment().get_template(template).render(**context)
 
 
-def preamble(plugin_path: str | None = None) -> str:
+# MPI decomposition (issue 7): a falling column is split across the cylinder (x-y: every rank
+# has particles at every height); a settled bed along its height at equal particle counts
+# (balance shift z: its cut is a disc of the cylinder's cross-section, a fifth of the ghost
+# particles of an x-y cut through the paper beds)
+COLUMN_SPLIT = "* * 1"
+BED_SPLIT = "1 1 *"
+# the bed's cut is moved back to equal counts this often (steps), if they differ by 5 %
+REBALANCE_STEPS = 5000
+
+
+def bed_balance() -> dict:
+    """The rebalancing of a settled bed's height split (chained decks)."""
+    return {"every": REBALANCE_STEPS}
+
+
+def preamble(plugin_path: str | None = None, processors: str = COLUMN_SPLIT) -> str:
     """The first lines of every granlab deck (SI units, spheres, newton off for the contact
-    histories, x-y decomposition), optionally loading the plugin: for benchmarks and tests."""
-    return render("preamble.lmp.j2", {"plugin_path": plugin_path})
+    histories, the decomposition), optionally loading the plugin: for benchmarks and tests."""
+    return render("preamble.lmp.j2", {"plugin_path": plugin_path, "processors": processors})

@@ -27,7 +27,7 @@ import numpy as np
 from . import __version__, analysis, engine, outputs, progress, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
-from .decks import render
+from .decks import BED_SPLIT, COLUMN_SPLIT, bed_balance, render
 from .errors import InstabilityError, LammpsRunError, StageOrderError
 from .errors import ConfigError
 from .mixture import column_height, sample_radii, suspend
@@ -456,7 +456,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["phases"] = ctx["phases"][resume:]
         if checkpoint:
             ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
-    ctx.update(engine_context(scene, fresh_drop, ctx["zcap"]))
+    ctx.update(engine_context(scene, fresh_drop, ctx["zcap"], column=stage.parent is None))
     if scene.engine == "liggghts":
         from . import liggghts
         if fresh_drop:
@@ -467,15 +467,17 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     return files
 
 
-def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
+def engine_context(scene: Scene, fresh_drop: bool, zcap: float, column: bool) -> dict:
     """What the deck templates take from the engine: its base template and body macros, the
-    group of the particles and their contact count (LAMMPS: granlab/guard's)."""
+    group of the particles and their contact count (LAMMPS: granlab/guard's), the MPI
+    decomposition (a falling column or a settled bed; LIGGGHTS runs on one rank)."""
     if scene.engine == "liggghts":
         from .liggghts import stage_context
         return stage_context(scene.cfg, scene.particle_types, fresh_drop, 0.5 * zcap)
     return {"base_template": "base.lmp.j2", "body_macros": "macros.lmp.j2", "particles": "all",
             "contacts": "f_guard", "radius": "radius", "dump_time": " time yes", "restart_keeps_store_state": True,
-            "check_pre": "pre no "}
+            "check_pre": "pre no ", "processors": COLUMN_SPLIT if column else BED_SPLIT,
+            "rebalance": None if column else bed_balance()}
 
 
 def plan(phases: list[dict], persistent: list[dict], dt: float) -> str:
