@@ -152,7 +152,7 @@ def test_two_mpi_ranks_split_the_falling_column_across_and_the_settled_bed_along
         res = stage(tmp_path, name, cfg, two, None)
         log = (res.stage_dir / "log.lammps").read_text()
         assert grid in log
-    assert "rebalance" in log and "Balancing ..." in log
+    assert "fix             rebalance all balance 0 1.05 shift z" in log
     assert res.manifest["results"]["disc_z_per_impact_m"][0] > 0
 
 

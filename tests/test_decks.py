@@ -78,5 +78,5 @@ def test_on_two_ranks_a_settled_bed_is_split_along_its_height_and_the_falling_co
         assert "processors      * * 1" in two and "balance" not in two
     else:
         assert "processors      1 1 *" in two
-        assert "balance         1.0 shift z 20 1.01" in two and "fix             rebalance all balance" in two
+        assert "fix             rebalance all balance 0 1.05 shift z 20 1.01" in two
         assert "balance" not in one    # on one rank it would only reorder the atoms

@@ -68,13 +68,11 @@ def render(template: str, context: dict) -> str:
 # particles of an x-y cut through the paper beds)
 COLUMN_SPLIT = "* * 1"
 BED_SPLIT = "1 1 *"
-# the bed's cut is moved back to equal counts this often (steps), if they differ by 5 %
-REBALANCE_STEPS = 5000
-
-
 def bed_balance() -> dict:
-    """The rebalancing of a settled bed's height split (chained decks)."""
-    return {"every": REBALANCE_STEPS}
+    """The rebalancing of a settled bed's height split (chained decks): at each run's setup, if
+    the counts differ by 5 % (not within a run: a migration there would come before the contact
+    histories are packed for it)."""
+    return {"threshold": 1.05}
 
 
 def preamble(plugin_path: str | None = None, processors: str = COLUMN_SPLIT) -> str:
