@@ -72,7 +72,7 @@ def main() -> None:
         bare_dir.mkdir(exist_ok=True)
         if name == "lwd-drop":
             (bare_dir / "particles.data").write_bytes((res.stage_dir / "particles.data").read_bytes())
-        (bare_dir / "deck.lmp").write_text(bare_deck(scene, read, steps, settled=name != "lwd-drop"))
+        (bare_dir / "deck.lmp").write_text(bare_deck(scene, read, steps))
         start = time.time()
         engine.run_deck(f"bare {name}", bare_dir, "deck.lmp", launch)
         bare_wall = time.time() - start

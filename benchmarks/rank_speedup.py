@@ -1,5 +1,5 @@
 """2-rank speed-up on a paper bed (issue 7): bare LAMMPS (pair granular, fixed walls, gravity,
-granlab's decomposition of a settled bed, or with --split column the x-y one of the drop) continues a restart of the bed for N steps on 1
+granlab's x-y decomposition, or with --split bed the bed cut along its height at equal counts) continues a restart of the bed for N steps on 1
 and on 2 MPI ranks, repeated; prints particle-steps per second and the speed-up. Then the machine's own ceiling:
 two independent 1-rank copies of the same deck run side by side (no MPI between them); their
 combined rate over one copy's alone bounds what any 2-rank run can reach on this machine (shared
@@ -32,8 +32,8 @@ def main() -> None:
     ap.add_argument("--restart", type=Path, required=True)
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--split", choices=("bed", "column"), default="bed",
-                    help="bed: along the height at equal counts (granlab's settled stages); column: x-y")
+    ap.add_argument("--split", choices=("bed", "column"), default="column",
+                    help="column: x-y (granlab's stages); bed: along the height at equal counts (an experiment)")
     ap.add_argument("--work", type=Path, default=Path("/tmp/rank-speedup"))
     args = ap.parse_args()
     test = read_json(args.run / "config.json")["test"]

@@ -141,18 +141,14 @@ def test_lammps_error_carries_the_error_line_and_stage(tmp_path):
     assert (tmp_path / "log.lammps").exists()
 
 
-def test_two_mpi_ranks_split_the_falling_column_across_and_the_settled_bed_along_its_height(tmp_path):
-    """--np 2: mpiexec from the wheels; the drop split x-y, the compacted bed along z at equal
-    particle counts (balance shift z), the lid body across ranks."""
+def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
+    """--np 2: mpiexec from the wheels, x-y decomposition, the lid body across ranks."""
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("drop.max_time_s=0.05", "drop.min_time_s=0.01",
                                                   "compact.impacts=1", "compact.impact_time_s=0.05"))
     two = engine.Launch(np=2)
-    grids = {"lwd-drop": "2 by 1 by 1 MPI processor grid", "lwd-compact": "1 by 1 by 2 MPI processor grid"}
-    for name, grid in grids.items():
+    for name in ("lwd-drop", "lwd-compact"):
         res = stage(tmp_path, name, cfg, two, None)
-        log = (res.stage_dir / "log.lammps").read_text()
-        assert grid in log
-    assert "fix             rebalance all balance 0 1.05 shift z" in log
+        assert "2 by 1 by 1 MPI processor grid" in (res.stage_dir / "log.lammps").read_text()
     assert res.manifest["results"]["disc_z_per_impact_m"][0] > 0
 
 

@@ -68,15 +68,3 @@ def test_extension_deck_continues_from_the_stage_restart():
     assert "variable        t0 equal 1.0" in deck
     assert "fix             plate all granlab/body" in deck
 
-
-@pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
-def test_on_two_ranks_a_settled_bed_is_split_along_its_height_and_the_falling_column_across(name):
-    # issue 7: x-y for the drop (particles at every height); the settled bed cut at equal counts
-    cfg, _ = load_config("lwd", "demo", files=(TINY,))
-    two, one = (prepare(STAGES[name], Scene(cfg), PARENT, ranks=n)["deck.lmp"] for n in (2, 1))
-    if name == "lwd-drop":
-        assert "processors      * * 1" in two and "balance" not in two
-    else:
-        assert "processors      1 1 *" in two
-        assert "fix             rebalance all balance 0 1.05 shift z 20 1.01" in two
-        assert "balance" not in one    # on one rank it would only reorder the atoms

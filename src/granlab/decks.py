@@ -62,16 +62,18 @@ def render(template: str, context: dict) -> str:
     return environment().get_template(template).render(**context)
 
 
-# MPI decomposition (issue 7): a falling column is split across the cylinder (x-y: every rank
-# has particles at every height); a settled bed along its height at equal particle counts
-# (balance shift z: its cut is a disc of the cylinder's cross-section, a fifth of the ghost
-# particles of an x-y cut through the paper beds)
+# MPI decomposition (issue 7): the stages split the cylinder across (x-y: every rank has
+# particles at every height). A settled bed split along its height at equal particle counts
+# (fix balance shift z: its cut is one cross-section, a fifth of the ghost particles of an x-y
+# cut through the paper beds) runs bare LAMMPS faster (benchmarks/rank_speedup.py --split bed)
+# but gave the 2-rank demo chains wrong plate deflections: only the benchmark uses it
 COLUMN_SPLIT = "* * 1"
 BED_SPLIT = "1 1 *"
+
+
 def bed_balance() -> dict:
-    """The rebalancing of a settled bed's height split (chained decks): at each run's setup, if
-    the counts differ by 5 % (not within a run: a migration there would come before the contact
-    histories are packed for it)."""
+    """The rebalancing of a bed's height split (benchmark decks): at each run's setup, if the
+    counts differ by 5 %."""
     return {"threshold": 1.05}
 
 

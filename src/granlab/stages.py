@@ -27,7 +27,7 @@ import numpy as np
 from . import __version__, analysis, engine, outputs, progress, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
-from .decks import BED_SPLIT, COLUMN_SPLIT, bed_balance, render
+from .decks import COLUMN_SPLIT, render
 from .errors import InstabilityError, LammpsRunError, StageOrderError
 from .errors import ConfigError
 from .mixture import column_height, sample_radii, suspend
@@ -409,8 +409,7 @@ class StageResult:
 
 
 def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
-            own: dict | None = None, resume: int = 0, checkpoint: dict | None = None,
-            ranks: int = 1) -> dict[str, str]:
+            own: dict | None = None, resume: int = 0, checkpoint: dict | None = None) -> dict[str, str]:
     """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests).
 
     ``resume = k`` continues a killed run of the stage after its k-th phase, from that phase's
@@ -457,7 +456,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["phases"] = ctx["phases"][resume:]
         if checkpoint:
             ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
-    ctx.update(engine_context(scene, fresh_drop, ctx["zcap"], column=stage.parent is None, ranks=ranks))
+    ctx.update(engine_context(scene, fresh_drop, ctx["zcap"]))
     if scene.engine == "liggghts":
         from . import liggghts
         if fresh_drop:
@@ -468,7 +467,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     return files
 
 
-def engine_context(scene: Scene, fresh_drop: bool, zcap: float, column: bool, ranks: int = 1) -> dict:
+def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
     """What the deck templates take from the engine: its base template and body macros, the
     group of the particles and their contact count (LAMMPS: granlab/guard's), the MPI
     decomposition (a falling column or a settled bed; LIGGGHTS runs on one rank)."""
@@ -477,9 +476,10 @@ def engine_context(scene: Scene, fresh_drop: bool, zcap: float, column: bool, ra
         return stage_context(scene.cfg, scene.particle_types, fresh_drop, 0.5 * zcap)
     return {"base_template": "base.lmp.j2", "body_macros": "macros.lmp.j2", "particles": "all",
             "contacts": "f_guard", "radius": "radius", "dump_time": " time yes", "restart_keeps_store_state": True,
-            "check_pre": "pre no ", "processors": COLUMN_SPLIT if column else BED_SPLIT,
-            # balancing on one rank would only reorder the atoms (and so the sums' rounding)
-            "rebalance": None if column or ranks == 1 else bed_balance()}
+            # every stage split across the cylinder (x-y): the height split of a settled bed is
+            # faster on bare LAMMPS (benchmarks/rank_speedup.py --split bed) but gave the 2-rank
+            # demo chains wrong plate deflections (not found why; decks.BED_SPLIT)
+            "check_pre": "pre no ", "processors": COLUMN_SPLIT}
 
 
 def plan(phases: list[dict], persistent: list[dict], dt: float) -> str:
@@ -662,8 +662,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
     try:
         if extend_s:
             shutil.copytree(final_dir, work, dirs_exist_ok=True)
-        files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=resumed.checkpoint,
-                        ranks=launch.np)
+        files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=resumed.checkpoint)
         for fname, text in files.items():
             atomic_write_text(work / fname, text)
         started = time.time()
