@@ -19,7 +19,7 @@ import pandas as pd
 from . import engine, outputs
 from .chains import CHAINS, STAGES
 from .config import load_config, merge, with_overrides
-from .decks import BED_SPLIT, COLUMN_SPLIT, bed_balance, preamble, render
+from .decks import BED_SPLIT, COLUMN_SPLIT, preamble
 from .progress import say
 from .rundir import atomic_write_text, read_json
 from .stages import Scene, chain_timestep, prepare, stage_scene
@@ -33,9 +33,11 @@ def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str =
     """Bare LAMMPS on the stage's particles: pair granular (a moist scene: its own pair style,
     granlab/hill of the plugin at ``plugin``), fixed walls, gravity, nothing else (``extra``:
     commands before the run, e.g. a body of the plugin; ``after``: commands once the run is over).
-    ``settled``: a settled bed, split across MPI ranks as granlab's chained stages split it."""
+    ``settled``: the bed cut along its height at equal particle counts (rebalanced at the run's
+    setup, if the counts differ by 5 %), the experiment of benchmarks/rank_speedup.py --split bed;
+    otherwise the stages' x-y split."""
     c = scene.common
-    split = render("bed_split.lmp.j2", {"rebalance": bed_balance()}) if settled else ""
+    split = "fix rebalance all balance 0 1.05 shift z 20 1.01\n" if settled else ""
     return preamble(plugin, BED_SPLIT if settled else COLUMN_SPLIT) + f"""{read}
 {split}timestep {c['dt']!r}
 neighbor {c['skin']!r} bin

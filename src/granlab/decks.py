@@ -71,12 +71,6 @@ COLUMN_SPLIT = "* * 1"
 BED_SPLIT = "1 1 *"
 
 
-def bed_balance() -> dict:
-    """The rebalancing of a bed's height split (benchmark decks): at each run's setup, if the
-    counts differ by 5 %."""
-    return {"threshold": 1.05}
-
-
 def preamble(plugin_path: str | None = None, processors: str = COLUMN_SPLIT) -> str:
     """The first lines of every granlab deck (SI units, spheres, newton off for the contact
     histories, the decomposition), optionally loading the plugin: for benchmarks and tests."""
