@@ -127,3 +127,27 @@ def test_a_particle_resting_on_the_removed_lid_leaves_the_bed_with_it(tmp_path, 
     layer = 36    # the 6 x 6 layer under the disc (0.0101 m lattice over 0.06 m)
     assert len(ids) == layer and sorted(ids) == list(range(1, layer + 1))    # the rider (ID 37) is gone
     assert z.max() < 0.0101
+
+
+def test_a_run_setup_does_not_advance_the_bodys_tangential_history(tmp_path, plugin):
+    """Memo eq. 11 advances the tangential overlap once per step. A 'run' begins with a setup
+    that computes the forces of the current state (the settling checks start one every few
+    thousand steps): it must not add a step's slip, as pair granular and fix wall/gran do not.
+    A layer sliding between the floor and a pressing plate, 100 steps in one run or in 50 runs
+    of 2: the plate changes the result no more than a LAMMPS wall in its place does (its setups
+    evaluate the dashpots at full-step velocities); with the slip added at each setup, 39 %."""
+    deck = scene(plugin, particle_gravity=False, floor=True, plate_mass=2.0, plate_z=0.009998).replace(
+        "create_atoms 1 region layer", "create_atoms 1 region layer\ndisplace_atoms all move 0 0 -0.000051 units box")
+    wall = "\n".join(line for line in deck.splitlines() if not line.startswith(("plugin", "fix plate", "thermo_style")))
+    wall += f"\nfix top all wall/gran granular {lammps_coeffs(GRANITE, STEEL, 0.07, 0.3).pair_args()} zplane NULL 0.009998\n"
+    change = {}
+    for label, start in (("plate", deck), ("wall", wall)):
+        tangential = []
+        for name, runs in (("one", "run 100\n"), ("many", "run 2\n" * 50)):
+            (tmp_path / label / name).mkdir(parents=True)
+            lmp = run_lammps(start + "velocity all set 0.01 0.0 0.0\n" + runs, tmp_path / label / name)
+            tangential.append(float(np.sum(lmp.numpy.extract_atom("f")[: lmp.get_natoms(), 0])))
+            lmp.close()
+        assert abs(tangential[0]) > 1e-2    # friction acts on the sliding layer
+        change[label] = abs(tangential[1] / tangential[0] - 1.0)
+    assert change["plate"] < 1.5 * change["wall"] + 1e-9

@@ -27,7 +27,8 @@ def test_chain_writes_the_summary_fields(tiny_run):
     assert 0.2 < s["solid_fraction"]["after_compaction"] < 0.75
     assert 0.2 < s["solid_fraction"]["after_plate"] < 0.75
     assert s["fill_height_m"] > 0
-    assert len(s["peak_deflections_um"]) == cfg.load.impacts
+    assert len(s["peak_deflections_um"]) == cfg.load.impacts == s["impacts"]
+    assert isinstance(s["steady"], bool)
     assert all(p > 0 for p in s["peak_deflections_um"])
     assert s["delta_um"] == pytest.approx(sum(s["peak_deflections_um"][-2:]) / 2)
     # report eq. 6 with this plate and stress
@@ -179,6 +180,37 @@ def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
     end = parse_events(tmp_path)[0]
     assert end["reason"] == "settled"
     assert end["t_end_s"] < 0.1  # the thrown particle lands after about 0.2 s
+
+
+def seated_copy(tiny_run, path):
+    """A run directory with the tiny run's stages up to the placed plate."""
+    rundir, _ = tiny_run
+    for name in ("lwd-drop", "lwd-compact", "lwd-plate"):
+        shutil.copytree(rundir / name, path / name)
+    return path
+
+
+@pytest.mark.parametrize("tolerance, impacts", [(0.0, 5), (10.0, 3)])
+def test_loading_goes_on_until_the_peak_deflection_is_steady(tiny_run, tmp_path, tolerance, impacts):
+    """Report 4.2 step 2(b): load.impacts pulses, then one more at a time (each deck continuing
+    from the last impact's restart) until the last averaged_impacts peaks are within
+    steady_tolerance of their mean, at most load.max_impacts. Tolerance 0 is never met."""
+    run = seated_copy(tiny_run, tmp_path)
+    cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("load.max_impacts=5",
+                                                             f"load.steady_tolerance={tolerance}"))
+    res = stage(run, "lwd-load", cfg, LAUNCH, None)
+    out = res.manifest["results"]
+    assert out["impacts"] == impacts == len(out["peak_deflections_um"])
+    assert out["steady"] is (tolerance > 0)
+    assert all(p > 0 for p in out["peak_deflections_um"])
+    assert out["delta_um"] == pytest.approx(np.mean(out["peak_deflections_um"][-2:]))
+    events = res.manifest["events"]
+    assert [e["phase"] for e in events] == list(range(1, impacts + 1))
+    assert all(b["t_start_s"] >= a["t_end_s"] - 1e-12 for a, b in zip(events, events[1:]))
+    for i in range(1, impacts + 1):
+        assert (res.stage_dir / f"impact_{i}.restart").exists()
+    warned = [w for w in res.manifest["warnings"] if "not within" in w]
+    assert bool(warned) is (tolerance == 0)
 
 
 def test_a_moist_chain_shares_the_dry_drop_and_runs_granlab_hill(tiny_run, tmp_path):

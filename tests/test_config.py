@@ -26,6 +26,23 @@ def test_paper_preset_holds_every_default_of_appendix_c3():
     assert cfg.plate_stress_pa == pytest.approx(0.2e6, rel=1e-3)
 
 
+def test_the_plate_stage_warns_when_a_particle_can_wedge_between_rim_and_wall():
+    """A particle wider than the rim-to-wall gap can carry the plate against the wall (it did on
+    the former demo scene). The paper's scene and the demo leave a gap wider than the largest
+    particle; a scene that does not is warned about before it runs."""
+    import warnings
+    from granlab.lwd import wedge_warning
+    for preset in ("paper", "demo"):
+        cfg, _ = load_config("lwd", preset)
+        assert cfg.container.radius_m - cfg.plate.radius_m > 2 * cfg.mixture.max_radius_m
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            wedge_warning(cfg)
+    narrow, _ = load_config("lwd", "demo", sets=("container.radius_m=0.045",))
+    with pytest.warns(UserWarning, match=r"gap .* \(7.5 mm.* narrower than the largest particle \(11.0 mm"):
+        wedge_warning(narrow)
+
+
 def test_demo_preset_keeps_the_plate_stress():
     cfg, _ = load_config("lwd", "demo")
     assert cfg.plate_stress_pa == pytest.approx(0.2e6, rel=1e-3)

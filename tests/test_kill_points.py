@@ -14,13 +14,17 @@ import pytest
 from conftest import TINY, granlab_cli
 from test_resume import kill_after
 
-SETS = ("numerics.checkpoint_interval_s=0.05", "drop.min_time_s=0.15")
+# tolerance 0 is never met: the load runs its 3 pulses, then 2 more decks of one pulse each
+SETS = ("numerics.checkpoint_interval_s=0.05", "drop.min_time_s=0.15", "load.max_impacts=5",
+        "load.steady_tolerance=0")
 # (what is happening, file whose appearance starts the clock, seconds after it to kill)
 KILL_POINTS = [
     ("a LAMMPS step of the drop, past a checkpoint", ".lwd-drop.*/checkpoint.json", 0.3),
     ("between lid impacts", ".lwd-compact.*/impact_1.restart", 0.0),
     ("granlab writing the plate stage's outputs", ".lwd-plate.*/history.csv", 0.0),
     ("inside the second load pulse", ".lwd-load.*/impact_1.restart", 0.3),
+    ("inside the pulse of a continuation deck", ".lwd-load.*/impact_3.restart", 0.3),
+    ("between two continuation decks", ".lwd-load.*/impact_4.restart", 0.0),
 ]
 
 
@@ -55,7 +59,8 @@ def test_each_kill_point_was_reached_and_the_chain_completed(killed_and_whole):
     mans = {n: json.loads((run / n / "stage.json").read_text()) for n in ("lwd-drop", "lwd-compact", "lwd-load")}
     assert mans["lwd-drop"]["resumed_at_s"] > 0.0           # from its checkpoint
     assert mans["lwd-compact"]["resumed_after_phases"] >= 1  # after its first impact
-    assert mans["lwd-load"]["resumed_after_phases"] >= 1     # after its first pulse
+    assert mans["lwd-load"]["resumed_after_phases"] >= 4     # after a continuation deck's pulse
+    assert mans["lwd-load"]["results"]["impacts"] == 5
     assert not list(run.glob(".lwd-*"))                     # no scratch left
 
 

@@ -22,6 +22,16 @@ def delta_um(peaks: list[float], last: int) -> float:
     return float(np.mean(peaks[-last:]))
 
 
+def steady(peaks: list[float], last: int, tolerance: float) -> bool:
+    """The last ``last`` peaks each within ``tolerance`` of their mean: the plate is seated and the
+    deflection no longer changes from one impact to the next (report 4.2 step 2(b), 4.2.4)."""
+    if len(peaks) < last:
+        return False
+    tail = np.asarray(peaks[-last:], dtype=float)
+    mean = tail.mean()
+    return bool(np.all(np.abs(tail - mean) <= tolerance * mean))
+
+
 def e_lwd_mpa(delta: float, plate_radius_m: float, stress_mpa: float, soil_poisson: float,
               rigidity: float) -> float:
     """E_LWD = 2 r sigma (1 - nu_s^2) 1e6 D / Delta, MPa with Delta in um (report eq. 6, Davich et al.)."""

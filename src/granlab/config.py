@@ -244,8 +244,12 @@ class LoadSection:
     rise_time_s: float = spec(0.02, 0, 10.0, open_low=True, units="s")
     fall_time_s: float = spec(0.02, 0, 10.0, open_low=True, units="s")
     impact_time_s: float = spec(0.5, 0, 100.0, open_low=True, units="s", pfc="lwd_impacttime")
-    impacts: int = spec(6, 1, 100, units="-")
+    impacts: int = spec(6, 1, 100, units="-", doc="at least; the first ones seat the plate")
     averaged_impacts: int = spec(3, 1, 100, units="-", doc="Delta = mean peak of the last N impacts")
+    max_impacts: int = spec(12, 1, 100, units="-",
+                            doc="more impacts, one at a time, while the last N peaks are not steady")
+    steady_tolerance: float = spec(0.1, 0.0, 10.0, units="-",
+                                   doc="steady: each of the last N peaks within this fraction of their mean")
     soil_poisson_ratio: float = spec(0.35, 0.0, 0.5, units="-", doc="nu_s of eq. 6")
     plate_rigidity_factor: float = spec(0.79, 0, 10.0, open_low=True, units="-", doc="D of eq. 6")
 
@@ -394,6 +398,9 @@ class LwdConfig(ChainConfig):
                               f"container.radius_m = {rc}")
         if self.load.averaged_impacts > self.load.impacts:
             raise ConfigError(f"load.averaged_impacts = {self.load.averaged_impacts} must be <= "
+                              f"load.impacts = {self.load.impacts}")
+        if self.load.max_impacts < self.load.impacts:
+            raise ConfigError(f"load.max_impacts = {self.load.max_impacts} must be >= "
                               f"load.impacts = {self.load.impacts}")
         check_pulse("load", self.load.rise_time_s, self.load.fall_time_s, "impact_time_s", self.load.impact_time_s)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 from . import analysis
 from .config import LwdConfig
 from .numerics import free_fall_time
@@ -16,11 +18,26 @@ def plate(scene: Scene, z: str) -> dict:
 
 def plate_phases(scene: Scene, parent: dict) -> list[dict]:
     c = scene.cfg.plate
+    wedge_warning(scene.cfg)
     check = scene.check_steps * scene.dt
     p = scene.phase(1, "plate", "plate released from rest on the surface (report 4.2.3)",
                     2.0 * free_fall_time(c.release_gap_m) + 2.0 * check, c.max_time_s, [FINAL_RESTART])
     p["body_on"] = plate(scene, f"$(c_surface+{c.release_gap_m!r})")
     return [p]
+
+
+def wedge_warning(cfg: LwdConfig) -> None:
+    """A particle wider than the gap between the plate's rim and the cylinder wall can wedge
+    there and carry the plate, with nothing under its face (the report's scene: 30 mm gap, 24.2 mm
+    largest particle). Measured on the former demo scene (12.5 mm gap, 13 and 22 mm particles):
+    the plate hung on one 13.6 mm particle at the wall, rang for the whole pause after each pulse
+    and gave Delta from 60 to 780 um on the same bed."""
+    gap, widest = cfg.container.radius_m - cfg.plate.radius_m, 2.0 * cfg.mixture.max_radius_m
+    if gap < widest:
+        warnings.warn(f"the gap between the plate's rim and the cylinder wall ({gap * 1e3:.1f} mm, "
+                      f"container.radius_m - plate.radius_m) is narrower than the largest particle "
+                      f"({widest * 1e3:.1f} mm): one wedged there can carry the plate; widen the "
+                      "container or make the plate smaller")
 
 
 def plate_slab(cfg) -> float:
@@ -41,15 +58,28 @@ def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> dict:
 
 
 def load_phases(scene: Scene, parent: dict) -> list[dict]:
+    """Every pulse the stage may run (load.max_impacts); it runs load.impacts of them, then one
+    more at a time until the peaks are steady (more_impacts)."""
     c = scene.cfg.load
     phases = []
-    for i in range(1, c.impacts + 1):
-        restarts = [f"impact_{i}.restart"] + ([FINAL_RESTART] if i == c.impacts else [])
+    for i in range(1, c.max_impacts + 1):
         p = scene.phase(i, f"impact{i}", f"LWD load pulse {i} (report 4.2.4)", c.rise_time_s + c.fall_time_s,
-                        c.impact_time_s, restarts)
+                        c.impact_time_s, [f"impact_{i}.restart"])
         p["load"] = pulse(scene, "$(time:%.12g)")
         phases.append(p)
     return phases
+
+
+def more_impacts(cfg: LwdConfig, events: list[dict], history) -> int:
+    """Pulses still to run after the completed ones: report 4.2 step 2(b), loading is applied
+    until the peak deflection is relatively unchanging from one application to the next."""
+    c, done = cfg.load, len(events)
+    if done < c.impacts:
+        return c.impacts - done
+    if done >= c.max_impacts:
+        return 0
+    peaks = analysis.peak_deflections_um(history, list(range(1, done + 1)))
+    return 0 if analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance) else 1
 
 
 def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
@@ -59,12 +89,18 @@ def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
 def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
     """Peak deflection per impact, Delta and E_LWD (report 4.2.4, eq. 6)."""
     c = cfg.load
-    peaks = analysis.peak_deflections_um(history, list(range(1, c.impacts + 1)))
+    peaks = analysis.peak_deflections_um(history, [e["phase"] for e in events])
     delta = analysis.delta_um(peaks, c.averaged_impacts)
     e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
                                c.plate_rigidity_factor)
+    steady = analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance)
+    if not steady:
+        warnings.warn(f"lwd-load: the last {c.averaged_impacts} peak deflections "
+                      f"{', '.join(f'{p:.1f}' for p in peaks[-c.averaged_impacts:])} um are not within "
+                      f"{c.steady_tolerance:.0%} of their mean after {len(peaks)} impacts "
+                      f"(load.max_impacts = {c.max_impacts}); Delta is their mean")
     return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
-                e_lwd_mpa=e_lwd)
+                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady)
 
 
 def summary(res: dict, cfg: LwdConfig) -> dict:
@@ -81,6 +117,9 @@ def summary(res: dict, cfg: LwdConfig) -> dict:
     if "lwd-load" in res:
         for k in ("peak_deflections_um", "delta_um", "e_lwd_mpa"):
             out[k] = res["lwd-load"][k]
+        for k in ("impacts", "steady"):    # manifests from before the steadiness rule lack them
+            if k in res["lwd-load"]:
+                out[k] = res["lwd-load"][k]
         out["plate_stress_mpa"] = cfg.plate_stress_pa / 1e6
     return out
 
@@ -95,5 +134,6 @@ register(
           surface_band=plate_slab),
     Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("moisture", "compact", "plate", "load"), load_phases,
           bodies_at_end=plate_at_end, inherits_bodies=True, results=load_results,
-          surface_radius=lambda cfg: cfg.plate.radius_m, surface_band=plate_slab, pulse=pulse),
+          surface_radius=lambda cfg: cfg.plate.radius_m, surface_band=plate_slab, pulse=pulse,
+          more_phases=more_impacts),
 )

@@ -63,6 +63,10 @@ class Stage:
     impact_restart: str = "impact"       # restart after impact N: {impact_restart}_N.restart
     stage_vars: Callable[["Scene", dict], list] = lambda scene, parent: []
     compaction: bool = False             # the lid's or the surcharge's drops
+    # phases still to run after the completed ones (cfg, events, history); None: all of them in
+    # one deck. A stage that decides as it goes (the LWD pulses until steady) runs its phases a
+    # few at a time, each deck continuing from the last phase's restart
+    more_phases: Callable[[ChainConfig, list, object], int] | None = None
 
     @property
     def test(self) -> str:
@@ -409,12 +413,14 @@ class StageResult:
 
 
 def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
-            own: dict | None = None, resume: int = 0, checkpoint: dict | None = None) -> dict[str, str]:
+            own: dict | None = None, resume: int = 0, checkpoint: dict | None = None,
+            upto: int | None = None) -> dict[str, str]:
     """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests).
 
-    ``resume = k`` continues a killed run of the stage after its k-th phase, from that phase's
-    restart in the stage's own directory; with ``checkpoint`` (a checkpoint.json record) from
-    inside phase k + 1."""
+    ``resume = k`` continues a killed run of the stage (or its own last deck) after its k-th
+    phase, from that phase's restart in the stage's own directory; with ``checkpoint`` (a
+    checkpoint.json record) from inside phase k + 1. ``upto``: the deck ends after that phase
+    (default: the stage's first decision, all phases for most stages)."""
     cfg = scene.cfg
     files: dict[str, str] = {}
     ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
@@ -449,6 +455,8 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     mark_active_bodies(scene, ctx["phases"], ctx["persistent_bodies"])
     mark_checkpoints(ctx["phases"], scene)
     files[progress.PLAN] = plan(ctx["phases"], ctx["persistent_bodies"], scene.dt)
+    if not extend_s:
+        ctx["phases"] = ending_at(ctx["phases"], upto if upto is not None else first_deck(stage, cfg))
     if resume or checkpoint:
         done = ctx["phases"][:resume]
         ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
@@ -465,6 +473,21 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     deck = render(stage.template if not restarted else "chained.lmp.j2", ctx)
     files[DECK] = deck if scene.engine == "lammps" else liggghts.dialect(deck)
     return files
+
+
+def first_deck(stage: Stage, cfg: ChainConfig) -> int:
+    """How many phases a fresh deck runs: all of them, or as many as the stage asks for before
+    any result of its own."""
+    return stage.more_phases(cfg, [], None) if stage.more_phases else 10**6
+
+
+def ending_at(phases: list[dict], upto: int) -> list[dict]:
+    """The phases up to ``upto``; the last one run writes the stage's final restart."""
+    phases = phases[:upto]
+    last = phases[-1]
+    if FINAL_RESTART not in last["restarts"]:
+        phases[-1] = dict(last, restarts=last["restarts"] + [FINAL_RESTART])
+    return phases
 
 
 def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
@@ -662,9 +685,6 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
     try:
         if extend_s:
             shutil.copytree(final_dir, work, dirs_exist_ok=True)
-        files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=resumed.checkpoint)
-        for fname, text in files.items():
-            atomic_write_text(work / fname, text)
         started = time.time()
         status = {"stage": name, "status": "running", "started": started, "pid": os.getpid(),
                   "launch": launch.describe(cfg.numerics.engine),
@@ -672,8 +692,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
                   "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
                   "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}
         write_json(work / "stage.json", dict(own or {}, **status))
-        with progress.watch(name, work):
-            engine.run_stage_deck(cfg.numerics.engine, name, work, DECK, launch)
+        run_decks(stage, scene, parent, work, launch, extend_s, own, done, resumed.checkpoint)
         wall = time.time() - started + spent
         history = outputs.parse_history(work, stage.test)
         bad = analysis.check_finite(history)
@@ -725,6 +744,40 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
     # KeyboardInterrupt / SystemExit: the scratch directory stays, with its checkpoints, and the
     # same command resumes it (issue 7)
     return StageResult(name, final_dir, man)
+
+
+def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engine.Launch, extend_s: float,
+              own: dict | None, done: int, checkpoint: dict | None) -> None:
+    """The stage's deck in its scratch directory; for a stage that decides as it goes
+    (Stage.more_phases), the next decks after it, each continuing from the last phase's restart,
+    until the stage asks for no more phases."""
+    cfg, upto = scene.cfg, None
+    decides = stage.more_phases is not None and not extend_s
+    if decides:
+        upto = done + (stage.more_phases(cfg, *own_results(work, stage)) if done else first_deck(stage, cfg))
+    while True:
+        if upto is None or upto > done:
+            files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=checkpoint, upto=upto)
+            for fname, text in files.items():
+                atomic_write_text(work / fname, text)
+            with progress.watch(stage.name, work):
+                engine.run_stage_deck(cfg.numerics.engine, stage.name, work, DECK, launch)
+        elif not (work / FINAL_RESTART).exists():
+            # killed after its last phase's restarts, before the final one: the same state
+            shutil.copyfile(work / f"{stage.impact_restart}_{done}.restart", work / FINAL_RESTART)
+        if not decides:
+            return
+        events, history = own_results(work, stage)
+        done, checkpoint = len(events), None
+        more = stage.more_phases(cfg, events, history)
+        if not more:
+            return
+        upto = done + more
+
+
+def own_results(work: Path, stage: Stage) -> tuple[list[dict], object]:
+    """The completed phases' events and the history so far, in the stage's scratch directory."""
+    return outputs.parse_events(work), outputs.parse_history(work, stage.test)
 
 
 @dataclass(frozen=True)

@@ -364,19 +364,22 @@ void FixGranlabBody::contact_forces()
 
   double fsum[3] = {0.0, 0.0, 0.0};
   double count = 0.0, dmax[2] = {0.0, 0.0};
+  // a run's setup computes the forces of the current state without advancing the tangential
+  // history by a step (as pair granular and fix wall/gran do): every 'run' would add one
+  const bool advance = !update->setupflag;
 
   for (int i = 0; i < nlocal; i++) {
     double *h = hist[i];
     const double r = radius[i];
     if (!(mask[i] & groupbit) || out_of_reach(x[i], r)) {
-      h[0] = h[1] = h[2] = h[3] = 0.0;
+      if (advance) h[0] = h[1] = h[2] = h[3] = 0.0;
       continue;
     }
     double nout[3], rbody;
     const double dist = surface(x[i], nout, rbody);
     const double delta = r - dist;    // normal overlap, memo eq. 1 and 8
     if (delta <= 0.0) {
-      h[0] = h[1] = h[2] = h[3] = 0.0;    // memo eq. 11: zeroed when a gap forms
+      if (advance) h[0] = h[1] = h[2] = h[3] = 0.0;    // memo eq. 11: zeroed when a gap forms
       continue;
     }
     // n: unit normal from the particle centre towards the body
@@ -432,7 +435,9 @@ void FixGranlabBody::contact_forces()
     double ftrial[3];
     for (int k = 0; k < 3; k++) ftrial[k] = -kt * sd * xi[k] - gt * qd * us[k];
     const double ftrial_mag = sqrt(dot3(ftrial, ftrial));
-    if (ftrial_mag <= ftmax) {
+    if (!advance) {
+      // setup: the force of the stored overlap, capped below
+    } else if (ftrial_mag <= ftmax) {
       for (int k = 0; k < 3; k++) xi[k] += us[k] * dt;
     } else {
       const double dtmax = ftmax / (kt * sd);
@@ -460,10 +465,12 @@ void FixGranlabBody::contact_forces()
     cross3(an, fp, tq);
     for (int k = 0; k < 3; k++) torque[i][k] += tq[k];
 
-    h[0] = xi[0];
-    h[1] = xi[1];
-    h[2] = xi[2];
-    h[3] = 1.0;
+    if (advance) {
+      h[0] = xi[0];
+      h[1] = xi[1];
+      h[2] = xi[2];
+      h[3] = 1.0;
+    }
     count += 1.0;
     if (delta > dmax[0]) dmax[0] = delta;
     if (delta / r > dmax[1]) dmax[1] = delta / r;
