@@ -25,6 +25,7 @@ KILL_POINTS = [
     ("inside the second load pulse", ".lwd-load.*/impact_1.restart", 0.3),
     ("inside the pulse of a continuation deck", ".lwd-load.*/impact_3.restart", 0.3),
     ("between two continuation decks", ".lwd-load.*/impact_4.restart", 0.0),
+    ("after the last pulse's restart, before the stage completed", ".lwd-load.*/impact_5.restart", 0.0),
 ]
 
 
@@ -59,7 +60,7 @@ def test_each_kill_point_was_reached_and_the_chain_completed(killed_and_whole):
     mans = {n: json.loads((run / n / "stage.json").read_text()) for n in ("lwd-drop", "lwd-compact", "lwd-load")}
     assert mans["lwd-drop"]["resumed_at_s"] > 0.0           # from its checkpoint
     assert mans["lwd-compact"]["resumed_after_phases"] >= 1  # after its first impact
-    assert mans["lwd-load"]["resumed_after_phases"] >= 4     # after a continuation deck's pulse
+    assert mans["lwd-load"]["resumed_after_phases"] == 5     # after its last pulse: no deck left
     assert mans["lwd-load"]["results"]["impacts"] == 5
     assert not list(run.glob(".lwd-*"))                     # no scratch left
 

@@ -762,9 +762,12 @@ def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engi
                 atomic_write_text(work / fname, text)
             with progress.watch(stage.name, work):
                 engine.run_stage_deck(cfg.numerics.engine, stage.name, work, DECK, launch)
-        elif not (work / FINAL_RESTART).exists():
-            # killed after its last phase's restarts, before the final one: the same state
-            shutil.copyfile(work / f"{stage.impact_restart}_{done}.restart", work / FINAL_RESTART)
+        else:
+            # killed after its last phase's restart: that is the final state (a final restart
+            # there may be an earlier deck's)
+            tmp = work / (FINAL_RESTART + ".tmp")
+            shutil.copyfile(work / f"{stage.impact_restart}_{done}.restart", tmp)
+            tmp.replace(work / FINAL_RESTART)
         if not decides:
             return
         events, history = own_results(work, stage)
