@@ -500,8 +500,8 @@ def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
     return {"base_template": "base.lmp.j2", "body_macros": "macros.lmp.j2", "particles": "all",
             "contacts": "f_guard", "radius": "radius", "dump_time": " time yes", "restart_keeps_store_state": True,
             # every stage split across the cylinder (x-y): the height split of a settled bed is
-            # faster on bare LAMMPS (benchmarks/rank_speedup.py --split bed) but gave the 2-rank
-            # demo chains wrong plate deflections (not found why; decks.BED_SPLIT)
+            # faster on bare LAMMPS (benchmarks/rank_speedup.py --split bed) but a 2-rank chain
+            # split that way expanded its bed during compaction (not found why; decks.BED_SPLIT)
             "check_pre": "pre no ", "processors": COLUMN_SPLIT}
 
 
@@ -754,7 +754,7 @@ def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engi
     cfg, upto = scene.cfg, None
     decides = stage.more_phases is not None and not extend_s
     if decides:
-        upto = done + (stage.more_phases(cfg, *own_results(work, stage)) if done else first_deck(stage, cfg))
+        upto = done + stage.more_phases(cfg, *(own_results(work, stage) if done else ([], None)))
     while True:
         if upto is None or upto > done:
             files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=checkpoint, upto=upto)
