@@ -63,7 +63,8 @@ def deck(scene: Scene, bed: Path, steps: int) -> str:
     c = scene.common
     return preamble(str(plugin_path())) + f"""read_data {bed}
 timestep {c['dt']!r}
-neighbor {c['skin']!r} {c.get('neighbor_style', 'bin')}
+neighbor {c['skin']!r} {c['neighbor_style']}
+comm_modify mode {c['comm_mode']}
 neigh_modify delay 0 every 1 check yes
 pair_style {c['pair_style']}
 pair_coeff * * {c['pair_args']}
@@ -109,7 +110,7 @@ def main() -> None:
         cfg, _ = with_overrides(a.test, data)
         scene = Scene(cfg, moist=True)
         if a.neighbor:
-            scene.common["neighbor_style"] = a.neighbor
+            scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
         with tempfile.TemporaryDirectory() as tmp:
             (Path(tmp) / "in.lmp").write_text(deck(scene, bed, a.steps))
             subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=tmp,

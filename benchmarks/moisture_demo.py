@@ -4,7 +4,8 @@ seed-to-seed scatter (the dry law comparison is benchmarks/hill_vs_granular.py).
 Each seed gets one dry drop, shared by its members (copied into each member's run directory,
 so the chain skips it); with moisture.added=after_compaction the dry compaction is shared too.
 Members run in parallel worker processes (--jobs). --set applies to every moist member;
---all-seeds runs every member on the three seeds. Prints one table: member, seed, surface
+--all-seeds runs every member on the three seeds (--seeds N: on N seeds, 20140601 onwards;
+--only WORD: the members whose name holds WORD). Prints one table: member, seed, surface
 height after plate placement, solid fraction, Delta, E_LWD, wall time; then each member's
 mean and spread over its seeds.
 
@@ -72,13 +73,17 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="for every moist member")
     ap.add_argument("--all-seeds", action="store_true", help="every member on the three seeds")
+    ap.add_argument("--seeds", type=int, default=len(SEEDS), help="with --all-seeds: this many seeds")
+    ap.add_argument("--only", action="append", default=[], metavar="WORD", help="members whose name holds WORD")
     a = ap.parse_args()
+    seeds = tuple(SEEDS[0] + k for k in range(a.seeds))
+    members = {n: m for n, m in MEMBERS.items() if not a.only or any(w in n for w in a.only)}
     a.run.mkdir(parents=True, exist_ok=True)
     shared = ("lwd-drop", "lwd-compact") if "moisture.added=after_compaction" in a.set else ("lwd-drop",)
-    for seed in SEEDS:  # the shared dry stages first, then the members
+    for seed in seeds:  # the shared dry stages first, then the members
         dry_stages(a.run, seed, shared)
     work = [(name, sets + (tuple(a.set) if sets else ()), seed, shared)
-            for name, (sets, seeds) in MEMBERS.items() for seed in (SEEDS if a.all_seeds else seeds)]
+            for name, (sets, own) in members.items() for seed in (seeds if a.all_seeds else own)]
     with ThreadPoolExecutor(a.jobs) as pool:
         rows = list(pool.map(lambda w: member(a.run, *w), work))
     print(f"{'member':22s} {'seed':>9s} {'surface m':>10s} {'solid fr':>9s} {'Delta um':>9s} {'E_LWD MPa':>10s} "
@@ -86,10 +91,11 @@ def main() -> None:
     for r in rows:
         print(f"{r['member']:22s} {r['seed']:9d} {r['surface_m']:10.5f} {r['solid_fraction']:9.4f} "
               f"{r['delta_um']:9.2f} {r['e_lwd_mpa']:10.1f} {r['wall_s']:7.0f}")
-    for name in MEMBERS:
+    for name in members:
         deltas = [r["delta_um"] for r in rows if r["member"] == name]
+        spread = f", s.d. {statistics.stdev(deltas):.1f} um" if len(deltas) > 1 else ""
         print(f"{name:22s} Delta over {len(deltas)} seed(s): mean {statistics.mean(deltas):.1f} um, "
-              f"range {min(deltas):.1f}-{max(deltas):.1f} um")
+              f"range {min(deltas):.1f}-{max(deltas):.1f} um{spread}")
     (a.run / "moisture_demo.json").write_text(json.dumps(rows, indent=1))
 
 

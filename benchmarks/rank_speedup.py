@@ -1,12 +1,14 @@
 """2-rank speed-up on a paper bed (issue 7): bare LAMMPS (pair granular, fixed walls, gravity,
-granlab's x-y decomposition, or with --split bed the bed cut along its height at equal counts) continues a restart of the bed for N steps on 1
-and on 2 MPI ranks, repeated; prints particle-steps per second and the speed-up. Then the machine's own ceiling:
-two independent 1-rank copies of the same deck run side by side (no MPI between them); their
-combined rate over one copy's alone bounds what any 2-rank run can reach on this machine (shared
-memory bandwidth and caches, the hypervisor's two vCPUs). The bed is a run's restart (a stage's
-final.restart or a drop checkpoint) with that run's configuration.
+granlab's x-y decomposition and neighbour lists -- per atom type on a bed of several size
+classes -- or with --split bed the bed cut along its height at equal counts) continues a
+restart of the bed for N steps on 1 and on 2 MPI ranks, the two alternating, repeated; prints
+particle-steps per second and the speed-up. Then the machine's own ceiling: two independent
+1-rank copies of the same deck run side by side (no MPI between them); their combined rate over
+one copy's alone bounds what any 2-rank run can reach on this machine (shared memory bandwidth
+and caches, the hypervisor's two vCPUs). The bed is a run's restart (a stage's final.restart or
+a drop checkpoint) with that run's configuration.
 
-    python benchmarks/rank_speedup.py --run runs/dcp-paper --restart runs/dcp-paper/dcp-drop/final.restart
+    python benchmarks/rank_speedup.py --run runs/dcp-paper --restart runs/dcp-paper/dcp-compact/final.restart
 """
 
 from __future__ import annotations
@@ -31,27 +33,31 @@ def main() -> None:
     ap.add_argument("--run", type=Path, required=True, help="the run whose configuration made the restart")
     ap.add_argument("--restart", type=Path, required=True)
     ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--split", choices=("bed", "column"), default="column",
                     help="column: x-y (granlab's stages); bed: along the height at equal counts (an experiment)")
     ap.add_argument("--work", type=Path, default=Path("/tmp/rank-speedup"))
     args = ap.parse_args()
     test = read_json(args.run / "config.json")["test"]
     cfg = resolve_config(args.run, test, None, (), ())
-    scene = Scene(cfg)
     args.work.mkdir(parents=True, exist_ok=True)
     shutil.copy(args.restart, args.work / "bed.restart")
-    (args.work / "deck.lmp").write_text(bare_deck(scene, "read_restart bed.restart", args.steps, settled=args.split == "bed"))
-    rates, loops = {}, {}
-    for np_ in (1, 2):
-        walls, loops[np_] = [], []
-        for _ in range(args.repeats):
+    for np_ in (1, 2):  # each the deck a stage on that many ranks writes (its neighbour lists)
+        (args.work / f"deck-{np_}.lmp").write_text(
+            bare_deck(Scene(cfg, ranks=np_), "read_restart bed.restart", args.steps, settled=args.split == "bed"))
+    # 1 and 2 ranks alternate, so that both meet the same drifts of the machine's load
+    walls, loops = {1: [], 2: []}, {1: [], 2: []}
+    for _ in range(args.repeats):
+        for np_ in (1, 2):
             start = time.perf_counter()
             loops[np_].append(loop_time(args.work, np_))
-            walls.append(time.perf_counter() - start)
-        rates[np_] = cfg.mixture.count * args.steps / statistics.median(loops[np_])
-        print(f"{np_} rank(s): {args.steps} steps of {cfg.mixture.count} particles, wall {', '.join(f'{w:.1f}' for w in walls)} s, "
+            walls[np_].append(time.perf_counter() - start)
+    rates = {np_: cfg.mixture.count * args.steps / statistics.median(loops[np_]) for np_ in (1, 2)}
+    for np_ in (1, 2):
+        print(f"{np_} rank(s): {args.steps} steps of {cfg.mixture.count} particles, wall {', '.join(f'{w:.1f}' for w in walls[np_])} s, "
               f"loop {', '.join(f'{w:.1f}' for w in loops[np_])} s, {rates[np_]:.3g} particle-steps/s (median loop)", flush=True)
+    pairs = [a / b for a, b in zip(loops[1], loops[2])]
+    print(f"speed-up of each alternating pair: {', '.join(f'{x:.2f}' for x in pairs)}")
     speedup = rates[2] / rates[1]
     print(f"speed-up 2 ranks / 1 rank (loop time): {speedup:.2f} (goal 1.7)")
     one = statistics.median(loops[1])
@@ -63,8 +69,9 @@ def main() -> None:
 
 
 def loop_time(work: Path, np_: int) -> float:
-    """LAMMPS's own time of the time-stepping loop (without reading the restart) of work/deck.lmp."""
-    engine.run_deck(f"bare np{np_}", work, "deck.lmp", engine.Launch(np=np_, in_process=False))
+    """LAMMPS's own time of the time-stepping loop (without reading the restart) of
+    work/deck-NP.lmp on np_ ranks."""
+    engine.run_deck(f"bare np{np_}", work, f"deck-{np_}.lmp", engine.Launch(np=np_, in_process=False))
     return float(re.search(r"Loop time of (\S+)", (work / "log.lammps").read_text()).group(1))
 
 
@@ -73,7 +80,7 @@ def side_by_side(work: Path) -> list[float]:
     copies = []
     for name in ("copy-a", "copy-b"):
         (work / name).mkdir(exist_ok=True)
-        for f in ("deck.lmp", "bed.restart"):
+        for f in ("deck-1.lmp", "bed.restart"):
             shutil.copy(work / f, work / name / f)
         copies.append(work / name)
     with ThreadPoolExecutor(max_workers=2) as pool:

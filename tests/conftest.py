@@ -96,12 +96,20 @@ def tiny_sweep(tmp_path_factory):
     return out, interrupted, "".join(first), second
 
 
+# tiny_plates' bed: 200 particles of the report's unimodal 10 mm mixture (as the demo) and a
+# 22 mm plate, 0.2 MPa on it: its rim-to-wall gap (13 mm) passes the largest particle (11 mm)
+TINY_PLATE_SETS = ("mixture.radii_m=[0.005]", "mixture.volume_fractions=[1.0]", "mixture.count=200",
+                   "plate.radius_m=0.022", "load.peak_force_n=304.1")
+
+
 def tiny_plates(tmp_path: Path, engines: tuple[str, ...]):
     """The LWD plate loaded on the tiny bed (settled 1 s, seated 0.3 s, a 5 + 5 ms pulse) on
-    each engine from the same seated state (crosscheck.loaded_bed)."""
+    each engine from the same seated state (crosscheck.loaded_bed). Not the tiny scene's Class 5
+    under its 25 mm plate: a 22 mm particle wedged at the plate's rim kept the plate rattling 2 mm
+    through the seating, and whether it had seated was luck of the round-off."""
     import dataclasses
     from granlab import crosscheck as cc
     from granlab.config import load_config
-    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=TINY_PLATE_SETS)
     plate = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.005, fall_s=0.005, after_s=0.0025)
     return cc.loaded_bed(cfg, tmp_path, 1.0, 0.3, plate, engines=engines), plate

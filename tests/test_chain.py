@@ -106,14 +106,17 @@ def test_extend_in_two_halves_matches_an_uninterrupted_run(tmp_path, fixed_paren
     not bit-exact in LAMMPS (the restart holds full-step velocities, the running integrator
     half-step ones; a granular bed amplifies the difference): the split is made after the plate
     has landed and the column under it has collapsed (0.1 s), tolerance 2 um on the plate
-    position after 30 ms of continuation."""
+    position after 30 ms of continuation. The plate is narrower than the tiny scene's (a rim-to-
+    wall gap of 25 mm, wider than the largest particle): with the tiny scene's 25 mm plate a
+    particle wedged at the rim made the continuation chaotic: 0.003 um, but 9-120 um with only
+    the pairs' summation order changed (per-type neighbour lists); this plate 0.001 and 0.24 um."""
     src, sets = fixed_parents
     plate_z = {}
     for label, cap, extend in (("halves", 0.1, 0.03), ("whole", 0.13, 0.0)):
         rundir = tmp_path / label
         for name in ("lwd-drop", "lwd-compact"):
             shutil.copytree(src / name, rundir / name)
-        cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets + (f"plate.max_time_s={cap}",))
+        cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets + (f"plate.max_time_s={cap}", "plate.radius_m=0.01"))
         res = stage(rundir, "lwd-plate", cfg, LAUNCH, None)
         if extend:
             res = stage(rundir, "lwd-plate", cfg, LAUNCH, None, extend_s=extend)
@@ -143,13 +146,16 @@ def test_lammps_error_carries_the_error_line_and_stage(tmp_path):
 
 
 def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
-    """--np 2: mpiexec from the wheels, x-y decomposition, the lid body across ranks."""
+    """--np 2: mpiexec from the wheels, x-y decomposition, the lid body across ranks; the Class 5
+    bed's neighbour lists and ghosts per atom type (the golden decks hold one rank's: one bin size)."""
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("drop.max_time_s=0.05", "drop.min_time_s=0.01",
                                                   "compact.impacts=1", "compact.impact_time_s=0.05"))
     two = engine.Launch(np=2)
     for name in ("lwd-drop", "lwd-compact"):
         res = stage(tmp_path, name, cfg, two, None)
-        assert "2 by 1 by 1 MPI processor grid" in (res.stage_dir / "log.lammps").read_text()
+        log = (res.stage_dir / "log.lammps").read_text()
+        assert "2 by 1 by 1 MPI processor grid" in log
+        assert "bin: multi" in log and "comm_modify     mode multi" in (res.stage_dir / "deck.lmp").read_text()
     assert res.manifest["results"]["disc_z_per_impact_m"][0] > 0
 
 

@@ -243,6 +243,20 @@ run 2000
     assert "bridges formed on contact" in (tmp_path / "log.lammps").read_text()
 
 
+def test_bridges_on_contact_refuse_per_type_ghost_cut_offs(tmp_path, plugin):
+    # held bridges find their partner among the ghosts out to the moisture reach; comm mode multi
+    # sends each type's ghosts only to its own touching distance
+    deck = header(plugin).replace("create_box 1 box", "create_box 2 box").replace(
+        "neighbor 0.008 bin", "neighbor 0.008 multi\ncomm_modify mode multi") + pair_row(np.array([1e-4])) + f"""
+set atom 2 type 2
+pair_style granlab/hill moisture exponential {FMAX} {RM} {SCR} bridges contact
+pair_coeff * * {EEFF} {GEFF} 0.07 0.4
+run 0
+"""
+    with pytest.raises(Exception, match="bridges contact' needs 'comm_modify mode single'"):
+        run_lammps(deck, tmp_path)
+
+
 @pytest.mark.parametrize("skin", [8e-3, 2e-4], ids=["listed", "held beyond the list"])
 def test_with_bridges_on_contact_a_touched_pair_pulled_apart_holds_its_bridge_to_rupture(tmp_path, plugin, skin):
     # touching for its first steps (the bridge forms), then pulled apart: the exponential form's

@@ -40,7 +40,8 @@ def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str =
     split = "fix rebalance all balance 0 1.05 shift z 20 1.01\n" if settled else ""
     return preamble(plugin, BED_SPLIT if settled else COLUMN_SPLIT) + f"""{read}
 {split}timestep {c['dt']!r}
-neighbor {c['skin']!r} bin
+neighbor {c['skin']!r} {c['neighbor_style']}
+comm_modify mode {c['comm_mode']}
 neigh_modify delay 0 every 1 check yes
 pair_style {c['pair_style'] if scene.moisture else 'granular'}
 pair_coeff * * {c['pair_args']}

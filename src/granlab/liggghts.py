@@ -261,6 +261,8 @@ def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
             # a full setup before each settling check: after a body's mesh is placed again, LIGGGHTS
             # 3.8 loses the new mesh's elements in a 'run pre no' (measured on the demo lid)
             "check_pre": "",
+            # one rank: one bin size, the ghosts of its 'communicate' line
+            "neighbor_style": "bin", "comm_mode": None,
             "steel": types + 1,
             "particle_types": list(range(1, types + 1)), "tracker_id": tracker_id(cfg),
             "tracker_diameter": TRACKER_DIAMETER_M, "tracker_density": TRACKER_DENSITY,

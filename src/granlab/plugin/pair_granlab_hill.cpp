@@ -183,6 +183,9 @@ void PairGranlabHill::init_style()
   if (bridge_on_contact && reach > 0.0 && atom->map_style == Atom::MAP_NONE)
     error->all(FLERR, "pair granlab/hill: 'bridges contact' needs 'atom_modify map array' (held bridges "
                "find their partner by its ID)");
+  if (bridge_on_contact && reach > 0.0 && comm->mode != Comm::SINGLE)
+    error->all(FLERR, "pair granlab/hill: 'bridges contact' needs 'comm_modify mode single' (held bridges "
+               "need ghosts out to the moisture reach, beyond the per-type ghost cut-offs of mode multi)");
   if (bridge_on_contact && reach > 0.0)
     comm->cutghostuser = MAX(comm->cutghostuser, 2.0 * maxrad + reach + neighbor->skin);
 
