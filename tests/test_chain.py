@@ -14,6 +14,7 @@ from granlab.config import load_config
 from granlab.errors import LammpsRunError, StageOrderError
 from granlab.outputs import read_hdf5
 from granlab.runs import run_chain, stage
+from granlab.stages import Scene
 from conftest import TINY, granlab_cli
 
 LAUNCH = engine.Launch()
@@ -92,7 +93,7 @@ def test_stage_with_changed_upstream_parameters_is_refused(tiny_run):
 @pytest.fixture(scope="module")
 def fixed_parents(tmp_path_factory):
     """Drop and one lid impact with the report's fixed durations (no settling criterion)."""
-    sets = ("settle.fixed_durations=true", "drop.max_time_s=0.3", "compact.impacts=1",
+    sets = ("settle.fixed_durations=true", "drop.max_time_s=0.3", "compact.impacts=1", "compact.max_impacts=1",
             "compact.impact_time_s=0.05", "compact.settle_time_s=0.01")
     rundir = tmp_path_factory.mktemp("fixed")
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets)
@@ -102,28 +103,27 @@ def fixed_parents(tmp_path_factory):
 
 
 def test_extend_in_two_halves_matches_an_uninterrupted_run(tmp_path, fixed_parents):
-    """Restart chaining: plate placement for 2T equals T then --extend T. Granular restarts are
-    not bit-exact in LAMMPS (the restart holds full-step velocities, the running integrator
-    half-step ones; a granular bed amplifies the difference): the split is made after the plate
-    has landed and the column under it has collapsed (0.1 s), tolerance 2 um on the plate
-    position after 30 ms of continuation. The plate is narrower than the tiny scene's (a rim-to-
-    wall gap of 25 mm, wider than the largest particle): with the tiny scene's 25 mm plate a
-    particle wedged at the rim made the continuation chaotic: 0.003 um, but 9-120 um with only
-    the pairs' summation order changed (per-type neighbour lists); this plate 0.001 and 0.24 um."""
+    """Restart chaining: the settling after the compaction for 2T equals T then --extend T.
+    Granular restarts are not bit-exact in LAMMPS (the restart holds full-step velocities, the
+    running integrator half-step ones; a granular bed amplifies the difference): a bed at rest
+    is compared, its surface after 2 x 30 ms to 1e-7 m (measured 8e-9 m). Not the plate's
+    placement on the tiny bed: the plate bounces on its two or three layers of stones for the
+    whole phase (a free flight of 5 mm between contacts), and its height after a restart
+    differed by 0.003 to 270 um with only the round-off changed."""
     src, sets = fixed_parents
-    plate_z = {}
-    for label, cap, extend in (("halves", 0.1, 0.03), ("whole", 0.13, 0.0)):
+    surface = {}
+    for label, cap, extend in (("halves", 0.03, 0.03), ("whole", 0.06, 0.0)):
         rundir = tmp_path / label
-        for name in ("lwd-drop", "lwd-compact"):
-            shutil.copytree(src / name, rundir / name)
-        cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets + (f"plate.max_time_s={cap}", "plate.radius_m=0.01"))
-        res = stage(rundir, "lwd-plate", cfg, LAUNCH, None)
+        shutil.copytree(src / "lwd-drop", rundir / "lwd-drop")
+        cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets + (f"compact.settle_time_s={cap}",))
+        res = stage(rundir, "lwd-compact", cfg, LAUNCH, None)
         if extend:
-            res = stage(rundir, "lwd-plate", cfg, LAUNCH, None, extend_s=extend)
-        plate_z[label] = res.manifest["results"]["plate_z_m"]
+            res = stage(rundir, "lwd-compact", cfg, LAUNCH, None, extend_s=extend)
+        surface[label] = res.manifest["results"]["surface_m"]
         assert res.manifest["results"]["t_end_s"] == pytest.approx(
-            json.loads((src / "lwd-compact" / "stage.json").read_text())["results"]["t_end_s"] + 0.13, abs=1e-5)
-    assert plate_z["halves"] == pytest.approx(plate_z["whole"], abs=2e-6)
+            json.loads((src / "lwd-drop" / "stage.json").read_text())["results"]["t_end_s"]
+            + cfg.compact.impact_time_s + 0.06, abs=1e-5)
+    assert surface["halves"] == pytest.approx(surface["whole"], abs=1e-7)
 
 
 def test_edited_parent_restart_is_refused(tmp_path, fixed_parents):
@@ -149,7 +149,8 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
     """--np 2: mpiexec from the wheels, x-y decomposition, the lid body across ranks; the Class 5
     bed's neighbour lists and ghosts per atom type (the golden decks hold one rank's: one bin size)."""
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("drop.max_time_s=0.05", "drop.min_time_s=0.01",
-                                                  "compact.impacts=1", "compact.impact_time_s=0.05"))
+                                                  "compact.impacts=1", "compact.max_impacts=1",
+                                                  "compact.impact_time_s=0.05"))
     two = engine.Launch(np=2)
     for name in ("lwd-drop", "lwd-compact"):
         res = stage(tmp_path, name, cfg, two, None)
@@ -157,6 +158,26 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
         assert "2 by 1 by 1 MPI processor grid" in log
         assert "bin: multi" in log and "comm_modify     mode multi" in (res.stage_dir / "deck.lmp").read_text()
     assert res.manifest["results"]["disc_z_per_impact_m"][0] > 0
+
+
+def test_per_type_ghosts_on_two_ranks_give_the_forces_of_one_rank(tiny_run, tmp_path):
+    """Issue 7: on 2 ranks a bed of several size classes sends each type's ghosts only as far as
+    its own largest touching distance (comm_modify mode multi); no contact across the cut is
+    lost: every particle's force and torque equal those on one rank (one bin size) to round-off.
+    (The paper DCP bed, 17476 particles: 4.3e-15 N of 22 N.)"""
+    from granlab.bench import bare_deck
+    rundir, cfg = tiny_run
+    shutil.copy(rundir / "lwd-compact" / "final.restart", tmp_path / "bed.restart")
+    got = {}
+    for np_ in (1, 2):
+        deck = bare_deck(Scene(cfg, ranks=np_), "read_restart bed.restart", 0, after=(
+            "write_dump all custom f.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g"))
+        (tmp_path / "f.lmp").write_text(deck)
+        engine.run_deck("forces", tmp_path, "f.lmp", engine.Launch(np=np_, in_process=False))
+        got[np_] = np.loadtxt(tmp_path / "f.dump", skiprows=9)
+    assert "bin: multi" in (tmp_path / "log.lammps").read_text()
+    assert np.abs(got[1][:, 1:4]).max() > 0.1          # a bed under its own weight
+    np.testing.assert_allclose(got[2], got[1], rtol=0, atol=1e-12)
 
 
 def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
@@ -217,6 +238,34 @@ def test_loading_goes_on_until_the_peak_deflection_is_steady(tiny_run, tmp_path,
         assert (res.stage_dir / f"impact_{i}.restart").exists()
     warned = [w for w in res.manifest["warnings"] if "not within" in w]
     assert bool(warned) is (tolerance == 0)
+
+
+@pytest.mark.parametrize("most, tolerance, impacts", [(2, 0.001, 2), (3, 1.0, 2)], ids=["to the cap", "compacted"])
+def test_compaction_goes_on_while_an_impact_still_raises_the_solid_fraction(tiny_run, tmp_path, most, tolerance,
+                                                                           impacts):
+    """Report 4.2.2 / 7.2.1: at least compact.impacts lid drops, then one more at a time while
+    the last raised the solid fraction below the lid by growth_tolerance or more (DESIGN 3), at
+    most max_impacts; then the lid is lifted off and the bed settles, numbered after the last
+    drop run. One drop shows no growth yet: a second always follows; a tolerance of 1 is met by
+    the second."""
+    rundir, _ = tiny_run
+    run = tmp_path / "run"
+    shutil.copytree(rundir / "lwd-drop", run / "lwd-drop")
+    cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("compact.impacts=1", f"compact.max_impacts={most}",
+                                                             f"compact.growth_tolerance={tolerance}"))
+    res = stage(run, "lwd-compact", cfg, LAUNCH, None)
+    out, events = res.manifest["results"], res.manifest["events"]
+    assert out["impacts"] == impacts == len(out["solid_fraction_per_impact"])
+    if tolerance == 1.0:
+        assert out["compacted"]     # stopped before its cap
+    assert [(e["phase"], e["tag"]) for e in events] == [(1, "impact1"), (2, "impact2"), (3, "lid_off"), (4, "settle")]
+    assert all(b["t_start_s"] >= a["t_end_s"] - 1e-12 for a, b in zip(events, events[1:]))
+    assert events[2]["t_end_s"] == events[2]["t_start_s"]     # the lift-off takes no time
+    # uncompacted only at the cap, and then it says so
+    warned = [w for w in res.manifest["warnings"] if "still grew" in w]
+    assert bool(warned) is (not out["compacted"])
+    plate = stage(run, "lwd-plate", cfg, LAUNCH, None)
+    assert plate.manifest["results"]["plate_z_m"] < out["disc_z_per_impact_m"][-1]
 
 
 def test_a_moist_chain_shares_the_dry_drop_and_runs_granlab_hill(tiny_run, tmp_path):

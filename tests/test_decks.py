@@ -17,10 +17,15 @@ GOLDEN = Path(__file__).parent / "golden"
 PARENT = {"results": {"surface_m": 0.05, "plate_z_m": 0.051}}
 
 
-@pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
+# the compaction's closing deck (lid lifted off, bed settles) after its 2 impacts
+DECKS = {"lwd-drop": {}, "lwd-compact": {}, "lwd-compact-closing": {"resume": 2, "closing_after": 2, "upto": 4},
+         "lwd-plate": {}, "lwd-load": {}}
+
+
+@pytest.mark.parametrize("name", sorted(DECKS))
 def test_rendered_deck_matches_golden(name):
     cfg, _ = load_config("lwd", "demo", files=(TINY,))
-    deck = prepare(STAGES[name], Scene(cfg), PARENT)["deck.lmp"]
+    deck = prepare(STAGES[name.removesuffix("-closing")], Scene(cfg), PARENT, **DECKS[name])["deck.lmp"]
     deck = deck.replace(str(plugin_path()), "PLUGIN_PATH")
     golden = GOLDEN / f"{name}.lmp"
     if os.environ.get("GRANLAB_UPDATE_GOLDEN"):

@@ -14,13 +14,15 @@ import pytest
 from conftest import TINY, granlab_cli
 from test_resume import kill_after
 
-# tolerance 0 is never met: the load runs its 3 pulses, then 2 more decks of one pulse each
+# tolerance 0 is never met: the load runs its 3 pulses, then 2 more decks of one pulse each; the
+# compaction one drop, a second (one shows no growth), then its closing deck (lid off, settle)
 SETS = ("numerics.checkpoint_interval_s=0.05", "drop.min_time_s=0.15", "load.max_impacts=5",
-        "load.steady_tolerance=0")
+        "load.steady_tolerance=0", "compact.impacts=1", "compact.max_impacts=2")
 # (what is happening, file whose appearance starts the clock, seconds after it to kill)
 KILL_POINTS = [
     ("a LAMMPS step of the drop, past a checkpoint", ".lwd-drop.*/checkpoint.json", 0.3),
     ("between lid impacts", ".lwd-compact.*/impact_1.restart", 0.0),
+    ("after the last lid impact, before the lid is lifted off", ".lwd-compact.*/impact_2.restart", 0.0),
     ("granlab writing the plate stage's outputs", ".lwd-plate.*/history.csv", 0.0),
     ("inside the second load pulse", ".lwd-load.*/impact_1.restart", 0.3),
     ("inside the pulse of a continuation deck", ".lwd-load.*/impact_3.restart", 0.3),

@@ -187,7 +187,7 @@ def test_a_liggghts_chain_killed_inside_compaction_and_a_load_pulse_resumes_to_c
     kill_after(cmd, f"{run}/.lwd-load.*/impact_1.restart", 0.3)
     proc = granlab_cli(*cmd[3:])
     assert proc.returncode == 0, proc.stderr
-    for name, phases in (("lwd-compact", [1, 2, 3]), ("lwd-load", [1, 2, 3])):
+    for name, phases in (("lwd-compact", [1, 2, 3, 4]), ("lwd-load", [1, 2, 3])):  # compaction: 2 drops, lid off, settle
         man = json.loads((run / name / "stage.json").read_text())
         assert man["resumed_after_phases"] >= 1
         assert [e["phase"] for e in man["events"]] == phases

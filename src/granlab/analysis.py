@@ -32,6 +32,13 @@ def steady(peaks: list[float], last: int, tolerance: float) -> bool:
     return bool(np.all(np.abs(tail - mean) <= tolerance * mean))
 
 
+def compacted(solid_fractions: list[float], tolerance: float) -> bool:
+    """The last impact raised the solid fraction below the disc by less than ``tolerance``: the
+    bed is compacted (report 4.2.2 "at least four impacts ... sufficiently compacted"; DESIGN 3:
+    until the solid fraction grows < 0.001 per impact)."""
+    return len(solid_fractions) >= 2 and solid_fractions[-1] - solid_fractions[-2] < tolerance
+
+
 def e_lwd_mpa(delta: float, plate_radius_m: float, stress_mpa: float, soil_poisson: float,
               rigidity: float) -> float:
     """E_LWD = 2 r sigma (1 - nu_s^2) 1e6 D / Delta, MPa with Delta in um (report eq. 6, Davich et al.)."""

@@ -224,7 +224,11 @@ class CompactSection:
     lid_thickness_m: float = spec(0.02, 0, 1.0, open_low=True, units="m")
     impact_time_s: float = spec(0.5, 0, 100.0, open_low=True, units="s", pfc="cp_impacttime",
                                 doc="cap of one lid drop")
-    impacts: int = spec(4, 1, 100, units="-")
+    impacts: int = spec(4, 1, 100, units="-", doc="at least (report 4.2.2, 7.2.1)")
+    max_impacts: int = spec(12, 1, 100, units="-",
+                            doc="more impacts, one at a time, while the solid fraction still grows")
+    growth_tolerance: float = spec(0.001, 0.0, 1.0, units="-",
+                                   doc="compacted: the last impact raised the solid fraction by less")
     settle_time_s: float = spec(0.5, 0.0, 100.0, units="s", pfc="cycle 500000",
                                 doc="cap of the settling after the lid is removed")
 
@@ -268,7 +272,11 @@ class SurchargeSection:
                          doc="granite like the particles (report C.4.2) or the wall steel")
     impact_time_s: float = spec(0.25, 0, 100.0, open_low=True, units="s", pfc="cp_impacttime",
                                 doc="cap of one surcharge drop")
-    impacts: int = spec(6, 1, 100, units="-")
+    impacts: int = spec(6, 1, 100, units="-", doc="at least (report 4.3.2, 7.3.1)")
+    max_impacts: int = spec(12, 1, 100, units="-",
+                            doc="more impacts, one at a time, while the solid fraction still grows")
+    growth_tolerance: float = spec(0.001, 0.0, 1.0, units="-",
+                                   doc="compacted: the last impact raised the solid fraction by less")
     settle_time_s: float = spec(0.5, 0.0, 100.0, units="s", pfc="cycle 500000",
                                 doc="cap of the settling with the surcharge left on the bed")
 
@@ -333,6 +341,10 @@ class ChainConfig:
         """Checks that involve more than one key."""
         self.mixture.check()
         self.moisture.check()
+        c = self.compaction()
+        if c.max_impacts < c.impacts:
+            raise ConfigError(f"{c.section}.max_impacts = {c.max_impacts} must be >= "
+                              f"{c.section}.impacts = {c.impacts}")
         rc = self.container.radius_m
         if self.mixture.max_radius_m * 2.0 >= rc:
             raise ConfigError(f"mixture.radii_m: the largest particle (radius {self.mixture.max_radius_m:.4g} m "
@@ -376,9 +388,12 @@ class Compaction:
     thickness_m: float
     material: str
     impact_time_s: float
-    impacts: int
+    impacts: int            # at least; then one at a time while the solid fraction grows
+    max_impacts: int
+    growth_tolerance: float
     settle_time_s: float
     stays: bool             # DCP: the surcharge stays on the bed for the rest of the test
+    section: str            # the stage file's section
 
 
 @dataclass(frozen=True)
@@ -407,7 +422,8 @@ class LwdConfig(ChainConfig):
     def compaction(self) -> Compaction:
         c = self.compact
         return Compaction("lid", c.lid_mass_kg, c.lid_lift_m, c.lid_initial_speed_m_s, c.lid_thickness_m,
-                          "wall", c.impact_time_s, c.impacts, c.settle_time_s, stays=False)
+                          "wall", c.impact_time_s, c.impacts, c.max_impacts, c.growth_tolerance, c.settle_time_s,
+                          stays=False, section="compact")
 
     @property
     def plate_stress_pa(self) -> float:
@@ -447,7 +463,8 @@ class DcpConfig(ChainConfig):
     def compaction(self) -> Compaction:
         s = self.surcharge
         return Compaction("surcharge", s.mass_kg, s.lift_m, s.initial_speed_m_s, s.thickness_m, s.material,
-                          s.impact_time_s, s.impacts, s.settle_time_s, stays=True)
+                          s.impact_time_s, s.impacts, s.max_impacts, s.growth_tolerance, s.settle_time_s,
+                          stays=True, section="surcharge")
 
 
 CONFIGS: dict[str, type[ChainConfig]] = {"lwd": LwdConfig, "dcp": DcpConfig}

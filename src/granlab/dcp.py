@@ -8,7 +8,8 @@ from .config import DcpConfig
 from .contact import effective_modulus
 from .numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
 from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, chain_timestep,
-                     compact_phases, compact_results, drop_phases, drop_results, drop_summary, register,
+                     compact_closing, compact_phases, compact_results, drop_phases, drop_results, drop_summary,
+                     more_disc_impacts, register,
                      triangle)
 
 SURCHARGE_ROLES = {"surcharge_z": 1, "surcharge_vz": 2}
@@ -181,7 +182,8 @@ CHAIN = ["dcp-drop", "dcp-compact", "dcp-cone", "dcp-load"]
 register(
     Stage("dcp-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("dcp-compact", "dcp-drop", BASE_SECTIONS + ("moisture", "surcharge"), compact_phases_dcp,
-          bodies_at_end=compact_at_end, results=compact_results_dcp, compaction=True),
+          bodies_at_end=compact_at_end, results=compact_results_dcp, compaction=True,
+          more_phases=more_disc_impacts, closing=compact_closing),
     Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("moisture", "surcharge", "cone"), cone_phases,
           bodies_at_end=cone_at_end, inherits_bodies=True, results=cone_results, stage_vars=release_vars),
     Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("moisture", "surcharge", "cone", "blows"), load_phases,

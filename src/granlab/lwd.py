@@ -7,7 +7,8 @@ import warnings
 from . import analysis
 from .config import LwdConfig
 from .numerics import free_fall_time
-from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_phases, compact_results,
+from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_closing, compact_phases,
+                     compact_results, more_disc_impacts,
                      drop_phases, drop_results, drop_summary, register, triangle)
 
 
@@ -128,7 +129,7 @@ CHAIN = ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]
 register(
     Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("moisture", "compact"), compact_phases, results=compact_results,
-          compaction=True),
+          compaction=True, more_phases=more_disc_impacts, closing=compact_closing),
     Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("moisture", "compact", "plate"), plate_phases,
           bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m,
           surface_band=plate_slab),

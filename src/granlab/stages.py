@@ -67,6 +67,9 @@ class Stage:
     # one deck. A stage that decides as it goes (the LWD pulses until steady) runs its phases a
     # few at a time, each deck continuing from the last phase's restart
     more_phases: Callable[[ChainConfig, list, object], int] | None = None
+    # phases that close such a stage after as many decided phases as it ran (the lid's removal,
+    # the settling after the compaction): the last ones of its phase list, renumbered
+    closing: Callable[[ChainConfig], int] = lambda cfg: 0
 
     @property
     def test(self) -> str:
@@ -289,15 +292,18 @@ def drop_phases(scene: Scene, parent: dict) -> list[dict]:
 
 
 def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = None) -> list[dict]:
-    """Drops of the compaction disc from its lift height (report 4.2.2, 4.3.2); the LWD lid is
-    removed afterwards, the DCP surcharge stays on the bed; then the bed settles."""
+    """Drops of the compaction disc from its lift height (report 4.2.2, 4.3.2): every drop the
+    stage may run (max_impacts; it runs at least `impacts`, then one more at a time while the
+    solid fraction grows, more_disc_impacts); then the LWD lid is lifted off, the DCP surcharge
+    stays on the bed, and the bed settles (compact_closing: these phases follow the last drop
+    run)."""
     c = scene.cfg.compaction()
     check = scene.check_steps * scene.dt
     # the disc needs to fall the lift height and rebound before settling can be judged
     min_time = 2.0 * free_fall_time(c.lift_m) + 2.0 * check
     phases = []
     rider_top = f"{scene.body_ref(c.name, 1)}+{c.thickness_m!r}"  # the disc's top face
-    for i in range(1, c.impacts + 1):
+    for i in range(1, c.max_impacts + 1):
         start = "c_surface" if i == 1 else scene.body_ref(c.name, 1)
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
                         c.impact_time_s, [f"impact_{i}.restart"])
@@ -307,15 +313,36 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
             # through them, the disc would enclose them (the paper DCP bed, impact 5)
             p["riders"] = {"top": rider_top, "lift": c.lift_m}
         phases.append(p)
-    what = f"{c.name} left on the bed, bed settles" if c.stays else f"{c.name} removed, bed settles"
+    n = c.max_impacts
     if not c.stays:
-        phases[-1]["body_off"] = phases[-1]["body_on"]
-        # what rests on the lid's top face leaves the bed with the lid (left behind, a stone on
-        # the surface would seat the plate on itself)
-        phases[-1]["carried_off"] = {"top": rider_top, "lift": None}
-    phases.append(scene.phase(c.impacts + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
-                              [FINAL_RESTART]))
+        # the lid lifted off the bed; what rests on its top face leaves with it (left behind, a
+        # stone on the surface would seat the plate on itself)
+        off = scene.phase(n + 1, "lid_off", f"{c.name} lifted off the bed", 0.0, 0.0, ["lid_off.restart"])
+        off["fixed"] = True    # no time passes: the removal itself
+        off["body_off"] = phases[-1]["body_on"]
+        off["carried_off"] = {"top": rider_top, "lift": None}
+        phases.append(off)
+    what = f"{c.name} left on the bed, bed settles" if c.stays else "bed settles"
+    phases.append(scene.phase(len(phases) + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
+                              ["settled.restart", FINAL_RESTART]))
     return phases
+
+
+def compact_closing(cfg: ChainConfig) -> int:
+    """The phases after the last disc drop: the lid's removal (LWD) and the settling."""
+    return 1 if cfg.compaction().stays else 2
+
+
+def more_disc_impacts(cfg: ChainConfig, events: list[dict], history) -> int:
+    """Drops still to run after the completed ones: report 4.2.2 / 7.2.1, at least four impacts
+    "to ensure the system is sufficiently compacted"; DESIGN 3: until the solid fraction grows
+    by less than compaction.growth_tolerance per impact."""
+    c, done = cfg.compaction(), len(events)
+    if done < c.impacts:
+        return c.impacts - done
+    if done >= c.max_impacts:
+        return 0
+    return 0 if analysis.compacted([e["solid_fraction"] for e in events], c.growth_tolerance) else 1
 
 
 def drop_results(cfg: ChainConfig, events: list[dict], history) -> dict:
@@ -332,10 +359,17 @@ def drop_summary(res: dict, test: str) -> dict:
 
 def compact_results(cfg: ChainConfig, events: list[dict], history) -> dict:
     """Per impact: solid fraction below the disc and its height (report 4.2.2, 4.3.2)."""
-    impacts = events[:-1]  # the last phase is the settling
-    results = {"solid_fraction_per_impact": [e["solid_fraction"] for e in impacts],
-               "disc_z_per_impact_m": [e["body_z_m"] for e in impacts]}
-    if not cfg.compaction().stays:
+    c = cfg.compaction()
+    impacts = events[:len(events) - compact_closing(cfg)]
+    solid = [e["solid_fraction"] for e in impacts]
+    compacted = analysis.compacted(solid, c.growth_tolerance)
+    if not compacted and len(impacts) >= max(2, c.max_impacts):    # one drop shows no growth
+        warnings.warn(f"{c.section}: the solid fraction still grew by {solid[-1] - solid[-2]:.4f} in the last of "
+                      f"{len(impacts)} impacts ({c.section}.max_impacts = {c.max_impacts}; "
+                      f"{c.section}.growth_tolerance = {c.growth_tolerance})")
+    results = {"solid_fraction_per_impact": solid, "disc_z_per_impact_m": [e["body_z_m"] for e in impacts],
+               "impacts": len(impacts), "compacted": compacted}
+    if not c.stays:
         # removed with the lid after its last impact (phase_end counts the atoms before that)
         results["particles_carried_off"] = impacts[-1]["atoms"] - events[-1]["atoms"]
     return results
@@ -416,19 +450,22 @@ class StageResult:
 
 def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
             own: dict | None = None, resume: int = 0, checkpoint: dict | None = None,
-            upto: int | None = None) -> dict[str, str]:
+            upto: int | None = None, closing_after: int | None = None) -> dict[str, str]:
     """Every file the stage needs in its directory, as text, before anything runs (dry runs, tests).
 
     ``resume = k`` continues a killed run of the stage (or its own last deck) after its k-th
     phase, from that phase's restart in the stage's own directory; with ``checkpoint`` (a
     checkpoint.json record) from inside phase k + 1. ``upto``: the deck ends after that phase
-    (default: the stage's first decision, all phases for most stages)."""
+    (default: the stage's first decision, all phases for most stages); ``closing_after = n``:
+    the stage's closing phases follow its n-th (Stage.closing)."""
     cfg = scene.cfg
     files: dict[str, str] = {}
     ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
                surface_radius=stage.surface_radius(cfg), surface_band=stage.surface_band(cfg),
                surface_passes=surface_passes(SURFACE_PASSES),
-               history_mode="append" if extend_s or resume or checkpoint else "file")
+               history_mode="append" if extend_s or resume or checkpoint else "file",
+               # a deck that continues the stage adds its frames to the stage's dump
+               dump_append=" append yes" if extend_s or resume or checkpoint else "")
     rmax = cfg.mixture.max_radius_m
     half = cfg.container.radius_m + 2.0 * rmax
     restarted = bool(extend_s or resume or checkpoint)
@@ -454,6 +491,8 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["persistent_bodies"] = before.bodies_at_end(scene, parent) if before else []
         ctx["stage_vars"] = before.stage_vars(scene, parent) if before else []
         ctx["phases"] = stage.phases(scene, parent)
+        if closing_after is not None:
+            ctx["phases"] = closed_after(ctx["phases"], closing_after, stage.closing(cfg))
     mark_active_bodies(scene, ctx["phases"], ctx["persistent_bodies"])
     mark_checkpoints(ctx["phases"], scene)
     files[progress.PLAN] = plan(ctx["phases"], ctx["persistent_bodies"], scene.dt)
@@ -481,6 +520,35 @@ def first_deck(stage: Stage, cfg: ChainConfig) -> int:
     """How many phases a fresh deck runs: all of them, or as many as the stage asks for before
     any result of its own."""
     return stage.more_phases(cfg, [], None) if stage.more_phases else 10**6
+
+
+def closed_after(phases: list[dict], n: int, closing: int) -> list[dict]:
+    """The first n phases, then the closing ones (the last ``closing`` of the list) numbered on."""
+    tail = phases[len(phases) - closing:]
+    return phases[:n] + [dict(p, index=n + 1 + k) for k, p in enumerate(tail)]
+
+
+def phases_run(stage: Stage, cfg: ChainConfig, phases: list[dict], events: list[dict]) -> list[dict]:
+    """The phase list the completed events belong to: closed after the decided phases once a
+    closing phase has run."""
+    closing = stage.closing(cfg)
+    tags = {p["tag"] for p in phases[len(phases) - closing:]} if closing else set()
+    decided = next((k for k, e in enumerate(events) if e["tag"] in tags), None)
+    return phases if decided is None else closed_after(phases, decided, closing)
+
+
+def next_deck(stage: Stage, cfg: ChainConfig, phases: list[dict], events: list[dict], history) -> tuple[int, int | None]:
+    """For a stage that decides as it goes: how many phases it has run when the next deck ends,
+    and, once it closes, after how many decided phases (Stage.more_phases, Stage.closing)."""
+    closing = stage.closing(cfg)
+    run = phases_run(stage, cfg, phases, events)
+    if run is not phases:    # closing: the rest of the closing phases
+        decided = len(run) - closing
+        return decided + closing, decided
+    more = stage.more_phases(cfg, events, history)
+    if more or not closing:
+        return len(events) + more, None
+    return len(events) + closing, len(events)
 
 
 def ending_at(phases: list[dict], upto: int) -> list[dict]:
@@ -767,32 +835,37 @@ def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engi
               own: dict | None, done: int, checkpoint: dict | None) -> None:
     """The stage's deck in its scratch directory; for a stage that decides as it goes
     (Stage.more_phases), the next decks after it, each continuing from the last phase's restart,
-    until the stage asks for no more phases."""
-    cfg, upto = scene.cfg, None
-    decides = stage.more_phases is not None and not extend_s
-    if decides:
-        upto = done + stage.more_phases(cfg, *(own_results(work, stage) if done else ([], None)))
+    until the stage asks for no more phases (and has run its closing ones, Stage.closing)."""
+    cfg = scene.cfg
+    if stage.more_phases is None or extend_s:
+        run_one_deck(stage, scene, work, launch, prepare(stage, scene, parent, extend_s, own, resume=done,
+                                                          checkpoint=checkpoint))
+        return
+    phases = stage.phases(scene, parent)
+    ran = False
     while True:
-        if upto is None or upto > done:
-            files = prepare(stage, scene, parent, extend_s, own, resume=done, checkpoint=checkpoint, upto=upto)
-            for fname, text in files.items():
-                atomic_write_text(work / fname, text)
-            with progress.watch(stage.name, work):
-                engine.run_stage_deck(cfg.numerics.engine, stage.name, work, DECK, launch)
-        else:
-            # killed after its last phase's restart: that is the final state (a final restart
-            # there may be an earlier deck's)
-            tmp = work / (FINAL_RESTART + ".tmp")
-            shutil.copyfile(work / f"{stage.impact_restart}_{done}.restart", tmp)
-            tmp.replace(work / FINAL_RESTART)
-        if not decides:
+        events, history = own_results(work, stage) if done else ([], None)
+        upto, closing_after = next_deck(stage, cfg, phases, events, history)
+        if upto <= done:
+            if not ran:
+                # killed after its last phase's restart: that is the final state (a final
+                # restart there may be an earlier deck's)
+                last = phases_run(stage, cfg, phases, events)[done - 1]["restarts"][0]
+                tmp = work / (FINAL_RESTART + ".tmp")
+                shutil.copyfile(work / last, tmp)
+                tmp.replace(work / FINAL_RESTART)
             return
-        events, history = own_results(work, stage)
-        done, checkpoint = len(events), None
-        more = stage.more_phases(cfg, events, history)
-        if not more:
-            return
-        upto = done + more
+        run_one_deck(stage, scene, work, launch, prepare(stage, scene, parent, extend_s, own, resume=done,
+                                                          checkpoint=checkpoint, upto=upto,
+                                                          closing_after=closing_after))
+        ran, done, checkpoint = True, len(own_results(work, stage)[0]), None
+
+
+def run_one_deck(stage: Stage, scene: Scene, work: Path, launch: engine.Launch, files: dict[str, str]) -> None:
+    for fname, text in files.items():
+        atomic_write_text(work / fname, text)
+    with progress.watch(stage.name, work):
+        engine.run_stage_deck(scene.cfg.numerics.engine, stage.name, work, DECK, launch)
 
 
 def own_results(work: Path, stage: Stage) -> tuple[list[dict], object]:
@@ -829,8 +902,9 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
                 or rec.get("parent_final_restart_sha256") != parent.get("final_restart_sha256")):
             continue
         events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []
+        run = phases_run(stage, scene.cfg, phases, [json.loads(e) for e in events])
         done = 0
-        for phase, _ in zip(phases, events):
+        for phase, _ in zip(run, events):
             # a phase that evaluates variables once (the cone's release height) is not resumed past
             if phase["defines"] or not (work / phase["restarts"][0]).exists():
                 break
@@ -838,7 +912,7 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
         ck = read_json(work / "checkpoint.json") if (work / "checkpoint.json").exists() else None
         if ck:
             ck["restart"] = f"checkpoint_{ck['step']}.restart"  # as the deck names it
-        if not (ck and done < len(phases) and ck["phase"] == phases[done]["index"]
+        if not (ck and done < len(run) and ck["phase"] == run[done]["index"] and ck["tag"] == run[done]["tag"]
                 and (work / ck["restart"]).exists()):
             ck = None
         if done == 0 and ck is None:
@@ -846,7 +920,7 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
         t_end = ck["t_s"] if ck else json.loads(events[done - 1])["t_end_s"]
         atomic_write_text(work / "events.jsonl", "".join(e + "\n" for e in events[:done]))
         cut_history(work / "history.txt", t_end)
-        restart = work / (ck["restart"] if ck else phases[done - 1]["restarts"][0])
+        restart = work / (ck["restart"] if ck else run[done - 1]["restarts"][0])
         spent = rec.get("wall_before_s", 0.0) + max(0.0, restart.stat().st_mtime - rec.get("started", 0.0))
         return ResumePoint(work, done, spent, ck)
     return None
