@@ -34,6 +34,9 @@ def test_killed_compaction_resumes_after_its_last_completed_impact(tmp_path):
     cmd = [sys.executable, "-m", "granlab", "stage", "dcp-compact", "--run", str(run)]
     kill_after(cmd, f"{run}/.dcp-compact.*/impact_1.restart", 0.3)  # into the second impact
     assert not (run / "dcp-compact").exists()
+    # as if the kill had cut the next event line while LAMMPS wrote it
+    with open(glob.glob(f"{run}/.dcp-compact.*/events.jsonl")[0], "a") as fh:
+        fh.write('{"event": "phase_end", "phase": 2, "ta')
     subprocess.run(cmd, check=True, capture_output=True)
     man = json.loads((run / "dcp-compact" / "stage.json").read_text())
     assert man["status"] == "complete"
