@@ -215,6 +215,16 @@ class DropSection:
     initial_speed_m_s: float = spec(0.1, 0.0, 10.0, units="m/s", doc="random initial velocity components")
 
 
+def max_disc_impacts():
+    """The compaction disc's cap on its drops (LWD lid, DCP surcharge)."""
+    return spec(12, 1, 100, units="-", doc="more impacts, one at a time, while the solid fraction still grows")
+
+
+def disc_growth_tolerance():
+    """When the compaction disc stops: DESIGN 3, the solid fraction grows < 0.001 per impact."""
+    return spec(0.001, 0.0, 1.0, units="-", doc="compacted: the last impact raised the solid fraction by less")
+
+
 @dataclass(frozen=True)
 class CompactSection:
     lid_mass_kg: float = spec(15.0, 0, 1e4, open_low=True, units="kg", pfc="cp_lidm")
@@ -225,10 +235,8 @@ class CompactSection:
     impact_time_s: float = spec(0.5, 0, 100.0, open_low=True, units="s", pfc="cp_impacttime",
                                 doc="cap of one lid drop")
     impacts: int = spec(4, 1, 100, units="-", doc="at least (report 4.2.2, 7.2.1)")
-    max_impacts: int = spec(12, 1, 100, units="-",
-                            doc="more impacts, one at a time, while the solid fraction still grows")
-    growth_tolerance: float = spec(0.001, 0.0, 1.0, units="-",
-                                   doc="compacted: the last impact raised the solid fraction by less")
+    max_impacts: int = max_disc_impacts()
+    growth_tolerance: float = disc_growth_tolerance()
     settle_time_s: float = spec(0.5, 0.0, 100.0, units="s", pfc="cycle 500000",
                                 doc="cap of the settling after the lid is removed")
 
@@ -273,10 +281,8 @@ class SurchargeSection:
     impact_time_s: float = spec(0.25, 0, 100.0, open_low=True, units="s", pfc="cp_impacttime",
                                 doc="cap of one surcharge drop")
     impacts: int = spec(6, 1, 100, units="-", doc="at least (report 4.3.2, 7.3.1)")
-    max_impacts: int = spec(12, 1, 100, units="-",
-                            doc="more impacts, one at a time, while the solid fraction still grows")
-    growth_tolerance: float = spec(0.001, 0.0, 1.0, units="-",
-                                   doc="compacted: the last impact raised the solid fraction by less")
+    max_impacts: int = max_disc_impacts()
+    growth_tolerance: float = disc_growth_tolerance()
     settle_time_s: float = spec(0.5, 0.0, 100.0, units="s", pfc="cycle 500000",
                                 doc="cap of the settling with the surcharge left on the bed")
 

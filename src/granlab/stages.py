@@ -843,8 +843,8 @@ def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engi
         return
     phases = stage.phases(scene, parent)
     ran = False
+    events, history = own_results(work, stage) if done else ([], None)
     while True:
-        events, history = own_results(work, stage) if done else ([], None)
         upto, closing_after = next_deck(stage, cfg, phases, events, history)
         if upto <= done:
             if not ran:
@@ -858,7 +858,9 @@ def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engi
         run_one_deck(stage, scene, work, launch, prepare(stage, scene, parent, extend_s, own, resume=done,
                                                           checkpoint=checkpoint, upto=upto,
                                                           closing_after=closing_after))
-        ran, done, checkpoint = True, len(own_results(work, stage)[0]), None
+        ran, checkpoint = True, None
+        events, history = own_results(work, stage)
+        done = len(events)
 
 
 def run_one_deck(stage: Stage, scene: Scene, work: Path, launch: engine.Launch, files: dict[str, str]) -> None:
