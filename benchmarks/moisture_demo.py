@@ -5,7 +5,7 @@ Each seed gets one dry drop, shared by its members (copied into each member's ru
 so the chain skips it); with moisture.added=after_compaction the dry compaction is shared too.
 Members run in parallel worker processes (--jobs). --set applies to every moist member;
 --all-seeds runs every member on the three seeds (--seeds N: on N seeds, 20140601 onwards;
---only WORD: the members whose name holds WORD). Prints one table: member, seed, surface
+--only WORD: the members whose name holds WORD; --tau KPA: one more Model III member). Prints one table: member, seed, surface
 height after plate placement, solid fraction, Delta, E_LWD, wall time; then each member's
 mean and spread over its seeds.
 
@@ -27,13 +27,18 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 SEEDS = (20140601, 20140602, 20140603)
+
+
+def suction_member(tau_kpa: float, friction: float) -> tuple[str, ...]:
+    """Model III's --set overrides: suction tau and the friction that stands for fines."""
+    return ("moisture.model=hybrid", f"moisture.tau_kpa={tau_kpa:g}", f"moisture.friction_fines={friction:g}")
+
+
 MEMBERS = {  # name: (--set overrides, seeds it runs on)
     "dry granular": ((), SEEDS[:1]),
-    "III mu 0.4 tau 250": (("moisture.model=hybrid", "moisture.tau_kpa=250", "moisture.friction_fines=0.4"), SEEDS),
-    "III mu 0.4 tau 27.5": (("moisture.model=hybrid", "moisture.tau_kpa=27.5", "moisture.friction_fines=0.4"),
-                            SEEDS[:1]),
-    "III mu 0.2 tau 250": (("moisture.model=hybrid", "moisture.tau_kpa=250", "moisture.friction_fines=0.2"),
-                           SEEDS[:1]),
+    "III mu 0.4 tau 250": (suction_member(250, 0.4), SEEDS),
+    "III mu 0.4 tau 27.5": (suction_member(27.5, 0.4), SEEDS[:1]),
+    "III mu 0.2 tau 250": (suction_member(250, 0.2), SEEDS[:1]),
 }
 
 
@@ -75,9 +80,12 @@ def main() -> None:
     ap.add_argument("--all-seeds", action="store_true", help="every member on the three seeds")
     ap.add_argument("--seeds", type=int, default=len(SEEDS), help="with --all-seeds: this many seeds")
     ap.add_argument("--only", action="append", default=[], metavar="WORD", help="members whose name holds WORD")
+    ap.add_argument("--tau", action="append", default=[], type=float, metavar="KPA",
+                    help="one more member: Model III, mu 0.4, at this tau (Fig. 57 has five)")
     a = ap.parse_args()
     seeds = tuple(SEEDS[0] + k for k in range(a.seeds))
-    members = {n: m for n, m in MEMBERS.items() if not a.only or any(w in n for w in a.only)}
+    members = dict(MEMBERS, **{f"III mu 0.4 tau {t:g}": (suction_member(t, 0.4), SEEDS[:1]) for t in a.tau})
+    members = {n: m for n, m in members.items() if not a.only or any(w in n for w in a.only)}
     a.run.mkdir(parents=True, exist_ok=True)
     shared = ("lwd-drop", "lwd-compact") if "moisture.added=after_compaction" in a.set else ("lwd-drop",)
     for seed in seeds:  # the shared dry stages first, then the members

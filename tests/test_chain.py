@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 
-from granlab import engine
+from granlab import analysis, engine
 from granlab.config import load_config
 from granlab.errors import LammpsRunError, StageOrderError
 from granlab.outputs import read_hdf5
@@ -215,6 +215,16 @@ def seated_copy(tiny_run, path):
     for name in ("lwd-drop", "lwd-compact", "lwd-plate"):
         shutil.copytree(rundir / name, path / name)
     return path
+
+
+def test_a_plate_still_sinking_from_one_pulse_to_the_next_is_not_seated():
+    """Report 4.2.4: Delta is taken when there is no significant change in the deflection from
+    one loading round to the next. The peaks of a moist demo bed (tau 27.5 kPa, seed 20140602)
+    still fell 213, 189, 180 um (passed at the former 10 %); it seated at 152, 156, 145 um."""
+    cfg, _ = load_config("lwd", "demo")
+    c = cfg.load
+    assert not analysis.steady([213.0, 188.8, 180.0], c.averaged_impacts, c.steady_tolerance)
+    assert analysis.steady([152.2, 156.3, 144.5], c.averaged_impacts, c.steady_tolerance)
 
 
 @pytest.mark.parametrize("tolerance, impacts", [(0.0, 5), (10.0, 3)])

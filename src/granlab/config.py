@@ -258,9 +258,11 @@ class LoadSection:
     impact_time_s: float = spec(0.5, 0, 100.0, open_low=True, units="s", pfc="lwd_impacttime")
     impacts: int = spec(6, 1, 100, units="-", doc="at least; the first ones seat the plate")
     averaged_impacts: int = spec(3, 1, 100, units="-", doc="Delta = mean peak of the last N impacts")
-    max_impacts: int = spec(12, 1, 100, units="-",
+    max_impacts: int = spec(16, 1, 100, units="-",
                             doc="more impacts, one at a time, while the last N peaks are not steady")
-    steady_tolerance: float = spec(0.1, 0.0, 10.0, units="-",
+    # 5 %: at 10 % a moist demo plate still sinking 213, 189, 180 um passed as steady (report
+    # 4.2.4: "no significant change in the deflection from loading round to the next")
+    steady_tolerance: float = spec(0.05, 0.0, 10.0, units="-",
                                    doc="steady: each of the last N peaks within this fraction of their mean")
     soil_poisson_ratio: float = spec(0.35, 0.0, 0.5, units="-", doc="nu_s of eq. 6")
     plate_rigidity_factor: float = spec(0.79, 0, 10.0, open_low=True, units="-", doc="D of eq. 6")
