@@ -83,7 +83,10 @@ def tiny_sweep(tmp_path_factory):
     """The tiny 2 x 2 sweep, interrupted (SIGINT) once its first member is done, then resumed."""
     out = tmp_path_factory.mktemp("sweep") / "tiny"
     cmd = [sys.executable, "-m", "granlab", "sweep", str(TINY_SWEEP), "--out", str(out), "--fit"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # SIGINT at its default in the sweep: a shell's background job (CI started with '&') ignores
+    # it, and Python keeps an ignored SIGINT ignored
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     first = []
     for line in proc.stdout:
         first.append(line)
