@@ -5,9 +5,10 @@ Each seed gets one dry drop, shared by its members (copied into each member's ru
 so the chain skips it); with moisture.added=after_compaction the dry compaction is shared too.
 Members run in parallel worker processes (--jobs). --set applies to every moist member;
 --all-seeds runs every member on the three seeds (--seeds N: on N seeds, 20140601 onwards;
---only WORD: the members whose name holds WORD; --tau KPA: one more Model III member). Prints one table: member, seed, surface
-height after plate placement, solid fraction, Delta, E_LWD, wall time; then each member's
-mean and spread over its seeds.
+--only WORD: the members whose name holds WORD; --tau KPA: one more Model III member). Prints
+one table: member, seed, surface height after plate placement, solid fraction, Delta, E_LWD,
+wall time; then each member's mean and spread over its seeds, and the Fig. 57 / 58 differences
+per seed against that spread.
 
     python benchmarks/moisture_demo.py --run /tmp/moisture-demo --jobs 2
     python benchmarks/moisture_demo.py --run /tmp/wetted --all-seeds --set moisture.added=after_compaction \
@@ -34,6 +35,8 @@ def suction_member(tau_kpa: float, friction: float) -> tuple[str, ...]:
     return ("moisture.model=hybrid", f"moisture.tau_kpa={tau_kpa:g}", f"moisture.friction_fines={friction:g}")
 
 
+TRENDS = (("Fig. 57, tau falls", "III mu 0.4 tau 250", "III mu 0.4 tau 27.5"),  # (what, from, to)
+          ("Fig. 58, friction falls", "III mu 0.4 tau 250", "III mu 0.2 tau 250"))
 MEMBERS = {  # name: (--set overrides, seeds it runs on)
     "dry granular": ((), SEEDS[:1]),
     "III mu 0.4 tau 250": (suction_member(250, 0.4), SEEDS),
@@ -104,7 +107,22 @@ def main() -> None:
         spread = f", s.d. {statistics.stdev(deltas):.1f} um" if len(deltas) > 1 else ""
         print(f"{name:22s} Delta over {len(deltas)} seed(s): mean {statistics.mean(deltas):.1f} um, "
               f"range {min(deltas):.1f}-{max(deltas):.1f} um{spread}")
+    for what, low, high in TRENDS:
+        print_trend(rows, what, low, high)
     (a.run / "moisture_demo.json").write_text(json.dumps(rows, indent=1))
+
+
+def print_trend(rows: list[dict], what: str, low: str, high: str) -> None:
+    """Delta(high) - Delta(low) on each seed both ran, against each member's seed-to-seed s.d."""
+    delta = {(r["member"], r["seed"]): r["delta_um"] for r in rows}
+    seeds = sorted(s for m, s in delta if m == low and (high, s) in delta)
+    if len(seeds) < 2:
+        return
+    diffs = [delta[high, s] - delta[low, s] for s in seeds]
+    sds = [statistics.stdev(delta[m, s] for s in seeds) for m in (low, high)]
+    beyond = "beyond" if statistics.mean(diffs) > max(sds) else "within"
+    print(f"{what}: per seed {', '.join(f'{d:+.1f}' for d in diffs)} um; means {statistics.mean(diffs):+.1f} "
+          f"apart, {beyond} the larger s.d. {max(sds):.1f} um")
 
 
 if __name__ == "__main__":
