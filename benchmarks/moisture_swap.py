@@ -17,10 +17,10 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
-import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+from moisture_demo import granlab
 
 SHARED = ("config.json", "lwd-drop", "lwd-compact")
 
@@ -41,8 +41,7 @@ def swapped(member: Path, out: Path, tau_kpa: float) -> dict:
             (shutil.copytree if src.is_dir() else shutil.copy)(src, dst)
     relabel(out / "lwd-compact" / "stage.json", tau_kpa)
     for stage in ("lwd-plate", "lwd-load"):
-        subprocess.run([sys.executable, "-m", "granlab", "stage", stage, "--run", str(out),
-                        "--set", f"moisture.tau_kpa={tau_kpa:g}"], check=True, capture_output=True, text=True)
+        granlab("stage", stage, "--run", str(out), "--set", f"moisture.tau_kpa={tau_kpa:g}")
     return json.loads((out / "lwd-load" / "stage.json").read_text())["results"]
 
 

@@ -61,6 +61,17 @@ def parse_history(stage_dir: Path, test: str) -> pd.DataFrame:
     return df.drop_duplicates(subset="time_s", keep="last").reset_index(drop=True)
 
 
+def complete_events(lines: list[str]) -> list[dict]:
+    """The events up to the first line a kill cut short."""
+    out = []
+    for line in lines:
+        try:
+            out.append(json.loads(line))
+        except ValueError:
+            break
+    return out
+
+
 def parse_events(stage_dir: Path) -> list[dict]:
     path = stage_dir / "events.jsonl"
     if not path.exists():

@@ -904,7 +904,7 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
                 or rec.get("parent_final_restart_sha256") != parent.get("final_restart_sha256")):
             continue
         events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []
-        parsed = complete_events(events)
+        parsed = outputs.complete_events(events)
         run = phases_run(stage, scene.cfg, phases, parsed)
         done = 0
         for phase, _ in zip(run, parsed):
@@ -927,17 +927,6 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
         spent = rec.get("wall_before_s", 0.0) + max(0.0, restart.stat().st_mtime - rec.get("started", 0.0))
         return ResumePoint(work, done, spent, ck)
     return None
-
-
-def complete_events(lines: list[str]) -> list[dict]:
-    """The events up to the first line a kill cut short."""
-    out = []
-    for line in lines:
-        try:
-            out.append(json.loads(line))
-        except ValueError:
-            break
-    return out
 
 
 def cut_history(path: Path, t_end: float) -> None:
