@@ -1,10 +1,12 @@
 """Cost per step of pair granlab/hill against pair granular on a compacted bed (issue 4).
 
 Reads a stage's final restart (default: the paper LWD bed after compaction, 14662 Class 5
-particles; one atom type per size class, as granlab's drops write them) and runs the same steps with: pair granular (dry), granlab/hill dry, and granlab/hill
-with each moisture form (Model III suction, the PFC exponential example, a liquid bridge). Same
-walls, nve/sphere, gravity, dt and skin (plus the moisture reach). Prints total and pair time
-per step (from the LAMMPS timer breakdown), the ratio to pair granular and the neighbour count.
+particles; one atom type per size class, as granlab's drops write them) and runs the same steps
+with: pair granular (dry, bare LAMMPS), granlab/hill dry, and granlab/hill with each moisture
+form (Model III suction, the PFC exponential example, a liquid bridge). Same walls, nve/sphere,
+gravity, dt and skin (plus the moisture reach). Each variant runs --repeat times, interleaved,
+and the fastest run counts. Prints total and pair time per step (LAMMPS timer breakdown), their
+ratio to pair granular, particle-steps per second and the neighbour count.
 
     python benchmarks/hill_speed.py --restart runs/paper/lwd-compact/final.restart --steps 2000
 """
@@ -40,7 +42,9 @@ VARIANTS = {
 def typed_bed(restart: Path, nominal: tuple[float, ...], workdir: Path) -> Path:
     """The restart's particles as a data file with one atom type per size class (as granlab's
     drops now write them; older restarts have one type)."""
-    (workdir / "in.convert").write_text(preamble() + f"read_restart {restart}\nwrite_data bed.data nocoeff\n")
+    # a restart from 2 ranks may carry per-type neighbour lists and comm mode multi
+    (workdir / "in.convert").write_text(preamble() + f"read_restart {restart}\ncomm_modify mode single\n"
+                                        "write_data bed.data nocoeff\n")
     subprocess.run([str(engine.lmp_binary()), "-in", "in.convert", "-screen", "none", "-nocite"], cwd=workdir,
                    env=engine.engine_env(), check=True)
     lines = (workdir / "bed.data").read_text().splitlines()
@@ -96,11 +100,13 @@ def main() -> None:
     ap.add_argument("--neighbor", default=None, choices=["bin", "multi"], help="override the neighbour style")
     ap.add_argument("--only", nargs="*", default=None, metavar="WORD",
                     help="run only the variants whose name holds one of these words")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of each variant, interleaved; the fastest counts (a shared machine's noise)")
     a = ap.parse_args()
     base, _ = load_config(a.test, a.preset)
     keep = tempfile.TemporaryDirectory()
     bed = typed_bed(a.restart.resolve(), base.mixture.radii_m, Path(keep.name))
-    rows = []
+    decks = {}
     for name, change in VARIANTS.items():
         if a.only and name != "granular (dry)" and not any(w in name for w in a.only):
             continue
@@ -111,15 +117,29 @@ def main() -> None:
         scene = Scene(cfg, moist=True)
         if a.neighbor:
             scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
-        with tempfile.TemporaryDirectory() as tmp:
-            (Path(tmp) / "in.lmp").write_text(deck(scene, bed, a.steps))
-            subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=tmp,
-                           env=engine.engine_env(), check=True)
-            loop, pair, neigh = timings((Path(tmp) / "log.lammps").read_text())
-        rows.append((name, loop / a.steps * 1e3, pair / a.steps * 1e3, neigh, scene.common["skin"]))
-        print(f"{name:30s} {rows[-1][1]:8.3f} ms/step  pair {rows[-1][2]:8.3f} ms/step  "
-              f"x{rows[-1][2] / rows[0][2]:5.2f}  neighbours/atom {neigh:6.1f}  skin {rows[-1][4] * 1e3:.2f} mm",
+        decks[name] = deck(scene, bed, a.steps)
+    best: dict[str, tuple[float, float, float]] = {}
+    for _ in range(a.repeat):
+        for name, text in decks.items():
+            loop, pair, neigh = run_deck(text)
+            fastest = best.get(name, (loop, pair, neigh))
+            best[name] = (min(fastest[0], loop), min(fastest[1], pair), neigh)
+    print(f"{len(best)} variants, {a.steps} steps each, fastest of {a.repeat} runs; "
+          f"{base.mixture.count} particles, 1 rank")
+    reference = best["granular (dry)"]
+    for name, (loop, pair, neigh) in best.items():
+        print(f"{name:38s} {loop / a.steps * 1e3:7.3f} ms/step (x{loop / reference[0]:5.2f})  "
+              f"pair {pair / a.steps * 1e3:7.3f} ms/step (x{pair / reference[1]:5.2f})  "
+              f"{base.mixture.count * a.steps / loop:9.0f} particle-steps/s  neighbours/atom {neigh:5.1f}",
               flush=True)
+
+
+def run_deck(text: str) -> tuple[float, float, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "in.lmp").write_text(text)
+        subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=tmp,
+                       env=engine.engine_env(), check=True)
+        return timings((Path(tmp) / "log.lammps").read_text())
 
 
 if __name__ == "__main__":

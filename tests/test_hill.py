@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -62,8 +63,13 @@ def hertz(gap: float) -> float:
     return 4.0 / 3.0 * math.sqrt(RI * RJ / (RI + RJ)) * EEFF * delta**1.5
 
 
-@pytest.mark.parametrize("form", sorted(FORMS))
-def test_force_separation_curve_equals_the_analytic_form(tmp_path, plugin, form):
+@pytest.mark.parametrize("form", sorted(FORMS) + ["suction-scalar"])
+def test_force_separation_curve_equals_the_analytic_form(tmp_path, plugin, form, monkeypatch):
+    # 'suction-scalar': the scalar loop that runs where the processor lacks AVX2 (the pairs apart
+    # are otherwise attracted four at a time)
+    if form == "suction-scalar":
+        monkeypatch.setenv("GRANLAB_SCALAR", "1")
+        form = "suction"
     args, analytic = FORMS[form]
     lmp = run_lammps(header(plugin) + pair_row(GAPS) + f"""
 pair_style granlab/hill moisture {args}
@@ -77,7 +83,10 @@ run 0
     assert np.count_nonzero(expected) >= 6  # the curve is sampled inside and beyond its reach
     np.testing.assert_allclose(f[:, 0], expected, rtol=1e-9, atol=1e-12)
     assert np.all(f[:, 1:] == 0.0)
-    assert f"granlab/hill: moisture {form}" in (tmp_path / "log.lammps").read_text()
+    log = (tmp_path / "log.lammps").read_text()
+    assert f"granlab/hill: moisture {form}" in log
+    if os.environ.get("GRANLAB_SCALAR") == "1":
+        assert "suction of pairs apart scalar" in log
 
 
 LEPTON = {
@@ -191,6 +200,15 @@ def gap_and_force(lmp) -> tuple[float, float]:
     return x[1][0] - x[0][0] - RI - RJ, forces_on_i(lmp, 1)[0][0]
 
 
+def every_100_steps(lmp, count: int) -> list[tuple[float, float]]:
+    """(gap, force on i) after each of ``count`` runs of 100 steps."""
+    samples = []
+    for _ in range(count):
+        lmp.command("run 100")
+        samples.append(gap_and_force(lmp))
+    return samples
+
+
 def pulled_apart(tmp_path, plugin, start_gap: float, options: str = "", back_steps: int = 0, skin: float = 8e-3):
     """j moves away from i at 1 m/s for 3 mm; no integrator for i: its force is the attraction.
     Sampled every 0.1 mm: (gaps, forces); then, if asked, j comes back ``back_steps`` um and
@@ -202,10 +220,7 @@ fix pull jside move linear 1.0 0 0
 timestep 1e-6
 run 0
 """, tmp_path)
-    samples = []
-    for _ in range(30):
-        lmp.command("run 100")
-        samples.append(gap_and_force(lmp))
+    samples = every_100_steps(lmp, 30)
     back = None
     if back_steps:
         lmp.command("unfix pull")
@@ -225,6 +240,34 @@ def test_a_pulled_apart_pair_loses_its_attraction_at_the_rupture_distance(tmp_pa
     gap, force, _ = pulled_apart(tmp_path, plugin, 0.0)
     assert np.all(force[gap < 2 * SCR - 1e-9] > 0.0) and np.all(force[gap >= 2 * SCR] == 0.0)
     np.testing.assert_allclose(force[gap < 2 * SCR], exponential_form(gap[gap < 2 * SCR]), rtol=1e-9)
+
+
+def test_a_pair_coming_within_reach_is_attracted_with_per_type_cut_offs(tmp_path, plugin):
+    # granlab's beds have one atom type per size class: the list's cut-off per pair of types
+    # holds their largest radii (here a 10 mm particle far off), and each build drops the pairs
+    # farther than their own reach plus the skin. j closes in on i at 1 m/s from 8 mm (reach
+    # R0 = 4 mm), the skin 0.5 mm: a pair dropped too eagerly would miss its attraction.
+    lmp = run_lammps(preamble(plugin) + f"""
+region box block -0.05 0.05 -0.5 3.0 -0.05 0.05
+create_box 2 box
+neighbor 5e-4 bin
+neigh_modify delay 0 every 1 check yes
+""" + pair_row(np.array([8e-3])) + f"""
+create_atoms 2 single 0 2.5 0
+set atom 2 type 2
+set atom 3 diameter 0.02
+pair_style granlab/hill moisture suction {TAU}
+pair_coeff * * {EEFF} {GEFF} 0.07 0.4
+fix close jside move linear -1.0 0 0
+timestep 1e-6
+run 0
+""", tmp_path)
+    gap, force = np.array(every_100_steps(lmp, 70)).T
+    lmp.close()
+    expected = [moisture.suction_force(0.5 * g, RI, RJ, TAU) for g in gap]
+    assert np.count_nonzero(expected) >= 30 and np.count_nonzero(force) == np.count_nonzero(expected)
+    np.testing.assert_allclose(force, expected, rtol=1e-9, atol=1e-12)
+    assert "per-type cut-off neighbour list" in (tmp_path / "log.lammps").read_text()
 
 
 def test_with_bridges_on_contact_a_pair_apart_that_never_touched_is_not_attracted(tmp_path, plugin):

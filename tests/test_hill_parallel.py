@@ -15,9 +15,12 @@ GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
 MOIST = {"exponential": "exponential 0.2 0.004 0.0008", "suction": "suction 80500.0",
          "suction-on-contact": "suction 80500.0 bridges contact",
-         "suction-on-contact-held": "suction 80500.0 bridges contact"}
-# the skin; 'held': 2 um, so that bridged pairs leave the dry list within the run and are held
-SKIN = {"suction-on-contact-held": 2e-6}
+         "suction-on-contact-held": "suction 80500.0 bridges contact", "suction-two-types": "suction 80500.0"}
+# the skin; 'held': 2 um, so that bridged pairs leave the dry list within the run and are held;
+# 'two types' (as granlab's beds, one type per size class): per-type cut-offs, the list trimmed
+# to each pair's own reach plus a 0.5 mm skin
+SKIN = {"suction-on-contact-held": 2e-6, "suction-two-types": 5e-4}
+TYPES = {"suction-two-types": 2}
 STEPS = 100
 
 
@@ -26,7 +29,7 @@ def setup(plugin: str, form: str) -> str:
     random, moisture on."""
     return preamble(plugin) + f"""
 region box block -0.03 0.03 -0.03 0.03 -0.03 0.03
-create_box 1 box
+create_box {TYPES.get(form, 1)} box
 lattice sc 0.0058 origin 0.5 0.5 0.5
 region block block -0.0232 0.0232 -0.0232 0.0232 -0.0232 0.0232 units box
 create_atoms 1 region block
@@ -40,6 +43,9 @@ variable vx atom 0.3*(((v_site*104729)%97)/96-0.5)
 variable vy atom 0.3*(((v_site*15485863)%89)/88-0.5)
 variable vz atom 0.3*(((v_site*32452843)%83)/82-0.5)
 velocity all set v_vx v_vy v_vz
+variable odd atom v_site%2
+group odd variable odd
+set group odd type {TYPES.get(form, 1)}
 """ + pair(form)
 
 
@@ -48,7 +54,7 @@ def pair(form: str) -> str:
 neighbor {SKIN.get(form, 0.0075)} bin
 neigh_modify delay 0 every 1 check yes
 pair_style granlab/hill moisture {MOIST[form]}
-pair_coeff 1 1 {EEFF} {GEFF} 0.07 0.4
+pair_coeff * * {EEFF} {GEFF} 0.07 0.4
 fix integrate all nve/sphere
 timestep 2e-7
 """
@@ -88,7 +94,7 @@ def test_one_and_two_ranks_give_the_same_forces(tmp_path, plugin, form):
     assert "granlab/hill: moisture" in (tmp_path / "2" / "log.lammps").read_text()
 
 
-@pytest.mark.parametrize("form", ["suction", "suction-on-contact", "suction-on-contact-held"])
+@pytest.mark.parametrize("form", ["suction", "suction-on-contact", "suction-on-contact-held", "suction-two-types"])
 def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path, plugin, form):
     # on contact: the bridges of pairs apart are in the history too
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
@@ -120,3 +126,18 @@ def test_bridges_held_beyond_the_dry_list_give_the_forces_of_a_list_that_holds_t
     assert "bridged pairs beyond it held" in log
     builds = [int(line.split()[-1]) for line in log.splitlines() if line.startswith("Neighbor list builds")]
     assert builds[-1] >= 10    # the pairs did leave the list
+
+
+def test_per_type_cut_offs_give_the_forces_of_a_size_based_list(tmp_path, plugin):
+    # the same bed with one atom type (size-based list, the reach in a 7.5 mm skin) and with two
+    # (per-type cut-offs, the list trimmed after each build to each pair's reach plus 0.5 mm)
+    forces = []
+    for form in ("suction", "suction-two-types"):
+        (tmp_path / form).mkdir()
+        lmp(tmp_path / form, setup(plugin, form) + f"run {STEPS}\n" + DUMP.format("forces.dump"))
+        forces.append(dump(tmp_path / form / "forces.dump"))
+    size_based, per_type = forces
+    scale = np.abs(size_based[:, 4:7]).max()
+    np.testing.assert_allclose(per_type[:, 1:4], size_based[:, 1:4], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(per_type[:, 4:7], size_based[:, 4:7], rtol=0, atol=1e-8 * scale)
+    assert "per-type cut-off neighbour list" in (tmp_path / "suction-two-types" / "log.lammps").read_text()

@@ -8,6 +8,7 @@
 #include "memory.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "pair_granlab_hill.h"
 #include "update.h"
 
 #include <cstring>
@@ -16,7 +17,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixGranlabHillHistory::FixGranlabHillHistory(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), list(nullptr), slots(nullptr), xbuild(nullptr), trigger(0.0), aligned(nullptr),
+    Fix(lmp, narg, arg), list(nullptr), owner(nullptr), slots(nullptr), xbuild(nullptr), trigger(0.0), aligned(nullptr),
     touch(nullptr), first(nullptr), naligned(0), maxaligned(0), maxfirst(0), mapped(false), dirty(false), hold(false)
 {
   restart_peratom = 1;
@@ -138,6 +139,7 @@ void FixGranlabHillHistory::post_neighbor()
   double **x = atom->x;
   for (int i = 0; i < atom->nlocal; i++) xbuild[i][0] = x[i][0], xbuild[i][1] = x[i][1], xbuild[i][2] = x[i][2];
   if (!list) return;
+  if (owner) owner->trim_list();
   const int nlocal = atom->nlocal;
   tagint *tag = atom->tag;
   if (atom->nmax > maxfirst) {

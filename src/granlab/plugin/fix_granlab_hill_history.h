@@ -63,6 +63,8 @@ class FixGranlabHillHistory : public Fix {
   double memory_usage() override;
 
   void set_list(class NeighList *l) { list = l; }
+  // the pair style, which trims its list after each build before the overlaps are aligned
+  void set_owner(class PairGranlabHill *p) { owner = p; }
   void set_trigger(double distance) { trigger = distance; }
   // the overlap of the jj-th neighbour of atom i in the pair list (3 doubles) and its touch flag
   double *overlap(int i, int jj) { return &aligned[3 * (first[i] + jj)]; }
@@ -79,6 +81,7 @@ class FixGranlabHillHistory : public Fix {
 
  private:
   class NeighList *list;
+  class PairGranlabHill *owner;
   double **slots;
   double **xbuild;
   double trigger;          // rebuild when a particle moved this far (0: LAMMPS's own check only)

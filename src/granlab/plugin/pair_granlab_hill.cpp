@@ -21,16 +21,36 @@
 #include "utils.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <immintrin.h>
 
 using namespace LAMMPS_NS;
 
 static const char *const FORMS[] = {"none", "exponential", "suction", "bridge"};
 
+// exp(-u) for 0 <= u < 1/2, the suction's decay over a pair's reach (gap 2s < R0, report 7.1):
+// exp(-k/64) from a table times the degree-6 Taylor polynomial of exp(-d), d < 1/64 (its error
+// d^7/7! < 1e-16); libm's exp was a tenth of a moist step on the paper bed
+static const std::array<double, 33> DECAY_STEPS = [] {
+  std::array<double, 33> t{};
+  for (int k = 0; k < 33; k++) t[k] = exp(-k / 64.0);
+  return t;
+}();
+
+static inline double suction_decay(double u)
+{
+  const int k = std::min(std::max(static_cast<int>(u * 64.0), 0), 32);
+  const double d = u - k / 64.0;
+  const double p = 1.0 - d * (1.0 - d * (1.0 / 2 - d * (1.0 / 6 - d * (1.0 / 24 - d * (1.0 / 120 - d * (1.0 / 720))))));
+  return DECAY_STEPS[k] * p;
+}
+
 PairGranlabHill::PairGranlabHill(LAMMPS *lmp) :
     Pair(lmp), moisture(NONE), coulomb_absolute(0), bridge_on_contact(false), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
-    gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), maxrad(0.0), history(nullptr)
+    gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), shear_ratio(nullptr), maxrad(0.0), history(nullptr), simd(false)
 {
   single_enable = 1;
   restartinfo = 0;    // every granlab deck redefines its pair style
@@ -48,6 +68,7 @@ PairGranlabHill::~PairGranlabHill()
     memory->destroy(g_eff);
     memory->destroy(alpha);
     memory->destroy(mu);
+    memory->destroy(shear_ratio);
   }
 }
 
@@ -61,6 +82,7 @@ void PairGranlabHill::allocate()
   memory->create(g_eff, n, n, "pair:g_eff");
   memory->create(alpha, n, n, "pair:alpha");
   memory->create(mu, n, n, "pair:mu");
+  memory->create(shear_ratio, n, n, "pair:shear_ratio");
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++) setflag[i][j] = 0;
 }
@@ -161,6 +183,10 @@ void PairGranlabHill::init_style()
   // pair of small particles does not carry the reach of the largest). One type: a size-based
   // list, the reach in the skin, rebuilds that keep it covered (see the history fix).
   size_list = ntypes == 1;
+  // the suction of pairs apart four at a time where the processor has AVX2 and FMA
+  // (GRANLAB_SCALAR=1 in the environment: the scalar loop, for comparisons)
+  const char *scalar = getenv("GRANLAB_SCALAR");
+  simd = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && !(scalar && std::string(scalar) == "1");
   const double reach = moisture_reach(maxrad, maxrad);
   if (size_list) {
     neighbor->add_request(this, NeighConst::REQ_SIZE);
@@ -176,6 +202,7 @@ void PairGranlabHill::init_style()
     history = dynamic_cast<FixGranlabHillHistory *>(
         modify->add_fix("GRANLAB_HILL_HISTORY all granlab/hill/history"));
   if (!history) error->all(FLERR, "pair granlab/hill: cannot create its history fix");
+  history->set_owner(this);
   history->set_trigger(size_list && reach > 0.0 && !bridge_on_contact ? 0.5 * (neighbor->skin - reach) : 0.0);
   // 'bridges contact': the list is the dry one and bridged pairs beyond it are held; their
   // partners must be ghosts up to the reach
@@ -195,13 +222,15 @@ void PairGranlabHill::init_style()
     if (moisture == SUCTION) form = fmt::format(" tau {} Pa (Fmax = tau pi R0^2, decay R0)", tau);
     if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
     utils::logmesg(lmp, "granlab/hill: moisture {}{}; {}reach {} m beyond contact, neighbour skin {} m; "
-                   "{} neighbour list; Coulomb limit on the {} normal force\n", FORMS[moisture], form,
+                   "{} neighbour list; Coulomb limit on the {} normal force{}\n", FORMS[moisture], form,
                    moisture == NONE ? "" : (bridge_on_contact ? "bridges formed on contact, held to rupture "
                                                                 "(dry list, bridged pairs beyond it held); "
                                                               : "every pair within the reach attracted; "),
                    reach,
                    neighbor->skin, size_list ? "size-based" : "per-type cut-off",
-                   coulomb_absolute == 1 ? "absolute" : (coulomb_absolute == 2 ? "elastic (before moisture)" : "signed net"));
+                   coulomb_absolute == 1 ? "absolute" : (coulomb_absolute == 2 ? "elastic (before moisture)" : "signed net"),
+                   moisture == SUCTION && !bridge_on_contact ? (simd ? "; suction of pairs apart vectorised (AVX2)"
+                                                                     : "; suction of pairs apart scalar") : "");
   }
 }
 
@@ -215,6 +244,7 @@ double PairGranlabHill::init_one(int i, int j)
 {
   if (setflag[i][j] == 0) error->all(FLERR, "pair granlab/hill: pair_coeff {} {} is missing", i, j);
   e_eff[j][i] = e_eff[i][j], g_eff[j][i] = g_eff[i][j], alpha[j][i] = alpha[i][j], mu[j][i] = mu[i][j];
+  shear_ratio[i][j] = shear_ratio[j][i] = sqrt(6.0 * g_eff[i][j] / e_eff[i][j]);
   // size-based list: binning and ghost cut-off of the largest touching pair (the reach is in
   // the skin); per-type list: the types' largest touching distance plus their reach
   // ('bridges contact': the dry distance; the history fix holds bridged pairs beyond it)
@@ -268,7 +298,7 @@ double PairGranlabHill::bridge_force(double s, double r) const
   return M_PI * gamma * r2 * (r1 + r2) / r1;    // report eq. 9 (gorge method)
 }
 
-double PairGranlabHill::moisture_force(double s, double ri, double rj) const
+inline double PairGranlabHill::moisture_force(double s, double ri, double rj) const
 {
   switch (moisture) {
     case EXPONENTIAL:    // memo eq. 10
@@ -278,7 +308,7 @@ double PairGranlabHill::moisture_force(double s, double ri, double rj) const
       const double r0 = 0.5 * (ri + rj);
       const double f0 = tau * M_PI * r0 * r0;
       if (s < 0.0) return f0;
-      return 2.0 * s < r0 ? f0 * exp(-s / r0) : 0.0;
+      return 2.0 * s < r0 ? f0 * suction_decay(s / r0) : 0.0;
     }
     case BRIDGE: {       // Model I; unequal spheres through the Derjaguin radius
       if (2.0 * MAX(s, 0.0) >= (1.0 + 0.5 * theta) * cbrt(volume)) return 0.0;
@@ -292,136 +322,256 @@ void PairGranlabHill::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   const bool update_history = !update->setupflag;
-  const double dt = update->dt;
-
-  double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
-  double *radius = atom->radius, *rmass = atom->rmass;
-  int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const double reach = moisture_reach(maxrad, maxrad);
+  const bool bridges = bridge_on_contact;
+  const double *const *const x = atom->x;
+  const double *const radius = atom->radius;
+  const double reach_share = moisture == SUCTION ? 0.5 : 0.0, reach_fixed = fixed_reach();
+  apart.n = 0;
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const double ri = radius[i];
-    const int *jlist = list->firstneigh[i];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2], ri = radius[i];
+    const int *const jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    if (static_cast<int>(touching.size()) < jnum) touching.resize(jnum);
+    int *const near_touching = touching.data();
+    apart.make_room(jnum);
+    int *const ai = apart.i.data(), *const aj = apart.j.data(), *const ajj = apart.jj.data();
+    double *const adx = apart.dx.data(), *const ady = apart.dy.data(), *const adz = apart.dz.data();
+    double *const arsq = apart.rsq.data(), *const arad = apart.radsum.data();
+    char *const touch = &history->touched(i, 0);
+    // sort the listed pairs, without a square root or a branch: touching, apart within the
+    // moisture reach ('bridges contact': only those still bridged), or neither (their touch
+    // flag cleared: an opened contact forgets its tangential overlap)
+    int ntouching = 0, n = apart.n;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double radsum = ri + radius[j];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double lim = radsum + reach_share * radsum + reach_fixed;
+      const bool overlapping = rsq < radsum * radsum;
+      const bool near = (rsq < lim * lim) & (!bridges | (touch[jj] != 0));
+      near_touching[ntouching] = jj;
+      ntouching += overlapping;
+      ai[n] = i, aj[n] = j, ajj[n] = jj, adx[n] = dx, ady[n] = dy, adz[n] = dz, arsq[n] = rsq, arad[n] = radsum;
+      n += near & !overlapping;
+      if (update_history) touch[jj] = overlapping | (bridges & near) ? touch[jj] : 0;
+    }
+    apart.n = n;
+    for (int k = 0; k < ntouching; k++) contact(i, near_touching[k], update_history);
+  }
+  attract_apart(update_history);
+  compute_held(update_history);
+  if (update_history) history->changed();
+}
+
+// the moisture reach beyond contact that does not scale with the pair (suction: R0 = (Ri + Rj) / 2
+// of the pair, in compute)
+double PairGranlabHill::fixed_reach() const
+{
+  return moisture == SUCTION ? 0.0 : moisture_reach(maxrad, maxrad);
+}
+
+// after each list build (called by the history fix before it aligns the overlaps): a per-type
+// cut-off holds the largest radii of both types; the pairs farther apart than their own
+// touching distance plus reach plus the skin are dropped, since they cannot come within reach
+// before the next build (LAMMPS rebuilds once a particle has moved half the skin). 'bridges
+// contact' trims to the dry distance: a bridged pair beyond it is held by the history fix.
+void PairGranlabHill::trim_list()
+{
+  if (size_list || !list) return;
+  const double *const *const x = atom->x;
+  const double *const radius = atom->radius;
+  const double share = moisture == SUCTION && !bridge_on_contact ? 0.5 : 0.0;
+  const double extra = (bridge_on_contact ? 0.0 : fixed_reach()) + neighbor->skin;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    int *const jlist = list->firstneigh[i];
+    int kept = 0;
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-      const double rj = radius[j];
-      const double radsum = ri + rj;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      // this pair's reach (suction: its own R0), checked before any square root
-      const double lim = radsum + (moisture == SUCTION ? 0.5 * radsum : reach);
-      if (rsq >= lim * lim) {
-        if (update_history) history->touched(i, jj) = 0;
-        continue;
-      }
-      // 'bridges contact': a pair apart attracts only if it has touched (its flag kept while
-      // apart), until the gap passes the rupture distance (fm = 0 there or beyond the reach);
-      // one that has not is left before any square root
-      if (bridge_on_contact && rsq >= radsum * radsum && !history->touched(i, jj)) continue;
-      const double r = sqrt(rsq);
-      const double nx = dx / r, ny = dy / r, nz = dz / r;    // from j to i
-      const double delta = radsum - r;
-      const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
+      const double radsum = radius[i] + radius[j];
+      const double lim = radsum + share * radsum + extra;
+      if (dx * dx + dy * dy + dz * dz < lim * lim) jlist[kept++] = jlist[jj];
+    }
+    list->numneigh[i] = kept;
+  }
+}
 
-      if (delta <= 0.0) {    // apart: moisture only, central and attractive; the overlap is zeroed
-        const bool bridged = bridge_on_contact && fm != 0.0;
-        if (update_history) {
-          history->touched(i, jj) = bridged;
-          if (bridged) {
-            double *stored = history->overlap(i, jj);
-            stored[0] = stored[1] = stored[2] = 0.0;
-          }
-        }
-        if (fm == 0.0) continue;
-        const double fx = -fm * nx, fy = -fm * ny, fz = -fm * nz;
-        f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
-        if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
-        continue;
-      }
-      const int itype = type[i], jtype = type[j];
-      const double reff = ri * rj / radsum;
-      const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
-      const double kn = 4.0 / 3.0 * sqrt(reff) * e_eff[itype][jtype];
-      const double kt = 8.0 * sqrt(reff) * g_eff[itype][jtype];
-      const double a = alpha[itype][jtype];
-      const double gn = a * sqrt(meff * kn), gt = a * sqrt(meff * kt);
-      const double sd = sqrt(delta), qd = sqrt(sd);    // delta^1/2, delta^1/4
+void PairGranlabHill::ApartPairs::make_room(int more)
+{
+  const size_t need = static_cast<size_t>(n + more) + 4;    // + 4: a vector step's padding
+  if (rsq.size() >= need) return;
+  const size_t size = std::max(need, 2 * rsq.size());
+  for (auto *v : {&i, &j, &jj}) v->resize(size);
+  for (auto *v : {&dx, &dy, &dz, &rsq, &radsum, &pull}) v->resize(size);
+}
 
-      // relative velocity of i's surface against j's at the contact point (memo eqs. 3-5)
-      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-      const double wx = ai * omega[i][0] + aj * omega[j][0];
-      const double wy = ai * omega[i][1] + aj * omega[j][1];
-      const double wz = ai * omega[i][2] + aj * omega[j][2];
-      const double vrx = v[i][0] - v[j][0] - (wy * nz - wz * ny);
-      const double vry = v[i][1] - v[j][1] - (wz * nx - wx * nz);
-      const double vrz = v[i][2] - v[j][2] - (wx * ny - wy * nx);
-      const double vn = vrx * nx + vry * ny + vrz * nz;    // > 0: separating
-      const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
-
-      // normal: Hertz + Tsuji damping (delta' = -vn), minus moisture (memo eqs. 9-10)
-      const double fn = kn * delta * sd - gn * qd * vn - fm;
-
-      // tangential overlap from the last step, rotated with the contact plane (memo eq. 2)
-      double *stored = history->overlap(i, jj);
-      double xi[3] = {0.0, 0.0, 0.0};
-      if (history->touched(i, jj)) {
-        xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
-        const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
-        if (len > 0.0) {
-          const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
-                                     (omega[i][2] + omega[j][2]) * nz) * dt;
-          double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
-          double py = xi[1] + spin * (nz * xi[0] - nx * xi[2]);
-          double pz = xi[2] + spin * (nx * xi[1] - ny * xi[0]);
-          const double along = px * nx + py * ny + pz * nz;
-          px -= along * nx, py -= along * ny, pz -= along * nz;
-          const double plen = sqrt(px * px + py * py + pz * pz);
-          const double keep = plen > 0.0 ? len / plen : 0.0;
-          xi[0] = px * keep, xi[1] = py * keep, xi[2] = pz * keep;
+// the pairs apart within the moisture reach of this step: the attraction only, central (DESIGN
+// 2), as pull = Fm / r along the pair's axis
+void PairGranlabHill::attract_apart(bool update_history)
+{
+  const int n = apart.n;
+  double *const pull = apart.pull.data();
+  if (moisture == SUCTION && !bridge_on_contact && simd) {
+    suction_pull_avx2();
+  } else {
+    const double *const radius = atom->radius;
+    for (int k = 0; k < n; k++) {
+      const int i = apart.i[k], j = apart.j[k];
+      const double r = sqrt(apart.rsq[k]);
+      const double fm = moisture_force(0.5 * (r - apart.radsum[k]), radius[i], radius[j]);
+      if (bridge_on_contact && update_history) {    // a bridge holds while apart, until rupture
+        history->touched(i, apart.jj[k]) = fm != 0.0;
+        if (fm != 0.0) {
+          double *stored = history->overlap(i, apart.jj[k]);
+          stored[0] = stored[1] = stored[2] = 0.0;
         }
       }
-      // memo eq. 11: trial force, then stick (increment) or slide (spring at the limit)
-      // memo eq. 11: mu times the net normal force, none in tension ('coulomb absolute': mu |Fn|,
-      // as LAMMPS granular, for comparisons)
-      // ('coulomb elastic': mu times the force before the moisture, as hybrid/overlay would do)
-      const double fcap = coulomb_absolute == 1 ? fabs(fn) : (coulomb_absolute == 2 ? fn + fm : fn);
-      const double ftmax = fcap > 0.0 ? mu[itype][jtype] * fcap : 0.0;
-      const double ks = kt * sd, gs = gt * qd;
-      const double tx = -ks * xi[0] - gs * vtx, ty = -ks * xi[1] - gs * vty, tz = -ks * xi[2] - gs * vtz;
-      const double tmag = sqrt(tx * tx + ty * ty + tz * tz);
-      if (tmag <= ftmax) {
-        xi[0] += vtx * dt, xi[1] += vty * dt, xi[2] += vtz * dt;
-      } else {
-        const double dmax = ftmax / ks;
-        xi[0] = -dmax * tx / tmag, xi[1] = -dmax * ty / tmag, xi[2] = -dmax * tz / tmag;
-      }
-      // memo eq. 12: the force from the updated overlap, capped at the limit
-      double ftx = -ks * xi[0] - gs * vtx, fty = -ks * xi[1] - gs * vty, ftz = -ks * xi[2] - gs * vtz;
-      const double fmag = sqrt(ftx * ftx + fty * fty + ftz * ftz);
-      if (fmag > ftmax) {
-        const double scale = fmag > 0.0 ? ftmax / fmag : 0.0;
-        ftx *= scale, fty *= scale, ftz *= scale;
-      }
-      if (update_history) {
-        stored[0] = xi[0], stored[1] = xi[1], stored[2] = xi[2];
-        history->touched(i, jj) = 1;
-      }
-
-      const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
-      // torques from the tangential force at the contact point: arm -ai n on i, +aj n on j
-      const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-      f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
-      torque[i][0] -= ai * cx, torque[i][1] -= ai * cy, torque[i][2] -= ai * cz;
-      if (j < nlocal) {
-        f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
-        torque[j][0] -= aj * cx, torque[j][1] -= aj * cy, torque[j][2] -= aj * cz;
-      }
+      pull[k] = fm / r;
     }
   }
-  compute_held(update_history);
-  if (update_history) history->changed();
+  double **f = atom->f;
+  const int nlocal = atom->nlocal;
+  for (int k = 0; k < n; k++) {
+    if (pull[k] == 0.0) continue;
+    const int i = apart.i[k], j = apart.j[k];
+    const double fx = -pull[k] * apart.dx[k], fy = -pull[k] * apart.dy[k], fz = -pull[k] * apart.dz[k];
+    f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
+    if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
+  }
+}
+
+// Models II/III (report 7.1 / 9.2) for the pairs apart, four at a time: Fm = tau pi R0^2
+// exp(-s/R0) while 2s < R0, the decay as suction_decay() (table and polynomial); every pair
+// through the same vector code (the last step padded), so its force does not depend on its
+// place in the batch (ranks, restarts)
+__attribute__((target("avx2,fma"))) void PairGranlabHill::suction_pull_avx2()
+{
+  const int n = apart.n, padded = (n + 3) / 4 * 4;
+  double *const rsq = apart.rsq.data(), *const radsum = apart.radsum.data(), *const pull = apart.pull.data();
+  for (int k = n; k < padded; k++) rsq[k] = 1.0, radsum[k] = 1.0;
+  const __m256d half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0), scale = _mm256_set1_pd(tau * M_PI);
+  const __m256d per_step = _mm256_set1_pd(64.0), step = _mm256_set1_pd(1.0 / 64.0);
+  const __m128i first = _mm_set1_epi32(0), last = _mm_set1_epi32(32);
+  for (int k = 0; k < padded; k += 4) {
+    const __m256d rs = _mm256_loadu_pd(radsum + k);
+    const __m256d r = _mm256_sqrt_pd(_mm256_loadu_pd(rsq + k));
+    const __m256d r0 = _mm256_mul_pd(half, rs);
+    const __m256d s = _mm256_mul_pd(half, _mm256_sub_pd(r, rs));
+    const __m256d u = _mm256_div_pd(s, r0);
+    const __m128i at = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(u, per_step)), first), last);
+    const __m256d d = _mm256_fnmadd_pd(_mm256_cvtepi32_pd(at), step, u);
+    __m256d p = _mm256_fnmadd_pd(d, _mm256_set1_pd(1.0 / 720), _mm256_set1_pd(1.0 / 120));
+    p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(1.0 / 24));
+    p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(1.0 / 6));
+    p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(1.0 / 2));
+    p = _mm256_fnmadd_pd(d, p, one);
+    p = _mm256_fnmadd_pd(d, p, one);
+    const __m256d decay = _mm256_mul_pd(_mm256_i32gather_pd(DECAY_STEPS.data(), at, 8), p);
+    const __m256d fm = _mm256_mul_pd(_mm256_mul_pd(scale, _mm256_mul_pd(r0, r0)), decay);
+    const __m256d within = _mm256_cmp_pd(_mm256_add_pd(s, s), r0, _CMP_LT_OQ);
+    _mm256_storeu_pd(pull + k, _mm256_div_pd(_mm256_and_pd(within, fm), r));
+  }
+}
+
+// a touching pair: Hertz-Mindlin with Tsuji damping, minus moisture (memo eqs. 1-12)
+inline void PairGranlabHill::contact(int i, int jj, bool update_history)
+{
+  double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
+  double *radius = atom->radius, *rmass = atom->rmass;
+  const double dt = update->dt;
+  const int j = list->firstneigh[i][jj] & NEIGHMASK;
+  const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+  const double ri = radius[i], rj = radius[j];
+  const double radsum = ri + rj;
+  const double r = sqrt(dx * dx + dy * dy + dz * dz);
+  const double rinv = 1.0 / r;
+  const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;    // from j to i
+  const double delta = radsum - r;
+  const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
+  const int itype = atom->type[i], jtype = atom->type[j];
+  const double reff = ri * rj / radsum;
+  const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+  const double kn = 4.0 / 3.0 * sqrt(reff) * e_eff[itype][jtype];
+  const double kt = 8.0 * sqrt(reff) * g_eff[itype][jtype];
+  const double gn = alpha[itype][jtype] * sqrt(meff * kn);
+  const double gt = gn * shear_ratio[itype][jtype];    // alpha sqrt(meff kt), kt / kn = 6 G / E
+  const double sd = sqrt(delta), qd = sqrt(sd);    // delta^1/2, delta^1/4
+
+  // relative velocity of i's surface against j's at the contact point (memo eqs. 3-5)
+  const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+  const double wx = ai * omega[i][0] + aj * omega[j][0];
+  const double wy = ai * omega[i][1] + aj * omega[j][1];
+  const double wz = ai * omega[i][2] + aj * omega[j][2];
+  const double vrx = v[i][0] - v[j][0] - (wy * nz - wz * ny);
+  const double vry = v[i][1] - v[j][1] - (wz * nx - wx * nz);
+  const double vrz = v[i][2] - v[j][2] - (wx * ny - wy * nx);
+  const double vn = vrx * nx + vry * ny + vrz * nz;    // > 0: separating
+  const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+
+  // normal: Hertz + Tsuji damping (delta' = -vn), minus moisture (memo eqs. 9-10)
+  const double fn = kn * delta * sd - gn * qd * vn - fm;
+
+  // tangential overlap from the last step, rotated with the contact plane (memo eq. 2)
+  double *stored = history->overlap(i, jj);
+  double xi[3] = {0.0, 0.0, 0.0};
+  if (history->touched(i, jj)) {
+    xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
+    const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+    if (len > 0.0) {
+      const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
+                                 (omega[i][2] + omega[j][2]) * nz) * dt;
+      double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
+      double py = xi[1] + spin * (nz * xi[0] - nx * xi[2]);
+      double pz = xi[2] + spin * (nx * xi[1] - ny * xi[0]);
+      const double along = px * nx + py * ny + pz * nz;
+      px -= along * nx, py -= along * ny, pz -= along * nz;
+      const double plen = sqrt(px * px + py * py + pz * pz);
+      const double keep = plen > 0.0 ? len / plen : 0.0;
+      xi[0] = px * keep, xi[1] = py * keep, xi[2] = pz * keep;
+    }
+  }
+  // memo eq. 11: trial force, then stick (increment) or slide (spring at the limit)
+  // memo eq. 11: mu times the net normal force, none in tension ('coulomb absolute': mu |Fn|,
+  // as LAMMPS granular, for comparisons)
+  // ('coulomb elastic': mu times the force before the moisture, as hybrid/overlay would do)
+  const double fcap = coulomb_absolute == 1 ? fabs(fn) : (coulomb_absolute == 2 ? fn + fm : fn);
+  const double ftmax = fcap > 0.0 ? mu[itype][jtype] * fcap : 0.0;
+  const double ks = kt * sd, gs = gt * qd;
+  const double tx = -ks * xi[0] - gs * vtx, ty = -ks * xi[1] - gs * vty, tz = -ks * xi[2] - gs * vtz;
+  // (magnitudes compared squared: a sticking contact needs no square root)
+  const double ftmax2 = ftmax * ftmax;
+  const double tmag2 = tx * tx + ty * ty + tz * tz;
+  if (tmag2 <= ftmax2) {
+    xi[0] += vtx * dt, xi[1] += vty * dt, xi[2] += vtz * dt;
+  } else {
+    const double back = -ftmax / (ks * sqrt(tmag2));    // the spring stretched to the limit, against t
+    xi[0] = back * tx, xi[1] = back * ty, xi[2] = back * tz;
+  }
+  // memo eq. 12: the force from the updated overlap, capped at the limit
+  double ftx = -ks * xi[0] - gs * vtx, fty = -ks * xi[1] - gs * vty, ftz = -ks * xi[2] - gs * vtz;
+  const double fmag2 = ftx * ftx + fty * fty + ftz * ftz;
+  if (fmag2 > ftmax2) {
+    const double scale = ftmax / sqrt(fmag2);
+    ftx *= scale, fty *= scale, ftz *= scale;
+  }
+  if (update_history) {
+    stored[0] = xi[0], stored[1] = xi[1], stored[2] = xi[2];
+    history->touched(i, jj) = 1;
+  }
+
+  const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
+  // torques from the tangential force at the contact point: arm -ai n on i, +aj n on j
+  const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+  f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
+  torque[i][0] -= ai * cx, torque[i][1] -= ai * cy, torque[i][2] -= ai * cz;
+  if (j < atom->nlocal) {
+    f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
+    torque[j][0] -= aj * cx, torque[j][1] -= aj * cy, torque[j][2] -= aj * cz;
+  }
 }
 
 // 'bridges contact': the bridged pairs beyond the dry list, moisture only (central, on the

@@ -41,6 +41,8 @@ class PairGranlabHill : public Pair {
   double moisture_force(double s, double ri, double rj) const;
   // largest full surface gap at which a pair of radii up to ri, rj still attracts
   double moisture_reach(double ri, double rj) const;
+  // drop the listed pairs that cannot come within reach before the next build
+  void trim_list();
 
  protected:
   int moisture;
@@ -51,6 +53,7 @@ class PairGranlabHill : public Pair {
   double tau;                           // suction (Models II/III): Fmax = tau pi R0^2
   double volume, theta, gamma;          // liquid bridge (Model I, report eqs. 9-12)
   double **e_eff, **g_eff, **alpha, **mu;
+  double **shear_ratio;                 // sqrt(kt / kn) = sqrt(6 G_eff / E_eff): gt from gn
   double maxrad;
   std::vector<double> typerad;          // largest radius per atom type
   bool size_list;                       // one atom type: size-based neighbour list
@@ -58,6 +61,20 @@ class PairGranlabHill : public Pair {
   void allocate();
   double bridge_force(double s, double r) const;
   void compute_held(bool update_history);
+  double fixed_reach() const;
+  void contact(int i, int jj, bool update_history);
+  std::vector<int> touching;    // one atom's touching pairs (their list index), sorted by compute()
+  // the pairs apart within the moisture reach in one compute(): attracted in one pass after the
+  // contacts (vectorised for suction); pull = Fm / r
+  struct ApartPairs {
+    int n = 0;
+    std::vector<int> i, j, jj;
+    std::vector<double> dx, dy, dz, rsq, radsum, pull;
+    void make_room(int more);
+  } apart;
+  bool simd;                    // AVX2 and FMA: suction_pull_avx2 (GRANLAB_SCALAR=1: scalar)
+  void attract_apart(bool update_history);
+  void suction_pull_avx2();
 };
 
 }    // namespace LAMMPS_NS
