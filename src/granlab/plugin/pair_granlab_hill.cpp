@@ -33,7 +33,7 @@ static const char *const FORMS[] = {"none", "exponential", "suction", "bridge"};
 
 // exp(-u) for 0 <= u < 1/2, the suction's decay over a pair's reach (gap 2s < R0, report 7.1):
 // exp(-k/64) from a table times the degree-6 Taylor polynomial of exp(-d), d < 1/64 (its error
-// d^7/7! < 1e-16); libm's exp was a tenth of a moist step on the paper bed
+// d^7/7! < 1e-16); libm's exp took about 8 % of a moist run on the paper bed
 static const std::array<double, 33> DECAY_STEPS = [] {
   std::array<double, 33> t{};
   for (int k = 0; k < 33; k++) t[k] = exp(-k / 64.0);
