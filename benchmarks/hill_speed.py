@@ -110,6 +110,9 @@ def main() -> None:
     for name, change in VARIANTS.items():
         if a.only and name != "granular (dry)" and not any(w in name for w in a.only):
             continue
+        if a.neighbor == "multi" and change.get("moisture", {}).get("bridges") == "contact":
+            print(f"{name}: skipped (held bridges need comm mode single, not the per-type ghosts of multi)")
+            continue
         data = as_dict(base)
         for section, keys in change.items():
             data[section] = dict(data[section], **keys)
