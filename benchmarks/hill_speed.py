@@ -43,10 +43,7 @@ def typed_bed(restart: Path, nominal: tuple[float, ...], workdir: Path) -> Path:
     """The restart's particles as a data file with one atom type per size class (as granlab's
     drops now write them; older restarts have one type)."""
     # a restart from 2 ranks may carry per-type neighbour lists and comm mode multi
-    (workdir / "in.convert").write_text(preamble() + f"read_restart {restart}\ncomm_modify mode single\n"
-                                        "write_data bed.data nocoeff\n")
-    subprocess.run([str(engine.lmp_binary()), "-in", "in.convert", "-screen", "none", "-nocite"], cwd=workdir,
-                   env=engine.engine_env(), check=True)
+    bare_lammps(workdir, preamble() + f"read_restart {restart}\ncomm_modify mode single\nwrite_data bed.data nocoeff\n")
     lines = (workdir / "bed.data").read_text().splitlines()
     out, section = [], ""
     for line in lines:
@@ -139,10 +136,15 @@ def main() -> None:
 
 def run_deck(text: str) -> tuple[float, float, float]:
     with tempfile.TemporaryDirectory() as tmp:
-        (Path(tmp) / "in.lmp").write_text(text)
-        subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=tmp,
-                       env=engine.engine_env(), check=True)
+        bare_lammps(Path(tmp), text)
         return timings((Path(tmp) / "log.lammps").read_text())
+
+
+def bare_lammps(workdir: Path, deck: str) -> None:
+    """The deck through the wheel's lmp binary, one rank, in its own process (log.lammps in workdir)."""
+    (workdir / "in.lmp").write_text(deck)
+    subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=workdir,
+                   env=engine.engine_env(), check=True)
 
 
 if __name__ == "__main__":

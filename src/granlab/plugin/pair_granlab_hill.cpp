@@ -34,17 +34,22 @@ static const char *const FORMS[] = {"none", "exponential", "suction", "bridge"};
 // exp(-u) for 0 <= u < 1/2, the suction's decay over a pair's reach (gap 2s < R0, report 7.1):
 // exp(-k/64) from a table times the degree-6 Taylor polynomial of exp(-d), d < 1/64 (its error
 // d^7/7! < 1e-16); libm's exp took about 8 % of a moist run on the paper bed
-static const std::array<double, 33> DECAY_STEPS = [] {
-  std::array<double, 33> t{};
-  for (int k = 0; k < 33; k++) t[k] = exp(-k / 64.0);
+static constexpr int DECAY_PER_UNIT = 64, DECAY_LAST = 32;    // steps of 1/64 up to u = 1/2
+static const std::array<double, DECAY_LAST + 1> DECAY_STEPS = [] {
+  std::array<double, DECAY_LAST + 1> t{};
+  for (int k = 0; k <= DECAY_LAST; k++) t[k] = exp(-k / double(DECAY_PER_UNIT));
   return t;
 }();
+// exp(-d) = sum (-d)^n / n!, evaluated as c0 - d (c1 - d (c2 - ...))
+static constexpr double DECAY_TAYLOR[] = {1.0, 1.0, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 720};
+static constexpr int DECAY_DEGREE = 6;
 
 static inline double suction_decay(double u)
 {
-  const int k = std::min(std::max(static_cast<int>(u * 64.0), 0), 32);
-  const double d = u - k / 64.0;
-  const double p = 1.0 - d * (1.0 - d * (1.0 / 2 - d * (1.0 / 6 - d * (1.0 / 24 - d * (1.0 / 120 - d * (1.0 / 720))))));
+  const int k = std::min(std::max(static_cast<int>(u * DECAY_PER_UNIT), 0), DECAY_LAST);
+  const double d = u - k / double(DECAY_PER_UNIT);
+  double p = DECAY_TAYLOR[DECAY_DEGREE];
+  for (int n = DECAY_DEGREE - 1; n >= 0; n--) p = DECAY_TAYLOR[n] - d * p;
   return DECAY_STEPS[k] * p;
 }
 
@@ -325,7 +330,7 @@ void PairGranlabHill::compute(int eflag, int vflag)
   const bool bridges = bridge_on_contact;
   const double *const *const x = atom->x;
   const double *const radius = atom->radius;
-  const double reach_share = moisture == SUCTION ? 0.5 : 0.0, reach_fixed = fixed_reach();
+  const Reach reach = reach_rule();
   apart.n = 0;
 
   for (int ii = 0; ii < list->inum; ii++) {
@@ -349,7 +354,7 @@ void PairGranlabHill::compute(int eflag, int vflag)
       const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
       const double radsum = ri + radius[j];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double lim = radsum + reach_share * radsum + reach_fixed;
+      const double lim = reach.limit(radsum);
       const bool overlapping = rsq < radsum * radsum;
       const bool near = (rsq < lim * lim) & (!bridges | (touch[jj] != 0));
       near_touching[ntouching] = jj;
@@ -366,11 +371,11 @@ void PairGranlabHill::compute(int eflag, int vflag)
   if (update_history) history->changed();
 }
 
-// the moisture reach beyond contact that does not scale with the pair (suction: R0 = (Ri + Rj) / 2
-// of the pair, in compute)
-double PairGranlabHill::fixed_reach() const
+// a pair's moisture reach beyond contact, as moisture_reach() gives it: suction its own
+// R0 = (Ri + Rj) / 2, the other forms one distance
+PairGranlabHill::Reach PairGranlabHill::reach_rule() const
 {
-  return moisture == SUCTION ? 0.0 : moisture_reach(maxrad, maxrad);
+  return moisture == SUCTION ? Reach{0.5, 0.0} : Reach{0.0, moisture_reach(maxrad, maxrad)};
 }
 
 // after each list build (called by the history fix before it aligns the overlaps): a per-type
@@ -383,8 +388,8 @@ void PairGranlabHill::trim_list()
   if (size_list || !list) return;
   const double *const *const x = atom->x;
   const double *const radius = atom->radius;
-  const double share = moisture == SUCTION && !bridge_on_contact ? 0.5 : 0.0;
-  const double extra = (bridge_on_contact ? 0.0 : fixed_reach()) + neighbor->skin;
+  const Reach reach = bridge_on_contact ? Reach{0.0, 0.0} : reach_rule();
+  const double skin = neighbor->skin;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     int *const jlist = list->firstneigh[i];
@@ -393,7 +398,7 @@ void PairGranlabHill::trim_list()
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double radsum = radius[i] + radius[j];
-      const double lim = radsum + share * radsum + extra;
+      const double lim = reach.limit(radsum) + skin;
       if (dx * dx + dy * dy + dz * dz < lim * lim) jlist[kept++] = jlist[jj];
     }
     list->numneigh[i] = kept;
@@ -453,23 +458,19 @@ __attribute__((target("avx2,fma"))) void PairGranlabHill::suction_pull_avx2()
   const int n = apart.n, padded = (n + 3) / 4 * 4;
   double *const rsq = apart.rsq.data(), *const radsum = apart.radsum.data(), *const pull = apart.pull.data();
   for (int k = n; k < padded; k++) rsq[k] = 1.0, radsum[k] = 1.0;
-  const __m256d half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0), scale = _mm256_set1_pd(tau * M_PI);
-  const __m256d per_step = _mm256_set1_pd(64.0), step = _mm256_set1_pd(1.0 / 64.0);
-  const __m128i first = _mm_set1_epi32(0), last = _mm_set1_epi32(32);
+  const __m256d half = _mm256_set1_pd(0.5), scale = _mm256_set1_pd(tau * M_PI);
+  const __m256d per_unit = _mm256_set1_pd(DECAY_PER_UNIT), step = _mm256_set1_pd(1.0 / DECAY_PER_UNIT);
+  const __m128i first = _mm_set1_epi32(0), last = _mm_set1_epi32(DECAY_LAST);
   for (int k = 0; k < padded; k += 4) {
     const __m256d rs = _mm256_loadu_pd(radsum + k);
     const __m256d r = _mm256_sqrt_pd(_mm256_loadu_pd(rsq + k));
     const __m256d r0 = _mm256_mul_pd(half, rs);
     const __m256d s = _mm256_mul_pd(half, _mm256_sub_pd(r, rs));
     const __m256d u = _mm256_div_pd(s, r0);
-    const __m128i at = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(u, per_step)), first), last);
+    const __m128i at = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(u, per_unit)), first), last);
     const __m256d d = _mm256_fnmadd_pd(_mm256_cvtepi32_pd(at), step, u);
-    __m256d p = _mm256_fnmadd_pd(d, _mm256_set1_pd(1.0 / 720), _mm256_set1_pd(1.0 / 120));
-    p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(1.0 / 24));
-    p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(1.0 / 6));
-    p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(1.0 / 2));
-    p = _mm256_fnmadd_pd(d, p, one);
-    p = _mm256_fnmadd_pd(d, p, one);
+    __m256d p = _mm256_set1_pd(DECAY_TAYLOR[DECAY_DEGREE]);
+    for (int m = DECAY_DEGREE - 1; m >= 0; m--) p = _mm256_fnmadd_pd(d, p, _mm256_set1_pd(DECAY_TAYLOR[m]));
     const __m256d decay = _mm256_mul_pd(_mm256_i32gather_pd(DECAY_STEPS.data(), at, 8), p);
     const __m256d fm = _mm256_mul_pd(_mm256_mul_pd(scale, _mm256_mul_pd(r0, r0)), decay);
     const __m256d within = _mm256_cmp_pd(_mm256_add_pd(s, s), r0, _CMP_LT_OQ);

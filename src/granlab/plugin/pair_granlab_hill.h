@@ -61,7 +61,11 @@ class PairGranlabHill : public Pair {
   void allocate();
   double bridge_force(double s, double r) const;
   void compute_held(bool update_history);
-  double fixed_reach() const;
+  struct Reach {    // pairs attract while apart by less than share (Ri + Rj) + fixed
+    double share, fixed;
+    double limit(double radsum) const { return radsum + share * radsum + fixed; }
+  };
+  Reach reach_rule() const;
   void contact(int i, int jj, bool update_history);
   std::vector<int> touching;    // one atom's touching pairs (their list index), sorted by compute()
   // the pairs apart within the moisture reach in one compute(): attracted in one pass after the
