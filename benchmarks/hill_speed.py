@@ -4,9 +4,12 @@ Reads a stage's final restart (default: the paper LWD bed after compaction, 1466
 particles; one atom type per size class, as granlab's drops write them) and runs the same steps
 with: pair granular (dry, bare LAMMPS), granlab/hill dry, and granlab/hill with each moisture
 form (Model III suction, the PFC exponential example, a liquid bridge). Same walls, nve/sphere,
-gravity, dt and skin (plus the moisture reach). Each variant runs --repeat times, interleaved,
-and the fastest run counts. Prints total and pair time per step (LAMMPS timer breakdown), their
-ratio to pair granular, particle-steps per second and the neighbour count.
+gravity, dt and skin (plus the moisture reach). With --moist-restart, the suction also runs on
+the bed a moist chain compacts (the compaction at that suction): switched on over a dry bed
+the suction pulls the bed together and the list is rebuilt far more often than on its own bed.
+Each variant runs --repeat times, interleaved, and the fastest run counts. Prints total and
+pair time per step (LAMMPS timer breakdown), their ratio to pair granular on the dry bed,
+particle-steps per second, neighbours and contacts per atom and list builds per 1000 steps.
 
     python benchmarks/hill_speed.py --restart runs/paper/lwd-compact/final.restart --steps 2000
 """
@@ -42,8 +45,10 @@ VARIANTS = {
 def typed_bed(restart: Path, nominal: tuple[float, ...], workdir: Path) -> Path:
     """The restart's particles as a data file with one atom type per size class (as granlab's
     drops now write them; older restarts have one type)."""
-    # a restart from 2 ranks may carry per-type neighbour lists and comm mode multi
-    bare_lammps(workdir, preamble() + f"read_restart {restart}\ncomm_modify mode single\nwrite_data bed.data nocoeff\n")
+    # a restart from 2 ranks may carry per-type neighbour lists and comm mode multi; one from a
+    # moist stage names granlab/hill, which does not restart itself (no forces needed here)
+    bare_lammps(workdir, preamble() + f"read_restart {restart}\ncomm_modify mode single\npair_style zero 0.1\n"
+                "pair_coeff * *\nwrite_data bed.data nocoeff\n")
     lines = (workdir / "bed.data").read_text().splitlines()
     out, section = [], ""
     for line in lines:
@@ -73,24 +78,33 @@ fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_ra
 fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
 fix integrate all nve/sphere
 fix gravity all gravity {c['gravity']!r} vector 0 0 -1
-thermo 1000
+compute contacts all contact/atom
+compute touching all reduce sum c_contacts
+thermo_style custom step c_touching
+thermo {steps}
 run 200
 run {steps}
 """
 
 
-def timings(log: str) -> tuple[float, float, float]:
-    """Loop time, pair time (s) and neighbours per atom of the last run in a LAMMPS log."""
-    last = log.rsplit("Loop time of", 1)[1]
+def timings(log: str) -> tuple[float, float, dict]:
+    """Loop time, pair time (s), and of the last run in a LAMMPS log: neighbours and contacts per
+    atom (at its end), list builds."""
+    before, last = log.rsplit("Loop time of", 1)
     loop = float(last.split()[0])
     pair = float(re.search(r"^Pair\s*\|\s*([\d.eE+-]+)", last, re.M).group(1))
-    neigh = float(re.search(r"Ave neighs/atom = ([\d.eE+-]+)", last).group(1))
-    return loop, pair, neigh
+    atoms = int(re.search(r"with (\d+) atoms", last).group(1))
+    touching = float(re.findall(r"^\s*\d+\s+([\d.eE+-]+)\s*$", before, re.M)[-1])
+    return loop, pair, {"neighbours": float(re.search(r"Ave neighs/atom = ([\d.eE+-]+)", last).group(1)),
+                        "contacts": touching / atoms,
+                        "builds": int(re.search(r"Neighbor list builds = (\d+)", last).group(1))}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--restart", type=Path, default=Path("runs/paper/lwd-compact/final.restart"))
+    ap.add_argument("--moist-restart", type=Path, default=None,
+                    help="a compaction's final restart at the suction variants' tau (moisture on from the compaction)")
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--test", default="lwd")
     ap.add_argument("--steps", type=int, default=2000)
@@ -103,8 +117,14 @@ def main() -> None:
     base, _ = load_config(a.test, a.preset)
     keep = tempfile.TemporaryDirectory()
     bed = typed_bed(a.restart.resolve(), base.mixture.radii_m, Path(keep.name))
+    variants = [(name, change, bed) for name, change in VARIANTS.items()]
+    if a.moist_restart:
+        own = Path(keep.name) / "moist"
+        own.mkdir()
+        variants.append(("hill suction 250 kPa, its own bed", VARIANTS["hill suction 250 kPa"],
+                         typed_bed(a.moist_restart.resolve(), base.mixture.radii_m, own)))
     decks = {}
-    for name, change in VARIANTS.items():
+    for name, change, bed_file in variants:
         if a.only and name != "granular (dry)" and not any(w in name for w in a.only):
             continue
         if a.neighbor == "multi" and change.get("moisture", {}).get("bridges") == "contact":
@@ -117,24 +137,25 @@ def main() -> None:
         scene = Scene(cfg, moist=True)
         if a.neighbor:
             scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
-        decks[name] = deck(scene, bed, a.steps)
-    best: dict[str, tuple[float, float, float]] = {}
+        decks[name] = deck(scene, bed_file, a.steps)
+    best: dict[str, tuple[float, float, dict]] = {}
     for _ in range(a.repeat):
         for name, text in decks.items():
-            loop, pair, neigh = run_deck(text)
-            fastest = best.get(name, (loop, pair, neigh))
-            best[name] = (min(fastest[0], loop), min(fastest[1], pair), neigh)
+            loop, pair, counts = run_deck(text)
+            fastest = best.get(name, (loop, pair, counts))
+            best[name] = (min(fastest[0], loop), min(fastest[1], pair), counts)
     print(f"{len(best)} variants, {a.steps} steps each, fastest of {a.repeat} runs; "
           f"{base.mixture.count} particles, 1 rank")
     reference = best["granular (dry)"]
-    for name, (loop, pair, neigh) in best.items():
+    for name, (loop, pair, counts) in best.items():
         print(f"{name:38s} {loop / a.steps * 1e3:7.3f} ms/step (x{loop / reference[0]:5.2f})  "
               f"pair {pair / a.steps * 1e3:7.3f} ms/step (x{pair / reference[1]:5.2f})  "
-              f"{base.mixture.count * a.steps / loop:9.0f} particle-steps/s  neighbours/atom {neigh:5.1f}",
-              flush=True)
+              f"{base.mixture.count * a.steps / loop:9.0f} particle-steps/s  neighbours/atom "
+              f"{counts['neighbours']:5.1f}  contacts/atom {counts['contacts']:4.2f}  "
+              f"builds/1000 steps {1000 * counts['builds'] / a.steps:5.1f}", flush=True)
 
 
-def run_deck(text: str) -> tuple[float, float, float]:
+def run_deck(text: str) -> tuple[float, float, dict]:
     with tempfile.TemporaryDirectory() as tmp:
         bare_lammps(Path(tmp), text)
         return timings((Path(tmp) / "log.lammps").read_text())

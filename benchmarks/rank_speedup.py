@@ -42,9 +42,9 @@ def main() -> None:
     cfg = resolve_config(args.run, test, None, (), ())
     args.work.mkdir(parents=True, exist_ok=True)
     shutil.copy(args.restart, args.work / "bed.restart")
-    for np_ in (1, 2):  # each the deck a stage on that many ranks writes (its neighbour lists)
+    for np_ in (1, 2):  # the deck a stage writes (the same on any number of ranks)
         (args.work / f"deck-{np_}.lmp").write_text(
-            bare_deck(Scene(cfg, ranks=np_), "read_restart bed.restart", args.steps, settled=args.split == "bed"))
+            bare_deck(Scene(cfg), "read_restart bed.restart", args.steps, settled=args.split == "bed"))
     # 1 and 2 ranks alternate, so that both meet the same drifts of the machine's load
     walls, loops = {1: [], 2: []}, {1: [], 2: []}
     for _ in range(args.repeats):

@@ -163,14 +163,14 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
 def test_per_type_ghosts_on_two_ranks_give_the_forces_of_one_rank(tiny_run, tmp_path):
     """Issue 7: on 2 ranks a bed of several size classes sends each type's ghosts only as far as
     its own largest touching distance (comm_modify mode multi); no contact across the cut is
-    lost: every particle's force and torque equal those on one rank (one bin size) to round-off.
+    lost: every particle's force and torque equal those on one rank (no ghosts) to round-off.
     (The paper DCP bed, 17476 particles: 4.3e-15 N of 22 N.)"""
     from granlab.bench import bare_deck
     rundir, cfg = tiny_run
     shutil.copy(rundir / "lwd-compact" / "final.restart", tmp_path / "bed.restart")
     got = {}
     for np_ in (1, 2):
-        deck = bare_deck(Scene(cfg, ranks=np_), "read_restart bed.restart", 0, after=(
+        deck = bare_deck(Scene(cfg), "read_restart bed.restart", 0, after=(
             "write_dump all custom f.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g"))
         (tmp_path / "f.lmp").write_text(deck)
         engine.run_deck("forces", tmp_path, "f.lmp", engine.Launch(np=np_, in_process=False))

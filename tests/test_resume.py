@@ -10,7 +10,8 @@ import subprocess
 import sys
 import time
 
-from conftest import TINY_DCP
+from conftest import TINY, TINY_DCP, run_lammps
+from granlab.plugin import plugin_path
 
 
 def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:
@@ -72,3 +73,33 @@ def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
     status = subprocess.run([sys.executable, "-m", "granlab", "status", "--run", str(run)], capture_output=True,
                             text=True)
     assert status.returncode == 8 and "dcp-drop     complete" in status.stdout  # the rest not started
+
+
+
+def final_state(run, tmp_path) -> str:
+    """The drop's end state from its final restart, to the last bit: every particle's position,
+    velocity and spin."""
+    out = tmp_path / f"{run.name}.state"
+    run_lammps(f"""plugin load {plugin_path()}
+read_restart {run / 'lwd-drop' / 'final.restart'}
+write_dump all custom {out} id x y z vx vy vz omegax omegay omegaz modify sort id format float %.17g
+""", tmp_path)
+    return out.read_text().split("ITEM: ATOMS", 1)[1]
+
+
+def test_a_drop_killed_past_a_checkpoint_ends_as_the_uninterrupted_drop_on_two_ranks(tmp_path):
+    """Nothing lost, nothing changed: a drop of three size classes (per-type bins and ghosts) on 2
+    MPI ranks, killed past a checkpoint and resumed, ends bit for bit where the same drop run
+    without a break ends (the resumed deck sets up once at the checkpoint, as the uninterrupted
+    one did; a second setup there changed the order of the force sums, and the drop ended 0.16 m
+    apart)."""
+    sets = ["--np", "2", "--set", "numerics.checkpoint_interval_s=0.05", "--set", "drop.min_time_s=0.15"]
+    cmd = lambda run: [sys.executable, "-m", "granlab", "stage", "lwd-drop", "--run", str(run),  # noqa: E731
+                       "--config", str(TINY), *sets]
+    subprocess.run(cmd(tmp_path / "whole"), check=True, capture_output=True)
+    kill_after(cmd(tmp_path / "killed"), f"{tmp_path}/killed/.lwd-drop.*/checkpoint.json", 0.3)
+    subprocess.run(cmd(tmp_path / "killed"), check=True, capture_output=True)
+    man = json.loads((tmp_path / "killed" / "lwd-drop" / "stage.json").read_text())
+    assert man["resumed_at_s"] > 0.0
+    assert "neighbor        0.00063 multi" in (tmp_path / "killed" / "lwd-drop" / "deck.lmp").read_text()
+    assert final_state(tmp_path / "killed", tmp_path) == final_state(tmp_path / "whole", tmp_path)

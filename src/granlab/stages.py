@@ -114,7 +114,6 @@ class Scene:
     moist: bool = False                  # moisture on (every stage after the dry drop)
     atom_types: int = 0                  # of the dropped bed (0: one per size class, as a new drop)
     bed: Callable[[], tuple] | None = None   # (radii, positions) of the dropped bed, for Model I
-    ranks: int = 1                       # MPI ranks the decks run on
     dt: float = 0.0
     common: dict = field(default_factory=dict)
 
@@ -138,7 +137,7 @@ class Scene:
             # and needs the moisture reach in the skin; with several, per-type cut-offs hold it
             "skin": (n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m)
                     + (reach if self.particle_types == 1 else 0.0),
-            **neighbour_lists(self.particle_types, bool(self.moisture and self.moisture.held), self.ranks),
+            **neighbour_lists(self.particle_types, bool(self.moisture and self.moisture.held)),
             "pair_style": pair_style,
             "pair_args": pair_args,
             "moisture_note": self.moisture.note if self.moisture else "none (dry)",
@@ -197,7 +196,7 @@ class Scene:
                 "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
                 "body_on": None, "body_off": None, "walls_after_off": (), "load": None, "hammer": None, "fine": None,
                 "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None,
-                "carried_off": None, **extra}
+                "carried_off": None, "opening_run": True, **extra}
 
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
@@ -560,17 +559,17 @@ def ending_at(phases: list[dict], upto: int) -> list[dict]:
     return phases
 
 
-def neighbour_lists(atom_types: int, held_bridges: bool, ranks: int) -> dict:
-    """LAMMPS neighbour and ghost style (issue 7). On several ranks a bed of several size classes
-    bins and sends ghosts per atom type ('neighbor multi', 'comm_modify mode multi': a small
-    particle's ghost layer is its own largest touching distance, not the largest particle's; on
-    the paper DCP bed 2434 ghosts per rank instead of 3538, 2-rank speed-up 1.77 against 1.69,
-    interleaved runs). One rank has no ghosts to save (loop 8.66 against 8.68 s) and keeps one
-    bin size: its resumes then continue bit for bit (with per-type bins a resumed tiny drop
-    ended 7e-5 apart; on 2 ranks resumes differ with either style, 8e-4 and 3e-4). One type, or
-    bridges held beyond the dry list (partners are ghosts out to the moisture reach, which the
-    per-type ghost cut-offs would not carry): one bin size, one ghost cut-off."""
-    multi = atom_types > 1 and ranks > 1 and not held_bridges
+def neighbour_lists(atom_types: int, held_bridges: bool) -> dict:
+    """LAMMPS neighbour and ghost style (issues 7, 4). A bed of several size classes bins its
+    neighbours and sends its ghosts per atom type ('neighbor multi', 'comm_modify mode multi'): a
+    small particle's ghost layer is its own largest touching distance, not the largest
+    particle's (paper DCP bed, 2 ranks: 2434 ghosts per rank instead of 3538), and a list with
+    the moisture reach is built in 26 ms instead of 38 on the paper LWD bed (1 rank). Resumes
+    continue bit for bit on 1 and 2 ranks (a second setup at the resume point would not: see
+    resumed_phase). One type, or bridges held beyond the dry list (partners are ghosts out to
+    the moisture reach, which the per-type ghost cut-offs would not carry): one bin size, one
+    ghost cut-off."""
+    multi = atom_types > 1 and not held_bridges
     return {"neighbor_style": "multi" if multi else "bin", "comm_mode": "multi" if multi else "single"}
 
 
@@ -615,10 +614,15 @@ def mark_checkpoints(phases: list[dict], scene: Scene) -> None:
 def resumed_phase(p: dict, ck: dict, scene: Scene) -> dict:
     """Phase p continued from its checkpoint: what is left of its minimum time and of its checks;
     it keeps its start time and body height for its event."""
-    elapsed = scene.steps(ck["t_s"] - ck["t_start_s"])
-    return dict(p, min_steps=max(0, p["min_steps"] - elapsed), max_checks=max(0, p["max_checks"] - ck["checks"]),
+    left = max(0, p["min_steps"] - scene.steps(ck["t_s"] - ck["t_start_s"]))
+    return dict(p, min_steps=left, max_checks=max(0, p["max_checks"] - ck["checks"]),
                 checkpoint=dict(p["checkpoint"], previous=ck["restart"]),
-                t_start=repr(ck["t_start_s"]), z_start=repr(ck["body_z_start_m"]))
+                t_start=repr(ck["t_start_s"]), z_start=repr(ck["body_z_start_m"]),
+                # checkpoints come after the minimum time: the deck's opening setup stands for the
+                # one the uninterrupted run did after writing it. A second setup there changes the
+                # order in which per-type bins sum the forces (measured: 7e-18 N at once, a tiny
+                # drop 0.16 m apart at its end); with one setup resumes continue bit for bit.
+                opening_run=left > 0)
 
 
 def bodies_after(phases: list[dict], persistent: list[dict]) -> list[dict]:
@@ -707,14 +711,14 @@ def size_class(radius: np.ndarray, nominal: tuple[float, ...]) -> np.ndarray:
     return 1 + np.argmin(np.abs(radius[:, None] / r[None, :] - 1.0), axis=1)
 
 
-def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None, ranks: int = 1) -> Scene:
-    """The scene of a stage on this many MPI ranks: its own time step (blows), moisture after
-    the dry drop."""
+def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> Scene:
+    """The scene of a stage: its own time step (blows), moisture after the dry drop (its decks
+    are the same on any number of MPI ranks)."""
     drop_dir = rundir / f"{stage.test}-drop" if rundir is not None else None
     drop = manifest(drop_dir) if drop_dir is not None and stage.parent else None
     return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg),
                  atom_types=(drop or {}).get("results", {}).get("atom_types", 1) if drop else 0,
-                 bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None, ranks=ranks)
+                 bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None)
 
 
 def surface_passes(n: int) -> list[tuple[int, str, str]]:
@@ -749,7 +753,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
                caught: list) -> StageResult:
     stage = STAGES[name]
     parent = check_parent(rundir, stage, cfg)
-    scene = stage_scene(stage, cfg, rundir, launch.np)
+    scene = stage_scene(stage, cfg, rundir)
     final_dir = rundir / name
     own = manifest(final_dir)
     if extend_s:
