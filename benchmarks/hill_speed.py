@@ -104,7 +104,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--restart", type=Path, default=Path("runs/paper/lwd-compact/final.restart"))
     ap.add_argument("--moist-restart", type=Path, default=None,
-                    help="a compaction's final restart at the suction variants' tau (moisture on from the compaction)")
+                    help="the final restart of a compaction with the suction at 250 kPa (moisture on from the compaction)")
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--test", default="lwd")
     ap.add_argument("--steps", type=int, default=2000)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import glob
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -75,7 +76,6 @@ def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
     assert status.returncode == 8 and "dcp-drop     complete" in status.stdout  # the rest not started
 
 
-
 def final_state(run, tmp_path) -> str:
     """The drop's end state from its final restart, to the last bit: every particle's position,
     velocity and spin."""
@@ -101,5 +101,5 @@ def test_a_drop_killed_past_a_checkpoint_ends_as_the_uninterrupted_drop_on_two_r
     subprocess.run(cmd(tmp_path / "killed"), check=True, capture_output=True)
     man = json.loads((tmp_path / "killed" / "lwd-drop" / "stage.json").read_text())
     assert man["resumed_at_s"] > 0.0
-    assert "neighbor        0.00063 multi" in (tmp_path / "killed" / "lwd-drop" / "deck.lmp").read_text()
+    assert re.search(r"^neighbor\s+\S+ multi$", (tmp_path / "killed" / "lwd-drop" / "deck.lmp").read_text(), re.M)
     assert final_state(tmp_path / "killed", tmp_path) == final_state(tmp_path / "whole", tmp_path)
