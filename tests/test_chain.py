@@ -274,8 +274,13 @@ def test_compaction_goes_on_while_an_impact_still_raises_the_solid_fraction(tiny
     # uncompacted only at the cap, and then it says so
     warned = [w for w in res.manifest["warnings"] if "still grew" in w]
     assert bool(warned) is (not out["compacted"])
+    # the chain goes on from the closing deck: the plate rests on this compacted bed's surface
+    # (not below the lid's last height: this 120-particle bed can spring up when the lid is
+    # lifted, by 11 mm on one round-off path)
     plate = stage(run, "lwd-plate", cfg, LAUNCH, None)
-    assert plate.manifest["results"]["plate_z_m"] < out["disc_z_per_impact_m"][-1]
+    assert plate.manifest["parent_final_restart_sha256"] == res.manifest["final_restart_sha256"]
+    placed = plate.manifest["results"]
+    assert abs(placed["plate_z_m"] - placed["surface_m"]) < min(cfg.mixture.radii_m)
 
 
 def test_a_moist_chain_shares_the_dry_drop_and_runs_granlab_hill(tiny_run, tmp_path):
