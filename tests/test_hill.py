@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -67,7 +66,8 @@ def hertz(gap: float) -> float:
 def test_force_separation_curve_equals_the_analytic_form(tmp_path, plugin, form, monkeypatch):
     # 'suction-scalar': the scalar loop that runs where the processor lacks AVX2 (the pairs apart
     # are otherwise attracted four at a time)
-    if form == "suction-scalar":
+    scalar = form == "suction-scalar"
+    if scalar:
         monkeypatch.setenv("GRANLAB_SCALAR", "1")
         form = "suction"
     args, analytic = FORMS[form]
@@ -85,7 +85,7 @@ run 0
     assert np.all(f[:, 1:] == 0.0)
     log = (tmp_path / "log.lammps").read_text()
     assert f"granlab/hill: moisture {form}" in log
-    if os.environ.get("GRANLAB_SCALAR") == "1":
+    if scalar:
         assert "suction of pairs apart scalar" in log
 
 

@@ -50,10 +50,15 @@ def test_killed_compaction_resumes_after_its_last_completed_impact(tmp_path):
     assert times == sorted(times)  # the cut history continues without a repeated stretch
 
 
+def drop_cmd(stage: str, run, config, checkpoint_s: float, min_s: float, *more: str) -> list[str]:
+    """granlab's drop stage with checkpoints every checkpoint_s and at least min_s of dropping."""
+    return [sys.executable, "-m", "granlab", "stage", stage, "--run", str(run), "--config", str(config),
+            "--set", f"numerics.checkpoint_interval_s={checkpoint_s}", "--set", f"drop.min_time_s={min_s}", *more]
+
+
 def test_killed_drop_resumes_from_its_last_checkpoint(tmp_path):
     run = tmp_path / "run"
-    cmd = [sys.executable, "-m", "granlab", "stage", "dcp-drop", "--run", str(run), "--config", str(TINY_DCP),
-           "--set", "numerics.checkpoint_interval_s=0.02", "--set", "drop.min_time_s=0.2"]
+    cmd = drop_cmd("dcp-drop", run, TINY_DCP, 0.02, 0.2)
     kill_after(cmd, f"{run}/.dcp-drop.*/checkpoint.json", 0.5)  # past the first checkpoint
     checkpoint = json.loads(open(glob.glob(f"{run}/.dcp-drop.*/checkpoint.json")[0]).read())
     assert not (run / "dcp-drop").exists()
@@ -93,12 +98,11 @@ def test_a_drop_killed_past_a_checkpoint_ends_as_the_uninterrupted_drop_on_two_r
     without a break ends (the resumed deck sets up once at the checkpoint, as the uninterrupted
     one did; a second setup there changed the order of the force sums, and the drop ended 0.16 m
     apart)."""
-    sets = ["--np", "2", "--set", "numerics.checkpoint_interval_s=0.05", "--set", "drop.min_time_s=0.15"]
-    cmd = lambda run: [sys.executable, "-m", "granlab", "stage", "lwd-drop", "--run", str(run),  # noqa: E731
-                       "--config", str(TINY), *sets]
-    subprocess.run(cmd(tmp_path / "whole"), check=True, capture_output=True)
-    kill_after(cmd(tmp_path / "killed"), f"{tmp_path}/killed/.lwd-drop.*/checkpoint.json", 0.3)
-    subprocess.run(cmd(tmp_path / "killed"), check=True, capture_output=True)
+    whole, killed = (drop_cmd("lwd-drop", tmp_path / name, TINY, 0.05, 0.15, "--np", "2")
+                     for name in ("whole", "killed"))
+    subprocess.run(whole, check=True, capture_output=True)
+    kill_after(killed, f"{tmp_path}/killed/.lwd-drop.*/checkpoint.json", 0.3)
+    subprocess.run(killed, check=True, capture_output=True)
     man = json.loads((tmp_path / "killed" / "lwd-drop" / "stage.json").read_text())
     assert man["resumed_at_s"] > 0.0
     assert re.search(r"^neighbor\s+\S+ multi$", (tmp_path / "killed" / "lwd-drop" / "deck.lmp").read_text(), re.M)
