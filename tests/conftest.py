@@ -23,6 +23,17 @@ def run_lammps(commands: str, workdir: Path):
     return engine.run_commands(commands, workdir)
 
 
+def run_lmp(workdir: Path, deck: str, ranks: int = 1) -> None:
+    """Run a deck with the wheel's ``lmp`` on ``ranks`` MPI ranks in a fresh process (a plugin
+    loads into one LAMMPS instance per process); fail with the log's tail."""
+    (workdir / "in.lmp").write_text(deck)
+    cmd = [str(engine.mpich_bin("mpiexec")), "-n", str(ranks), str(engine.lmp_binary()), "-in", "in.lmp",
+           "-screen", "none", "-nocite"]
+    proc = subprocess.run(cmd, cwd=workdir, env=engine.engine_env(), capture_output=True, text=True)
+    log = workdir / "log.lammps"
+    assert proc.returncode == 0, (log.read_text()[-2000:] if log.exists() else proc.stderr)
+
+
 def lammps_wall_impact(workdir: Path, wall_args: str, radius: float, vx: float, vz: float):
     """One granite sphere (density 2650) hitting the wall/gran plane z = 0; final v and omega."""
     lmp = run_lammps(f"""

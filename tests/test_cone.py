@@ -121,7 +121,8 @@ def test_blow_impulse_equals_the_integral_of_the_applied_force(tmp_path, plugin)
     work = lmp.extract_fix("cone", 0, 1, 9)
     lmp.close()
     assert -mass * vz == pytest.approx(5.25, rel=1e-3)
-    assert work == pytest.approx(0.5 * mass * vz**2, rel=1e-3)  # the load's work is the body's energy
+    # the load's work (its mean over each step times the step's displacement) is the body's energy
+    assert work == pytest.approx(0.5 * mass * vz**2, rel=1e-6)
 
 
 def test_hammer_blow_matches_the_hertz_impact_of_two_masses(tmp_path, plugin):

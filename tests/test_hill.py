@@ -10,7 +10,7 @@ import pytest
 from granlab import moisture
 from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from granlab.decks import preamble
-from conftest import run_lammps
+from conftest import run_lammps, run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
@@ -353,3 +353,43 @@ def test_dry_oblique_impact_close_to_pair_granular(tmp_path, plugin):
     (vg, wg, _), (vh, wh, _) = (impact(tmp_path, plugin, p, 0.5, 0.3) for p in (granular, hill))
     assert vh[0] == pytest.approx(vg[0], rel=1e-3)
     assert vh[1] == pytest.approx(vg[1], rel=0.03) and wh[2] == pytest.approx(wg[2], rel=0.03)
+
+
+VIRIAL_SCENES = {  # moisture, x-speed of sphere 2, skin, steps: the pair ends touching / apart / held
+    "sliding contact": ("none", 0.0, 1e-3, 500),
+    "suction apart": (f"suction {TAU}", 1e-1, 6e-3, 500),
+    "bridge held beyond the list": (f"exponential {FMAX} {RM} {SCR} bridges contact", 1e-2, 2e-6, 3000),
+}
+
+
+@pytest.mark.parametrize("scene", sorted(VIRIAL_SCENES))
+def test_the_pair_virial_is_r_times_f_in_pressure_and_stress_per_atom(tmp_path, plugin, scene):
+    # compute pressure and stress/atom read the contacts' virial W_ab = sum r_ij,a F_ij,b (the
+    # stress under the plate is what a user looks at); two spheres, the second dragged along y
+    form, vx, skin, steps = VIRIAL_SCENES[scene]
+    run_lmp(tmp_path, preamble(plugin) + f"""
+region box block -0.05 0.05 -0.05 0.05 -0.05 0.05
+create_box 1 box
+create_atoms 1 single {-RI!r} 0 0
+create_atoms 1 single {RJ - 1e-5!r} 0 0
+set atom 1 diameter {2 * RI!r}
+set atom 2 diameter {2 * RJ!r}
+set group all density 2650
+neighbor {skin!r} bin
+pair_style granlab/hill moisture {form}
+pair_coeff * * {EEFF} {GEFF} 0.07 0.4
+group one id 1
+group two id 2
+fix still one move linear 0 0 0
+fix drag two move linear {vx!r} 1e-3 0
+timestep 1e-6
+compute p all pressure NULL virial
+compute s all stress/atom NULL virial
+compute w all reduce sum c_s[1] c_s[4]
+run {steps}
+print "$(x[1]-x[2]:%.17g) $(fx[1]:%.17g) $(fy[1]:%.17g) $(c_p[1]*vol:%.17g) $(c_p[4]*vol:%.17g) $(c_w[1]:%.17g) $(c_w[2]:%.17g)" file virial.txt screen no
+""")
+    dx, fx, fy, wxx, wxy, sxx, sxy = np.loadtxt(tmp_path / "virial.txt")
+    assert abs(fx) > 1e-3    # the pair still pulls or pushes
+    assert wxx == pytest.approx(dx * fx, rel=1e-9) and wxy == pytest.approx(dx * fy, rel=1e-9, abs=1e-15)
+    assert sxx == pytest.approx(-dx * fx, rel=1e-9) and sxy == pytest.approx(-dx * fy, rel=1e-9, abs=1e-15)

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-
 import numpy as np
 import pytest
 
-from granlab import engine
 from granlab.contact import Material, effective_modulus, effective_shear_modulus
 from granlab.decks import preamble
+from conftest import run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
@@ -63,14 +61,6 @@ timestep 2e-7
 DUMP = "write_dump all custom {} id x y z fx fy fz tqx tqy tqz modify sort id format float %.17g\n"
 
 
-def lmp(workdir, deck: str, np_: int = 1) -> None:
-    (workdir / "in.lmp").write_text(deck)
-    cmd = [str(engine.mpich_bin("mpiexec")), "-n", str(np_), str(engine.lmp_binary()), "-in", "in.lmp",
-           "-screen", "none", "-nocite"]
-    proc = subprocess.run(cmd, cwd=workdir, env=engine.engine_env(), capture_output=True, text=True)
-    assert proc.returncode == 0, (workdir / "log.lammps").read_text()[-2000:]
-
-
 def dump(path) -> np.ndarray:
     """Rows id x y z f t, in lattice-site order (the particles moved far less than a spacing)."""
     rows = np.loadtxt(path, skiprows=9)
@@ -83,7 +73,7 @@ def test_one_and_two_ranks_give_the_same_forces(tmp_path, plugin, form):
     deck = setup(plugin, form) + f"run {STEPS}\n" + DUMP.format("forces.dump")
     for n in (1, 2):
         (tmp_path / str(n)).mkdir()
-        lmp(tmp_path / str(n), deck, n)
+        run_lmp(tmp_path / str(n), deck, n)
     one, two = dump(tmp_path / "1" / "forces.dump"), dump(tmp_path / "2" / "forces.dump")
     assert len(one) == 512
     # same physics, different summation order: agreement to rounding grown over the run
@@ -98,9 +88,9 @@ def test_one_and_two_ranks_give_the_same_forces(tmp_path, plugin, form):
 def test_a_restart_continues_with_the_same_moisture_and_contact_history(tmp_path, plugin, form):
     # on contact: the bridges of pairs apart are in the history too
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
-    lmp(tmp_path / "a", setup(plugin, form) + f"run {STEPS}\nwrite_restart ../half.restart\n"
+    run_lmp(tmp_path / "a", setup(plugin, form) + f"run {STEPS}\nwrite_restart ../half.restart\n"
         f"run {STEPS}\n" + DUMP.format("forces.dump"))
-    lmp(tmp_path / "b", preamble(plugin) + "read_restart ../half.restart\n" + pair(form) + f"run {STEPS}\n"
+    run_lmp(tmp_path / "b", preamble(plugin) + "read_restart ../half.restart\n" + pair(form) + f"run {STEPS}\n"
         + DUMP.format("forces.dump"))
     a, b = dump(tmp_path / "a" / "forces.dump"), dump(tmp_path / "b" / "forces.dump")
     scale = np.abs(a[:, 4:7]).max()
@@ -117,7 +107,7 @@ def test_bridges_held_beyond_the_dry_list_give_the_forces_of_a_list_that_holds_t
             for form in ("suction-on-contact", "suction-on-contact-held")}
     for form, text in deck.items():
         (tmp_path / form).mkdir()
-        lmp(tmp_path / form, text)
+        run_lmp(tmp_path / form, text)
     listed, held = (dump(tmp_path / form / "forces.dump") for form in deck)
     scale = np.abs(listed[:, 4:7]).max()
     np.testing.assert_allclose(held[:, 1:4], listed[:, 1:4], rtol=0, atol=1e-12)
@@ -134,7 +124,7 @@ def test_per_type_cut_offs_give_the_forces_of_a_size_based_list(tmp_path, plugin
     forces = []
     for form in ("suction", "suction-two-types"):
         (tmp_path / form).mkdir()
-        lmp(tmp_path / form, setup(plugin, form) + f"run {STEPS}\n" + DUMP.format("forces.dump"))
+        run_lmp(tmp_path / form, setup(plugin, form) + f"run {STEPS}\n" + DUMP.format("forces.dump"))
         forces.append(dump(tmp_path / form / "forces.dump"))
     size_based, per_type = forces
     scale = np.abs(size_based[:, 4:7]).max()

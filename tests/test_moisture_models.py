@@ -86,6 +86,23 @@ def test_model_one_shares_the_water_equally_among_the_near_pairs():
     assert b.fmax_n == pytest.approx(moisture.bridge_force(0.0, r, r, b.volume_m3, 0.0, 7.56))
 
 
+def test_model_one_water_is_the_moisture_times_the_mass_of_the_particles_as_given():
+    # report 5.1: w_g is the water's mass over the solids' mass; a lighter stone holds less water
+    # at the same w_g (particle.density_kg_m3, not a fixed 2650 kg/m3)
+    from granlab.config import MoistureSection
+    r, gap, n = 5e-3, 4e-4, 6
+    sites = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) * (2 * r + gap)
+    radii = np.full(len(sites), r)
+    section = MoistureSection(model="liquid_bridge", moisture_gravimetric=0.05, bridge_law="toroidal")
+    volume = {}
+    for rho in (2650.0, 1325.0):
+        form = moisture.pair_moisture(section, radii, lambda: (radii, sites), rho)
+        volume[rho] = float(form.args.split()[1])
+    bonds = 3 * n * n * (n - 1)
+    assert volume[2650.0] == pytest.approx(0.05 * 2650 * len(radii) * 4 / 3 * math.pi * r**3 / 1000 / bonds)
+    assert volume[1325.0] == pytest.approx(0.5 * volume[2650.0])
+
+
 def test_model_three_takes_tau_and_friction():
     m = moisture.model_three(80.5, 0.3)
     assert (m.tau_kpa, m.friction) == (80.5, 0.3)

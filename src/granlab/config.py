@@ -78,7 +78,7 @@ class MoistureSection:
 
     model: str = spec("none", units="-", choices=MOISTURE_MODELS,
                       doc="exponential: PFC form; liquid_bridge: Model I; suction: Model II; hybrid: Model III")
-    fmax_n: float = spec(0.0, 0.0, 1e6, units="N", pfc="hlg_Fmax", doc="exponential: force at contact")
+    fmax_n: float = spec(0.0, 0.0, 1e6, units="N", pfc="hlg_Fmmax", doc="exponential: force at contact")
     rm_m: float = spec(0.0, 0.0, 1.0, units="m", pfc="hlg_Rm", doc="exponential: decay length; 0 = volume-averaged radius")
     scr_m: float = spec(0.0, 0.0, 1.0, units="m", pfc="hlg_Scr", doc="exponential: critical half separation")
     tau_kpa: float = spec(0.0, 0.0, 1e5, units="kPa",

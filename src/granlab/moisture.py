@@ -264,12 +264,13 @@ def suction_of(m) -> tuple[float, str]:
                  f"rho_b {m.bulk_density_g_cm3:g} g/cm3, x {m.suction_scale:g}")
 
 
-def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
+def pair_moisture(m, radii_m: np.ndarray, bed=None, solid_density_kg_m3: float = 2650.0) -> PairMoisture | None:
     """pair granlab/hill's moisture for a [moisture] section (config.MoistureSection); ``radii_m``
-    are the particles' radii, ``bed()`` gives (radii, positions) of the dropped bed for Model I.
+    are the particles' radii, ``bed()`` gives (radii, positions) of the dropped bed for Model I,
+    whose water is w_g times the solids' mass at ``solid_density_kg_m3`` (particle.density_kg_m3).
     None when the stage is dry. With ``bridges = "contact"`` a pair attracts only once it has
     touched, until its gap passes the reach (PFC3D's moisture contacts, report 9.5.1)."""
-    form = moisture_form(m, radii_m, bed)
+    form = moisture_form(m, radii_m, bed, solid_density_kg_m3)
     if form is None:
         return None
     if m.friction_force == "elastic":
@@ -281,7 +282,7 @@ def pair_moisture(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
                                note=form.note + "; bridges formed on contact, held to rupture")
 
 
-def moisture_form(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
+def moisture_form(m, radii_m: np.ndarray, bed=None, solid_density_kg_m3: float = 2650.0) -> PairMoisture | None:
     """The moisture form of the model and its parameters (report Chapters 5-7)."""
     rmax = float(np.max(radii_m))
     if m.model == "none":
@@ -300,7 +301,8 @@ def moisture_form(m, radii_m: np.ndarray, bed=None) -> PairMoisture | None:
     else:
         radii, position = bed()
         gaps = bed_pair_gaps(radii, position, 2.0 * rmax)
-        b = model_one(m.moisture_gravimetric, radii, gaps, m.surface_tension_n_m, theta=m.contact_angle_rad)
+        b = model_one(m.moisture_gravimetric, radii, gaps, m.surface_tension_n_m, solid_density_kg_m3,
+                      theta=m.contact_angle_rad)
         volume = b.volume_m3
         how = (f"Model I: w_g {m.moisture_gravimetric:.4g} shared by {b.bridges} near pairs of the dropped bed")
     reach = rupture_gap(volume, m.contact_angle_rad)

@@ -126,7 +126,8 @@ class Scene:
         n = cfg.numerics
         self.check_steps = max(1, round(n.check_interval_s / self.dt))
         self.history_steps = max(1, round(n.history_interval_s / self.dt))
-        self.moisture = pair_moisture(cfg.moisture, self.radii(), self.dropped_bed) if self.moist else None
+        self.moisture = (pair_moisture(cfg.moisture, self.radii(), self.dropped_bed, cfg.particle.density_kg_m3)
+                         if self.moist else None)
         pair_style, pair_args = self.contact_law()
         # the reach widens the list unless bridged pairs beyond the dry list are held
         reach = self.moisture.reach_m if self.moisture and not self.moisture.held else 0.0

@@ -52,7 +52,7 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), shape(-1), rdisc(-1.0), thick(-1.0), rrod(-1.0), theta(-1.0), rtip(-1.0),
     ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
     alpha(-1.0), mu(-1.0), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
-    ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0),
+    ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0), load_start(0.0),
     dt(0.0), hammer_on(0),
     hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0)
 {
@@ -202,6 +202,7 @@ double FixGranlabBody::total_vertical_force() const
 void FixGranlabBody::initial_integrate(int)
 {
   if (hammer_on) hvz += 0.5 * dt * (fload / hmass - gravity);
+  load_start = fload;
   if (!fixed) {
     vzbody += 0.5 * dt * total_vertical_force() / mass;
     zbody += dt * vzbody;
@@ -213,8 +214,10 @@ void FixGranlabBody::final_integrate()
 {
   if (hammer_on) hvz += 0.5 * dt * (fload / hmass - gravity);
   if (fixed) return;
+  // the load's work over the step: its mean over the step times the body's displacement, which
+  // the mid-step velocity gives exactly (velocity Verlet: dz = vz(n+1/2) dt); the load pushes down
+  work -= 0.5 * (load_start + fload) * vzbody * dt;
   vzbody += 0.5 * dt * total_vertical_force() / mass;
-  work -= fload * vzbody * dt;    // the load pushes down: work = -F vz dt
 }
 
 /* Hammer on anvil: Hertz + the memo's d^(1/4) damping (DESIGN 2) with the
@@ -411,12 +414,15 @@ void FixGranlabBody::contact_forces()
     const double fn = kn * delta * sd + gn * qd * ddot_n;
 
     // tangential overlap: rotate into the new contact plane (project, keep
-    // length), then about the normal by the mean spin (memo eq. 2)
+    // length), then about the normal by the mean spin (memo eq. 2); a setup takes the stored
+    // overlap as it is (the force the last step ended with)
     double xi[3] = {0.0, 0.0, 0.0};
     if (h[3] > 0.0) {
       xi[0] = h[0];
       xi[1] = h[1];
       xi[2] = h[2];
+    }
+    if (h[3] > 0.0 && advance) {
       const double mag_old = sqrt(dot3(xi, xi));
       const double xin = dot3(xi, n);
       for (int k = 0; k < 3; k++) xi[k] -= xin * n[k];

@@ -74,6 +74,7 @@ class FixGranlabBody : public Fix {
   double floor;                      // stop when z falls below this (has_floor)
   int has_floor;
   double work;                       // work done on the body by the load (J)
+  double load_start;                 // the load at the start of the step (its mean over the step does the work)
   double dt;
 
   // falling hammer on the anvil (report Appendix B): a second vertical mass

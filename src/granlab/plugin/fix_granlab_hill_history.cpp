@@ -47,12 +47,12 @@ int FixGranlabHillHistory::setmask()
 }
 
 // init() comes before every setup and before write_restart moves atoms between ranks: the
-// overlaps go to the slots while the list still matches the atoms
+// overlaps go to the slots while the list still matches the atoms. The list stays mapped: a
+// 'run pre no' after it (no setup) keeps the list and its overlaps, and a setup rebuilds both
 void FixGranlabHillHistory::init()
 {
   next_reneighbor = -1;
   ensure_packed();
-  mapped = false;
 }
 
 // ---- list-aligned overlaps <-> per-particle slots ---------------------------------------
@@ -108,13 +108,15 @@ void FixGranlabHillHistory::ensure_packed()
   if (dirty) pack_slots();
 }
 
-// the end of a run: the slots are all there is until the next run's list (FixNeighHistory
-// does the same, for delete_atoms and the like between runs)
+// the end of a run: the slots get the overlaps (FixNeighHistory does the same), so that
+// commands between runs that move atoms within the arrays (delete_atoms, write_restart on
+// several ranks; LAMMPS then needs a setup, which rebuilds the list from the slots) lose
+// nothing. The list, its overlaps and the held bridges stay: a 'run pre no' goes on with them
+// and packs them again at its first rebuild (clearing them here sent every 'pre no' run back
+// to the overlaps of the previous run's end at that rebuild)
 void FixGranlabHillHistory::post_run()
 {
   ensure_packed();
-  mapped = false;
-  held.clear();
 }
 
 void FixGranlabHillHistory::setup_pre_exchange()

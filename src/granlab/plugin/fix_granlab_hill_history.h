@@ -23,7 +23,9 @@
    holds its own entry, so each rank forces its own atoms.
 
    At the end of every run the overlaps go to the slots: commands between
-   runs (delete_atoms) may move atoms within the arrays. */
+   runs (delete_atoms) may move atoms within the arrays. The list-aligned
+   overlaps stay valid for a following 'run pre no' (no setup, the same
+   list): they are packed only after a step has changed them. */
 
 #ifndef GRANLAB_FIX_HILL_HISTORY_H
 #define GRANLAB_FIX_HILL_HISTORY_H

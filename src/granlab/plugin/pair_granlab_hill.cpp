@@ -446,6 +446,7 @@ void PairGranlabHill::attract_apart(bool update_history)
     const double fx = -pull[k] * apart.dx[k], fy = -pull[k] * apart.dy[k], fz = -pull[k] * apart.dz[k];
     f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
     if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
+    if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, apart.dx[k], apart.dy[k], apart.dz[k]);
   }
 }
 
@@ -516,13 +517,16 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
   // normal: Hertz + Tsuji damping (delta' = -vn), minus moisture (memo eqs. 9-10)
   const double fn = kn * delta * sd - gn * qd * vn - fm;
 
-  // tangential overlap from the last step, rotated with the contact plane (memo eq. 2)
+  // tangential overlap from the last step, rotated with the contact plane (memo eq. 2). A run's
+  // setup (no history update) takes the stored overlap as it is: the force the last step ended
+  // with, as pair granular and fix wall/gran do (rotating and incrementing it there, unstored,
+  // put this step's k_t d^1/2 v_t dt into the first half-kick after every setup)
   double *stored = history->overlap(i, jj);
   double xi[3] = {0.0, 0.0, 0.0};
   if (history->touched(i, jj)) {
     xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
     const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
-    if (len > 0.0) {
+    if (len > 0.0 && update_history) {
       const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
                                  (omega[i][2] + omega[j][2]) * nz) * dt;
       double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
@@ -546,7 +550,9 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
   // (magnitudes compared squared: a sticking contact needs no square root)
   const double ftmax2 = ftmax * ftmax;
   const double tmag2 = tx * tx + ty * ty + tz * tz;
-  if (tmag2 <= ftmax2) {
+  if (!update_history) {
+    // setup: the stored overlap's force, capped below
+  } else if (tmag2 <= ftmax2) {
     xi[0] += vtx * dt, xi[1] += vty * dt, xi[2] += vtz * dt;
   } else {
     const double back = -ftmax / (ks * sqrt(tmag2));    // the spring stretched to the limit, against t
@@ -573,6 +579,8 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
     f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
     torque[j][0] -= aj * cx, torque[j][1] -= aj * cy, torque[j][2] -= aj * cz;
   }
+  // the pair's virial r_ij F_ij (centre to centre, as pair granular), half to each owned atom
+  if (evflag) ev_tally_xyz(i, j, atom->nlocal, 0, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
 }
 
 // 'bridges contact': the bridged pairs beyond the dry list, moisture only (central, on the
@@ -595,6 +603,9 @@ void PairGranlabHill::compute_held(bool update_history)
       continue;
     }
     f[i][0] -= fm * dx / r, f[i][1] -= fm * dy / r, f[i][2] -= fm * dz / r;
+    // half the pair's virial, to i alone (j given as not owned): the partner's entry tallies its half
+    if (evflag)
+      ev_tally_xyz(i, atom->nlocal, atom->nlocal, 0, 0.0, 0.0, -fm * dx / r, -fm * dy / r, -fm * dz / r, dx, dy, dz);
   }
 }
 
