@@ -34,6 +34,31 @@ def run_lmp(workdir: Path, deck: str, ranks: int = 1) -> None:
     assert proc.returncode == 0, (log.read_text()[-2000:] if log.exists() else proc.stderr)
 
 
+def moving_block(types: int = 1) -> str:
+    """Deck lines of a block of 512 polydisperse spheres on a lattice, some touching, some within
+    a moisture reach, moving at random (up to 0.15 m/s); every other site of the last type.
+    Sizes and velocities come from the lattice site (atom IDs and atom-style random() depend on
+    the decomposition)."""
+    return f"""
+region box block -0.03 0.03 -0.03 0.03 -0.03 0.03
+create_box {types} box
+lattice sc 0.0058 origin 0.5 0.5 0.5
+region block block -0.0232 0.0232 -0.0232 0.0232 -0.0232 0.0232 units box
+create_atoms 1 region block
+variable site atom "floor((x+0.0203)/0.0058+0.5)*64+floor((y+0.0203)/0.0058+0.5)*8+floor((z+0.0203)/0.0058+0.5)+1"
+variable d atom 0.00574+0.00008*((v_site*7919)%101)/100
+set group all diameter v_d
+set group all density 2650
+variable vx atom 0.3*(((v_site*104729)%97)/96-0.5)
+variable vy atom 0.3*(((v_site*15485863)%89)/88-0.5)
+variable vz atom 0.3*(((v_site*32452843)%83)/82-0.5)
+velocity all set v_vx v_vy v_vz
+variable odd atom v_site%2
+group odd variable odd
+set group odd type {types}
+"""
+
+
 def lammps_wall_impact(workdir: Path, wall_args: str, radius: float, vx: float, vz: float):
     """One granite sphere (density 2650) hitting the wall/gran plane z = 0; final v and omega."""
     lmp = run_lammps(f"""

@@ -59,8 +59,30 @@ def test_every_phase_records_what_ended_it(tiny_run):
     rundir, _ = tiny_run
     man = json.loads((rundir / "lwd-load" / "stage.json").read_text())
     assert all(e["reason"] in ("settled", "cap") for e in man["events"])
+    # a phase ended by its cap is named, and the run says it is not all at rest
+    capped = [e["tag"] for e in man["events"] if e["reason"] == "cap"]
+    assert man["results"]["ended_by_cap"] == capped and man["results"]["at_rest"] == (not capped)
+    summary = json.loads((rundir / "summary.json").read_text())
+    assert summary["stages"]["lwd-load"]["ended_by_cap"] == capped
+    assert summary["at_rest"] == all(json.loads((rundir / s / "stage.json").read_text())["results"]["at_rest"]
+                                     for s in ("lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"))
+    # each settling phase records its rates over the window at its end
+    assert all(set(e["rates"]) == {"checks", "height_m_s", "velocity_m_s2", "body_m_s"} for e in man["events"])
     # never before the load pulse is over
     assert all(e["t_end_s"] - e["t_start_s"] >= 0.04 - 1e-9 for e in man["events"])
+
+
+def test_the_lwd_load_work_is_the_integral_of_the_load_over_the_plate_path(tiny_run):
+    # the energy check the DCP has: the load's work on the plate (fix granlab/body) against the
+    # load integrated over the plate's descent in the history (sampled every 0.2 ms, so to 2 %)
+    rundir, _ = tiny_run
+    man = json.loads((rundir / "lwd-load" / "stage.json").read_text())
+    h = read_hdf5(rundir / "history.h5")["lwd-load"]
+    for event, work in zip(man["events"], man["results"]["load_work_j"]):
+        pulse = h[h["phase"] == event["phase"]]
+        descent = -np.trapezoid(pulse["load_n"], pulse["body_z_m"])
+        # (on this tiny chaotic bed the plate can bounce up while loaded: the net work may be < 0)
+        assert abs(work) > 0.1 and work == pytest.approx(descent, rel=0.02)
 
 
 def test_status_of_a_complete_run(tiny_run):

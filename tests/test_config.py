@@ -127,3 +127,17 @@ def test_dcp_paper_preset_holds_every_default_of_appendix_c4():
 def test_bad_dcp_values_are_refused_with_the_key_and_allowed_range(assignment, message):
     with pytest.raises(ConfigError, match=re.escape(message)):
         load_config("dcp", "paper", sets=(assignment,))
+
+
+@pytest.mark.parametrize("test", ["lwd", "dcp"])
+def test_the_paper_time_step_is_at_most_the_macros_1_us(test):
+    # report Appendix C: 'set dt max 1e-6'; the paper LWD scene's own choice (20 % of the
+    # Rayleigh time of its smallest particle) is 1.007 us. The demo keeps its 30 % (no cap).
+    from granlab.stages import chain_timestep
+    paper, _ = load_config(test, "paper")
+    assert paper.numerics.max_timestep_s == 1e-6
+    assert chain_timestep(paper).dt_s <= 1e-6
+    if test == "lwd":
+        assert chain_timestep(paper).dt_s == 1e-6
+    demo, _ = load_config(test, "demo")
+    assert demo.numerics.max_timestep_s == 0.0 and chain_timestep(demo).dt_s > 2e-6

@@ -56,7 +56,7 @@ def test_liggghts_decks_use_only_what_liggghts_3_8_reads(name):
     files = prepare(STAGES[name], Scene(liggghts_config()), PARENT)
     deck = "\n".join(ln for ln in files["deck.lmp"].splitlines() if not ln.startswith("#"))
     assert "granlab/" not in deck and "plugin" not in deck and '"""' not in deck
-    assert not re.search(r"\$\([^)]*:%", deck)
+    assert not re.search(r"\$\([^)]*:%", deck) and ":%" not in deck    # also inside nested parentheses
     assert not re.search(r"^variable\s+\S+\s+atom\s.*(?<![_a-z])radius", deck, re.M)
     assert "pre no" not in deck
     assert all(" update_on_run_end yes" in ln for ln in deck.splitlines() if ln.startswith("compute "))
@@ -73,3 +73,18 @@ def test_extension_deck_continues_from_the_stage_restart():
     assert "variable        t0 equal 1.0" in deck
     assert "fix             plate all granlab/body" in deck
 
+
+
+@pytest.mark.parametrize("name, terms", [("lwd-drop", ("height", "velocity")), ("lwd-compact", ("height", "body")),
+                                         ("lwd-plate", ("height", "body")), ("lwd-load", ("height", "body"))])
+def test_each_phase_settles_by_the_reports_conditions_for_it(name, terms):
+    # report 4.2.1: the drop by the mean height and velocity; 4.2.3: the plate by its position and
+    # the mean height, no velocity condition; the lid's drops and the load's pauses as the plate
+    cfg, _ = load_config("lwd", "demo")    # the demo's caps leave every phase its checks
+    deck = prepare(STAGES[name], Scene(cfg), PARENT)["deck.lmp"]
+    conditions = [ln for ln in deck.splitlines() if ln.startswith("variable        settled equal")]
+    assert conditions
+    for line in conditions[:1]:
+        assert "v_w_height_rate" in line and "v_landed" in line
+        assert ("v_w_velocity_rate" in line) == ("velocity" in terms)
+        assert ("v_w_body_rate" in line) == ("body" in terms)

@@ -7,7 +7,7 @@ import pytest
 
 from granlab.contact import Material, effective_modulus, effective_shear_modulus
 from granlab.decks import preamble
-from conftest import run_lmp
+from conftest import moving_block, run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
@@ -23,28 +23,8 @@ STEPS = 100
 
 
 def setup(plugin: str, form: str) -> str:
-    """A block of 512 polydisperse spheres, some touching, some within moisture reach, moving at
-    random, moisture on."""
-    return preamble(plugin) + f"""
-region box block -0.03 0.03 -0.03 0.03 -0.03 0.03
-create_box {TYPES.get(form, 1)} box
-lattice sc 0.0058 origin 0.5 0.5 0.5
-region block block -0.0232 0.0232 -0.0232 0.0232 -0.0232 0.0232 units box
-create_atoms 1 region block
-# sizes and velocities from the lattice site (atom ids and atom-style random() depend on the
-# decomposition)
-variable site atom "floor((x+0.0203)/0.0058+0.5)*64+floor((y+0.0203)/0.0058+0.5)*8+floor((z+0.0203)/0.0058+0.5)+1"
-variable d atom 0.00574+0.00008*((v_site*7919)%101)/100
-set group all diameter v_d
-set group all density 2650
-variable vx atom 0.3*(((v_site*104729)%97)/96-0.5)
-variable vy atom 0.3*(((v_site*15485863)%89)/88-0.5)
-variable vz atom 0.3*(((v_site*32452843)%83)/82-0.5)
-velocity all set v_vx v_vy v_vz
-variable odd atom v_site%2
-group odd variable odd
-set group odd type {TYPES.get(form, 1)}
-""" + pair(form)
+    """The moving block of 512 spheres (conftest.moving_block), moisture on."""
+    return preamble(plugin) + moving_block(TYPES.get(form, 1)) + pair(form)
 
 
 def pair(form: str) -> str:

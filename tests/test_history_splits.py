@@ -15,7 +15,7 @@ import pytest
 
 from granlab.contact import Material, effective_modulus, effective_shear_modulus
 from granlab.decks import preamble
-from conftest import run_lmp
+from conftest import moving_block, run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 EEFF, GEFF = effective_modulus(GRANITE, GRANITE), effective_shear_modulus(GRANITE, GRANITE)
@@ -175,25 +175,9 @@ DUMP = "write_dump all custom {} id x y z vx vy vz fx fy fz tqx tqy tqz modify s
 
 
 def bed(plugin: str, form: str, every: int) -> str:
-    """512 polydisperse spheres on a lattice, some touching, moving at random (0.15 m/s)."""
+    """The moving block of 512 spheres (conftest.moving_block) under granlab/hill."""
     style, skin, types = BED_FORMS[form]
-    return preamble(plugin) + f"""
-region box block -0.03 0.03 -0.03 0.03 -0.03 0.03
-create_box {types} box
-lattice sc 0.0058 origin 0.5 0.5 0.5
-region block block -0.0232 0.0232 -0.0232 0.0232 -0.0232 0.0232 units box
-create_atoms 1 region block
-variable site atom "floor((x+0.0203)/0.0058+0.5)*64+floor((y+0.0203)/0.0058+0.5)*8+floor((z+0.0203)/0.0058+0.5)+1"
-variable d atom 0.00574+0.00008*((v_site*7919)%101)/100
-set group all diameter v_d
-set group all density 2650
-variable vx atom 0.3*(((v_site*104729)%97)/96-0.5)
-variable vy atom 0.3*(((v_site*15485863)%89)/88-0.5)
-variable vz atom 0.3*(((v_site*32452843)%83)/82-0.5)
-velocity all set v_vx v_vy v_vz
-variable odd atom v_site%2
-group odd variable odd
-set group odd type {types}
+    return preamble(plugin) + moving_block(types) + f"""
 neighbor {skin!r} bin
 neigh_modify delay 0 every {every} check {"no" if every > 1 else "yes"}
 pair_style granlab/hill moisture {style}

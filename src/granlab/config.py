@@ -174,8 +174,9 @@ class ContainerSection:
 
 @dataclass(frozen=True)
 class NumericsSection:
-    timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", pfc="set dt max",
-                             doc="0 = chosen from the scene (DESIGN 5)")
+    timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="a fixed time step; 0 = chosen from the scene (DESIGN 5)")
+    max_timestep_s: float = spec(1e-6, 0.0, 1e-3, units="s", pfc="set dt max",
+                                 doc="the chosen time step is at most this (the report's macros: 1 us); 0 = no cap")
     rayleigh_fraction: float = spec(0.2, 0, 1.0, open_low=True, units="-",
                                     doc="dt as a fraction of the Rayleigh time of the smallest particle")
     steps_per_contact: float = spec(20.0, 1.0, 1e6, units="-",
@@ -203,6 +204,8 @@ class SettleSection:
     height_rate_m_s: float = spec(1e-3, 0, 1.0, open_low=True, units="m/s")
     velocity_rate_m_s2: float = spec(1e-3, 0, 10.0, open_low=True, units="m/s2")
     body_speed_m_s: float = spec(1e-3, 0, 1.0, open_low=True, units="m/s")
+    window_s: float = spec(0.1, 0, 10.0, open_low=True, units="s",
+                           doc="the conditions must hold over this span of checks (settling.py)")
     fixed_durations: bool = spec(False, doc="run every stage for its full cap (the report's fixed durations)")
 
 

@@ -12,9 +12,14 @@ from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, com
                      drop_phases, drop_results, drop_summary, register, triangle)
 
 
+PLATE_ROLES = {"load_work": 10}    # the load's work on the plate (J): the LWD's energy check
+
+
 def plate(scene: Scene, z: str) -> dict:
+    """The LWD plate (report 4.2.3); on LIGGGHTS (a mesh body) the load's work is not kept."""
     c = scene.cfg.plate
-    return scene.body("plate", f"disc {c.radius_m!r} {c.thickness_m!r}", c.mass_kg, z, 0.0, load=True)
+    return scene.body("plate", f"disc {c.radius_m!r} {c.thickness_m!r}", c.mass_kg, z, 0.0, load=True,
+                      roles=PLATE_ROLES if scene.engine == "lammps" else None)
 
 
 def plate_phases(scene: Scene, parent: dict) -> list[dict]:
@@ -100,8 +105,10 @@ def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
                       f"{', '.join(f'{p:.1f}' for p in peaks[-c.averaged_impacts:])} um are not within "
                       f"{c.steady_tolerance:.0%} of their mean after {len(peaks)} impacts "
                       f"(load.max_impacts = {c.max_impacts}); Delta is their mean")
+    work = ({"load_work_j": [analysis.phase_change(history, e["phase"], "load_work_j") for e in events]}
+            if cfg.numerics.engine == "lammps" else {})
     return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
-                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady)
+                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady, **work)
 
 
 def summary(res: dict, cfg: LwdConfig) -> dict:

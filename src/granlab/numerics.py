@@ -37,16 +37,18 @@ class TimestepChoice:
 
 
 def choose_timestep(r_min: float, particle: Material, wall: Material, impact_speed: float,
-                    rayleigh_fraction: float, steps_per_contact: float, user_dt: float = 0.0) -> TimestepChoice:
+                    rayleigh_fraction: float, steps_per_contact: float, user_dt: float = 0.0,
+                    max_dt: float = 0.0) -> TimestepChoice:
     """dt from the smallest particle: a fraction of its Rayleigh time, and enough steps per
-    Hertz contact (particle-particle and particle-wall) at the scene's largest impact speed."""
+    Hertz contact (particle-particle and particle-wall) at the scene's largest impact speed; at
+    most max_dt when it is set (the PFC macros' 'set dt max 1e-6', report Appendix C)."""
     m = sphere_mass(r_min, particle.density_kg_m3)
     speed = max(impact_speed, 0.05)
     tc_pp = hertz_contact_time(m / 2.0, r_min / 2.0, effective_modulus(particle, particle), speed)
     tc_pw = hertz_contact_time(m, r_min, effective_modulus(particle, wall), speed)
     tc = min(tc_pp, tc_pw)
     tr = rayleigh_time(r_min, particle)
-    auto = min(rayleigh_fraction * tr, tc / steps_per_contact)
+    auto = min(rayleigh_fraction * tr, tc / steps_per_contact, max_dt or math.inf)
     if user_dt > 0.0:
         if user_dt > tc / 6.0:
             warnings.warn(f"numerics.timestep_s = {user_dt:g} s leaves fewer than 6 steps per Hertz "

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, engine, outputs, progress, viewing
+from . import __version__, analysis, engine, outputs, progress, settling, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import COLUMN_SPLIT, render
@@ -102,7 +102,7 @@ def chain_timestep(cfg: ChainConfig) -> TimestepChoice:
     impact_speed = max(free_fall_speed(column), free_fall_speed(comp.lift_m) + comp.initial_speed_m_s)
     n = cfg.numerics
     return choose_timestep(cfg.mixture.min_radius_m, cfg.particle.material(), cfg.wall.material(),
-                           impact_speed, n.rayleigh_fraction, n.steps_per_contact, n.timestep_s)
+                           impact_speed, n.rayleigh_fraction, n.steps_per_contact, n.timestep_s, n.max_timestep_s)
 
 
 @dataclass
@@ -153,9 +153,6 @@ class Scene:
             # splashes: particles holding this fraction of the solid may still be in flight when a
             # phase has settled
             "flight_fraction": FLIGHT_FRACTION,
-            "tol_height_rate": cfg.settle.height_rate_m_s,
-            "tol_velocity_rate": cfg.settle.velocity_rate_m_s2,
-            "tol_body_speed": cfg.settle.body_speed_m_s,
             "done_marker": engine.DONE_MARKER,
             "dump_steps": self.steps(cfg.output.dump_interval_s) if cfg.output.dump_interval_s else 0,
             "bed_dump": BED_DUMP,
@@ -188,8 +185,9 @@ class Scene:
         return max(0, math.ceil(seconds / self.dt - 1e-9))
 
     def phase(self, index: int, tag: str, what: str, min_time: float, cap: float, restarts: list[str],
-              **extra) -> dict:
-        """A settling phase: at least min_time, at most cap (DESIGN 3 criterion in between)."""
+              terms: tuple[str, ...] = settling.BODY_AT_REST, **extra) -> dict:
+        """A settling phase: at least min_time, at most cap; in between it ends once the report's
+        conditions ``terms`` hold over the settling window (settling.py)."""
         min_time = min(min_time, cap)
         check = self.check_steps * self.dt
         return {"index": index, "tag": tag, "what": what, "fixed": self.cfg.settle.fixed_durations,
@@ -197,7 +195,19 @@ class Scene:
                 "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
                 "body_on": None, "body_off": None, "walls_after_off": (), "load": None, "hammer": None, "fine": None,
                 "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None,
-                "carried_off": None, "opening_run": True, **extra}
+                "carried_off": None, "opening_run": True, "terms": terms, "window": None, "window_state": None,
+                **extra}
+
+    @property
+    def window_checks(self) -> int:
+        """Checks in the settling window (settle.window_s), at least 2."""
+        return max(2, round(self.cfg.settle.window_s / (self.check_steps * self.dt)))
+
+    def window(self, terms: tuple[str, ...], bodies: list[str]) -> settling.Window:
+        s = self.cfg.settle
+        return settling.window(self.window_checks, self.check_steps * self.dt, terms,
+                               [self.body_ref(b, 1) for b in bodies],
+                               settling.Thresholds(s.height_rate_m_s, s.velocity_rate_m_s2, s.body_speed_m_s))
 
     def material(self, which: str) -> Material:
         return self.cfg.particle.material() if which == "particle" else self.cfg.wall.material()
@@ -265,10 +275,10 @@ class Scene:
 
 
 def body_sums(scene: Scene, active: list[str]) -> dict[str, str]:
-    """Deck expressions summed over the bodies present in a phase (settling, energy audit)."""
-    def total(k: int, fmt: str = "{}") -> str:
-        return "+".join(fmt.format(scene.body_ref(b, k)) for b in active) or "0"
-    return {"body_speed": total(2, "abs({})"), "body_ke": total(13), "body_pe": total(14)}
+    """Deck expressions summed over the bodies present in a phase (the energy audit)."""
+    def total(k: int) -> str:
+        return "+".join(scene.body_ref(b, k) for b in active) or "0"
+    return {"body_ke": total(13), "body_pe": total(14)}
 
 
 def mark_active_bodies(scene: Scene, phases: list[dict], persistent: list[dict]) -> None:
@@ -279,6 +289,7 @@ def mark_active_bodies(scene: Scene, phases: list[dict], persistent: list[dict])
             active.append(p["body_on"]["id"])
         p["sums"] = body_sums(scene, active)
         p["bodies"] = list(active)
+        p["window"] = scene.window(p["terms"], active)
         if p["body_off"]:
             active.remove(p["body_off"]["id"])
 
@@ -288,7 +299,7 @@ def mark_active_bodies(scene: Scene, phases: list[dict], persistent: list[dict])
 def drop_phases(scene: Scene, parent: dict) -> list[dict]:
     c = scene.cfg.drop
     return [scene.phase(1, "drop", "dry particles fall and settle (report 4.2.1, 4.3.1)", c.min_time_s,
-                        c.max_time_s, [FINAL_RESTART])]
+                        c.max_time_s, [FINAL_RESTART], terms=settling.BED_AT_REST)]
 
 
 def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = None) -> list[dict]:
@@ -323,8 +334,10 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
         off["carried_off"] = {"top": rider_top, "lift": None}
         phases.append(off)
     what = f"{c.name} left on the bed, bed settles" if c.stays else "bed settles"
+    # the bed settles as after the drop (report 4.2.2: "allow the system to settle once again"),
+    # the DCP surcharge on it at rest too
     phases.append(scene.phase(len(phases) + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
-                              ["settled.restart", FINAL_RESTART]))
+                              ["settled.restart", FINAL_RESTART], terms=settling.BED_AT_REST + (settling.BODY,)))
     return phases
 
 
@@ -389,10 +402,13 @@ def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
 NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 
 
-# keys added after runs existed: left out at their default, so that older dry runs stay valid
+# keys added after runs existed: left out of a stage's inputs at these values, so that older runs
+# stay valid. max_timestep_s: no cap, what older runs did (the demo's; the paper's 1 us cap
+# changes its dt, so older paper stages are rerun); window_s: the default (complete stages settled
+# by the single-check test before it are kept, the later ones settle over the window)
 LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach", "added": "after_drop",
                                                                  "friction_force": "net"},
-                  "numerics": {"engine": "lammps"}}
+                  "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
 
 
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
@@ -619,6 +635,9 @@ def resumed_phase(p: dict, ck: dict, scene: Scene) -> dict:
     return dict(p, min_steps=left, max_checks=max(0, p["max_checks"] - ck["checks"]),
                 checkpoint=dict(p["checkpoint"], previous=ck["restart"]),
                 t_start=repr(ck["t_start_s"]), z_start=repr(ck["body_z_start_m"]),
+                # the settling window goes on as it was (a checkpoint written before the window
+                # was kept starts a new one)
+                window_state=ck.get("window"),
                 # checkpoints come after the minimum time: the deck's opening setup stands for the
                 # one the uninterrupted run did after writing it. A second setup there changes the
                 # order in which per-type bins sum the forces (measured: 7e-18 N at once, a tiny
@@ -730,10 +749,18 @@ def surface_passes(n: int) -> list[tuple[int, str, str]]:
 
 
 def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -> dict:
-    """The stage's key numbers, from the deck's own events and its history."""
+    """The stage's key numbers, from the deck's own events and its history. A phase that ended
+    by its cap is named (``ended_by_cap``) and warned of: what follows it was not at rest."""
     last = events[-1]
+    capped = settling.capped_phases(events)
     res = {"surface_m": last["surface_m"], "solid_fraction": last["solid_fraction"],
-           "end_reasons": [e["reason"] for e in events], "t_end_s": last["t_end_s"]}
+           "end_reasons": [e["reason"] for e in events], "t_end_s": last["t_end_s"],
+           "at_rest": not capped, "ended_by_cap": [e["tag"] for e in capped]}
+    for e in capped:
+        warnings.warn(f"{stage.name}: phase {e['tag']} ended by its cap at t = {e['t_end_s']:.4g} s before the "
+                      f"report's settling conditions held over the last {cfg.settle.window_s:g} s"
+                      f"{settling.describe_rates(e.get('rates'))}; what follows it is not at rest: raise "
+                      f"{settling.cap_key(stage.name, e['tag'], cfg.compaction().section)}")
     return dict(res, **stage.results(cfg, events, history))
 
 
