@@ -27,6 +27,9 @@ def test_chain_writes_the_summary_fields(tiny_run):
     # preset's values are checked against the report's range in the closing benchmark
     assert 0.2 < s["solid_fraction"]["after_compaction"] < 0.75
     assert 0.2 < s["solid_fraction"]["after_plate"] < 0.75
+    compact = json.loads((rundir / "lwd-compact" / "stage.json").read_text())["results"]
+    assert s["solid_fraction"]["after_compaction"] == compact["solid_fraction_per_impact"][-1]
+    assert s["solid_fraction"]["after_settling"] == compact["solid_fraction"]
     assert s["fill_height_m"] > 0
     assert len(s["peak_deflections_um"]) == cfg.load.impacts == s["impacts"]
     assert isinstance(s["steady"], bool)

@@ -37,6 +37,13 @@ def test_summary_has_fill_height_solid_fraction_penetrations_and_dpi(tiny_dcp):
     assert s["test"] == "dcp"
     assert 0.05 < s["fill_height_m"] < 0.2
     assert 0.4 < s["solid_fraction"]["after_compaction"] < 0.7
+    # one definition in both chains (report 4.2.2, Tables 13/14): below the disc at the end of its
+    # last drop; after the settling that follows, named as such
+    compact = json.loads((rundir / "dcp-compact" / "stage.json").read_text())["results"]
+    assert s["solid_fraction"]["after_compaction"] == compact["solid_fraction_per_impact"][-1]
+    assert s["fill_height_m"] == compact["disc_z_per_impact_m"][-1]
+    assert s["solid_fraction"]["after_settling"] == compact["solid_fraction"]
+    assert s["fill_height_after_settling_m"] == compact["surcharge_z_m"]
     assert s["initial_penetration_mm"] > 0
     assert len(s["penetrations_mm"]) == cfg.blows.blows
     assert s["dpi_mm"] == pytest.approx(np.mean(s["penetrations_mm"]))

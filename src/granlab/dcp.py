@@ -164,9 +164,14 @@ def summary(res: dict, cfg: DcpConfig) -> dict:
     out = drop_summary(res, "dcp")
     if "dcp-compact" in res:
         # report 4.3.2, Table 14: fill height (the surcharge's base) and solid fraction below it
-        out["fill_height_m"] = res["dcp-compact"]["surcharge_z_m"]
-        out["solid_fraction"] = {"after_compaction": res["dcp-compact"]["solid_fraction"]}
-        out["solid_fraction_per_surcharge_impact"] = res["dcp-compact"]["solid_fraction_per_impact"]
+        # at the end of its last drop, as the LWD's below the lid (4.2.2; one definition for both
+        # chains); after the settling that follows, named as such
+        c = res["dcp-compact"]
+        out["fill_height_m"] = c["disc_z_per_impact_m"][-1]
+        out["fill_height_after_settling_m"] = c["surcharge_z_m"]
+        out["solid_fraction"] = {"after_compaction": c["solid_fraction_per_impact"][-1],
+                                 "after_settling": c["solid_fraction"]}
+        out["solid_fraction_per_surcharge_impact"] = c["solid_fraction_per_impact"]
     if "dcp-cone" in res:
         out.setdefault("solid_fraction", {})["after_cone"] = res["dcp-cone"]["solid_fraction"]
         out["initial_penetration_mm"] = res["dcp-cone"]["initial_penetration_mm"]

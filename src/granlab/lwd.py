@@ -115,9 +115,11 @@ def summary(res: dict, cfg: LwdConfig) -> dict:
     """The LWD chain's key numbers (report Table 13 quantities)."""
     out = drop_summary(res, "lwd")
     if "lwd-compact" in res:
-        # report 4.2.2: fill height and solid fraction below the lid at the end of the last impact
+        # report 4.2.2, Table 13: fill height and solid fraction below the lid at the end of the
+        # last impact; after the lid's removal and the settling, below the resting surface
         out["fill_height_m"] = res["lwd-compact"]["disc_z_per_impact_m"][-1]
-        out["solid_fraction"] = {"after_compaction": res["lwd-compact"]["solid_fraction_per_impact"][-1]}
+        out["solid_fraction"] = {"after_compaction": res["lwd-compact"]["solid_fraction_per_impact"][-1],
+                                 "after_settling": res["lwd-compact"]["solid_fraction"]}
         out["surface_after_lid_removal_m"] = res["lwd-compact"]["surface_m"]
         out["solid_fraction_per_lid_impact"] = res["lwd-compact"]["solid_fraction_per_impact"]
     if "lwd-plate" in res:
