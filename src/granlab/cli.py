@@ -130,6 +130,8 @@ def cmd_crosscheck(args) -> int:
     """Two-body scenes on LAMMPS and on the reference kernel at several dt (DESIGN 6)."""
     from . import crosscheck as cc
     from .config import load_config
+    if args.scene:
+        return crosscheck_scene(args)
     cfg, _ = load_config("lwd", "paper")
     timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc.TIMESTEPS_S
     if any(d <= 0 for d in timesteps):
@@ -179,6 +181,31 @@ def cmd_crosscheck(args) -> int:
             cc.write_loaded_csv(states, args.out / f"{name}.csv")
     png = args.out / "crosscheck.png"
     print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
+    return 0
+
+
+def crosscheck_scene(args) -> int:
+    """One two-body scene on every engine: LAMMPS (pair granular, granlab/hill per tangential
+    rule), the reference kernel (per rule), LIGGGHTS when asked; one table, force histories."""
+    from . import scenes
+    scene = scenes.load_scene(args.scene)
+    engines = set(args.engines.split(","))
+    unknown = engines - {"lammps", "kernel", "liggghts"}
+    if unknown or not engines:
+        raise ConfigError(f"--engines {args.engines}: give any of lammps, kernel, liggghts")
+    if "liggghts" in engines:
+        from .liggghts import binary
+        binary()
+    names = [n for n in scenes.engines("liggghts" in engines)
+             if ("lammps" in engines and (n == "granular" or n.startswith("hill-")))
+             or ("kernel" in engines and n.startswith("kernel-")) or n == "liggghts"]
+    args.out.mkdir(parents=True, exist_ok=True)
+    results = scenes.compare(scene, args.out, names)
+    text = scenes.table(scene, results)
+    print(text)
+    (args.out / "scene.txt").write_text(text + "\n")
+    scenes.write_results(results, args.out / "scene.csv")
+    print(f"wrote {args.out / 'scene.csv'} and the force histories {args.out}/ENGINE-forces.csv")
     return 0
 
 
@@ -281,6 +308,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--dt-us", type=float, nargs="*", default=None, metavar="DT",
                    help="time steps in microseconds (default 2 1 0.5 0.25)")
     p.add_argument("--engines", default="lammps,kernel", help="lammps,kernel[,liggghts] (LIGGGHTS: Debian package)")
+    p.add_argument("--scene", default=None, metavar="FILE",
+                   help="instead: one two-body scene (a .scene.toml file or a built-in name: steel-pair-psi4, "
+                        "granite-on-steel) on every engine and tangential rule, one table")
     p.add_argument("--bed-s", type=float, default=0.0, metavar="SECONDS",
                    help="also settle the demo LWD bed this long on each engine (0 = not; the numpy kernel "
                         "takes about 1 ms per step)")

@@ -51,6 +51,9 @@ class WallMaterialSection(MaterialSection):
     density_kg_m3: float = spec(7850.0, 0, INF, open_low=True, units="kg/m3")
 
 
+TANGENTIAL_RULES = ("memo", "incremental", "demp")
+
+
 @dataclass(frozen=True)
 class ContactSection:
     friction_particle: float = spec(0.4, 0.0, 10.0, units="-", pfc="hlg_fric_bb")
@@ -58,6 +61,10 @@ class ContactSection:
     damping_alpha: float = spec(0.07, 0.0, 2.0, units="-", pfc="hlg_dcon")
     pair_style: str = spec("auto", units="-", choices=("auto", "granular", "hill"),
                            doc="particle contacts: auto = LAMMPS granular when dry, granlab/hill with moisture")
+    tangential_rule: str = spec("memo", units="-", choices=TANGENTIAL_RULES,
+                                doc="granlab's contacts (granlab/hill, the bodies): memo = report App. D eqs. "
+                                    "11-12 (PFC3D); incremental = LAMMPS mindlin's order; demp = report 9.5.1 "
+                                    "(docs/contact-law.md)")
 
 
 @dataclass(frozen=True)
@@ -383,6 +390,10 @@ class ChainConfig:
         if self.contact.pair_style == "hill":
             raise ConfigError("contact.pair_style = 'hill' is granlab's LAMMPS pair style: on LIGGGHTS the "
                               "contacts are its Hertz 'gran' model; use 'auto' or numerics.engine = 'lammps'")
+        if self.contact.tangential_rule != "memo":
+            raise ConfigError(f"contact.tangential_rule = '{self.contact.tangential_rule}' applies to granlab's "
+                              "own contacts; LIGGGHTS uses its own 'tangential history' rule for every contact: "
+                              "leave the key at 'memo' or use numerics.engine = 'lammps'")
 
     def compaction(self) -> "Compaction":
         raise NotImplementedError

@@ -177,7 +177,8 @@ class Scene:
         friction = (self.moisture.friction if self.moisture else None) or cfg.contact.friction_particle
         if self.moisture is None and cfg.contact.pair_style != "hill":
             return "granular", lammps_coeffs(p, p, cfg.contact.damping_alpha, friction).pair_args()
-        style = "granlab/hill" + (f" moisture {self.moisture.args}" if self.moisture else "")
+        style = ("granlab/hill" + (f" moisture {self.moisture.args}" if self.moisture else "")
+                 + f" tangential {cfg.contact.tangential_rule}")
         return style, (f"{effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} "
                        f"{cfg.contact.damping_alpha!r} {friction!r}")
 
@@ -236,7 +237,8 @@ class Scene:
         guard = self.cfg.numerics.max_overlap_fraction
         args = (f"{shape} mass {mass!r} vz {vz!r} hertz {effective_modulus(p, m)!r} "
                 f"{effective_shear_modulus(p, m)!r} {self.cfg.contact.damping_alpha!r} "
-                f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r}"
+                f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r} "
+                f"tangential {self.cfg.contact.tangential_rule}"
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
         variables = [("body_z", self.body_ref(ident, 1)), ("body_vz", self.body_ref(ident, 2)),
                      ("body_force", self.body_ref(ident, 3))]

@@ -178,12 +178,43 @@ def rotate_history(xi: np.ndarray, n: np.ndarray, spin: np.ndarray, dt: float) -
     return p * scale[:, None]
 
 
-def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: str = "memo"):
-    """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12).
+TANGENTIAL_RULES = ("memo", "incremental", "demp")
+
+
+def tangential_forces(rule: str, ks, gs, xi, vt, n, ftmax, dt):
+    """Tangential force and the overlap to store under one rule (docs/contact-law.md; the same
+    steps as the plugin's granlab_tangential.h). xi: the stored overlap made ready for the step
+    (memo, incremental: turned into the contact plane; demp: the unrotated sum S)."""
+    if rule == "memo":
+        # memo eq. 11: the stick test on the trial force of the rotated overlap, before the increment
+        trial = -ks * xi - gs * vt
+        tmag = np.linalg.norm(trial, axis=1)
+        stick = tmag <= ftmax
+        slide_dir = np.divide(trial, tmag[:, None], out=np.zeros_like(trial), where=tmag[:, None] > 0.0)
+        xi = np.where(stick[:, None], xi + vt * dt, -(ftmax[:, None] / ks) * slide_dir)
+        return capped(-ks * xi - gs * vt, ftmax)[0], xi     # memo eq. 12
+    xi = xi + vt * dt
+    # demp (report 9.5.1): the summed increments projected onto the current contact plane
+    spring = xi - dot(xi, n)[:, None] * n if rule == "demp" else xi
+    ft, slide = capped(-ks * spring - gs * vt, ftmax)
+    return ft, np.where(slide[:, None], -(ft + gs * vt) / ks, xi)   # slid: spring = F - dashpot
+
+
+def capped(ft, ftmax):
+    """ft scaled to the Coulomb limit where it exceeds it (memo eq. 12), and where it did."""
+    fmag = np.linalg.norm(ft, axis=1)
+    over = fmag > ftmax
+    scale = np.divide(ftmax, fmag, out=np.zeros_like(fmag), where=fmag > 0.0)
+    return np.where(over[:, None], ft * scale[:, None], ft), over
+
+
+def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: str = "memo",
+                   rule: str = "memo", n=None):
+    """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12, or
+    the tangential ``rule``; n the contact normals, needed by demp).
 
     convention 'lammps' applies LAMMPS granular's rules instead (lammps-notes.md), to show that
-    the engines differ only there: xi incremented first, the total force capped at mu |Fn|, the
-    spring set to the cap minus the dashpot when sliding."""
+    the engines differ only there: the incremental rule, the total force capped at mu |Fn|."""
     sd = np.sqrt(delta)
     qd = np.sqrt(sd)
     kn = 4.0 / 3.0 * np.sqrt(reff) * law.e_eff
@@ -192,23 +223,10 @@ def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: 
     fn = kn * delta * sd - gn * qd * vn - fm
     ks, gs = (kt * sd)[:, None], (gt * qd)[:, None]
     if convention == "lammps":
-        xi = xi + vt * dt
-        ft = -ks * xi - gs * vt
-        cap = law.mu * np.abs(fn)
-        fmag = np.linalg.norm(ft, axis=1)
-        slide = (fmag > cap)[:, None]
-        ft = np.where(slide, ft * np.divide(cap, fmag, out=np.zeros_like(fmag), where=fmag > 0.0)[:, None], ft)
-        return fn, ft, np.where(slide, -(ft + gs * vt) / ks, xi)
-    ftmax = np.where(fn > 0.0, law.mu * fn, 0.0)
-    trial = -ks * xi - gs * vt
-    tmag = np.linalg.norm(trial, axis=1)
-    stick = tmag <= ftmax
-    slide_dir = np.divide(trial, tmag[:, None], out=np.zeros_like(trial), where=tmag[:, None] > 0.0)
-    xi_new = np.where(stick[:, None], xi + vt * dt, -(ftmax[:, None] / ks) * slide_dir)
-    ft = -ks * xi_new - gs * vt
-    fmag = np.linalg.norm(ft, axis=1)
-    cap = np.divide(ftmax, fmag, out=np.zeros_like(fmag), where=fmag > 0.0)
-    ft = np.where((fmag > ftmax)[:, None], ft * cap[:, None], ft)
+        rule, ftmax = "incremental", law.mu * np.abs(fn)
+    else:
+        ftmax = np.where(fn > 0.0, law.mu * fn, 0.0)
+    ft, xi_new = tangential_forces(rule, ks, gs, xi, vt, n, ftmax, dt)
     return fn, ft, xi_new
 
 
@@ -227,10 +245,13 @@ class Kernel:
     gravity: float = GRAVITY
     integrator: str = "verlet"      # verlet | rk4
     convention: str = "memo"        # memo | lammps (sliding rule and lever arms, for cross-checks)
+    tangential_rule: str = "memo"   # memo | incremental | demp (docs/contact-law.md)
     time: float = 0.0
     skin: float = 0.0
 
     def __post_init__(self) -> None:
+        if self.tangential_rule not in TANGENTIAL_RULES:
+            raise ValueError(f"tangential_rule must be one of {TANGENTIAL_RULES}, not {self.tangential_rule!r}")
         n = len(self.bed.r)
         self.skin = self.skin or 0.2 * float(self.bed.r.min())
         self.reach = self.moisture.reach(float(self.bed.r.max()))
@@ -284,10 +305,11 @@ class Kernel:
         vn = dot(vr, nc)
         vt = vr - vn[:, None] * nc
         spin = 0.5 * dot(w[ic] + w[jc], nc)
-        xi = rotate_history(xi, nc, spin, self.dt)
+        xi = self.turned(xi, nc, spin)
         reff = ri[c] * rj[c] / (ri[c] + rj[c])
         meff = b.m[ic] * b.m[jc] / (b.m[ic] + b.m[jc])
-        fn, ft, xi_new = contact_forces(self.pp, reff, meff, dc, vn, vt, xi, fm[c], self.dt, self.convention)
+        fn, ft, xi_new = contact_forces(self.pp, reff, meff, dc, vn, vt, xi, fm[c], self.dt, self.convention,
+                                        self.tangential_rule, nc)
         fc[c] = fn[:, None] * nc + ft
         if commit:
             self.keys, self.xi = keys, xi_new
@@ -298,6 +320,11 @@ class Kernel:
         arm_t = cross(nc, ft)
         np.add.at(tq, ic, -ai[:, None] * arm_t)
         np.add.at(tq, jc, -aj[:, None] * arm_t)
+
+    def turned(self, xi: np.ndarray, n: np.ndarray, spin: np.ndarray) -> np.ndarray:
+        """The stored overlap made ready for this step: turned with the contact plane (memo eq.
+        2), except under the demp rule, which sums its increments unrotated (report 9.5.1)."""
+        return xi if self.tangential_rule == "demp" else rotate_history(xi, n, spin, self.dt)
 
     def lookup(self, keys: np.ndarray) -> np.ndarray:
         xi = np.zeros((len(keys), 3))
@@ -342,9 +369,9 @@ class Kernel:
             vr = v[idx] - cross(arm[:, None] * w[idx], n) - vwall[:, None] * np.array([0.0, 0.0, 1.0])
             vn = dot(vr, n)
             vt = vr - vn[:, None] * n
-            xi = rotate_history(xi_all[idx], n, 0.5 * dot(w[idx], n), self.dt)
+            xi = self.turned(xi_all[idx], n, 0.5 * dot(w[idx], n))
             fn, ft, xi_new = contact_forces(self.pw, reff, b.m[idx], delta, vn, vt, xi, np.zeros_like(delta),
-                                            self.dt, self.convention)
+                                            self.dt, self.convention, self.tangential_rule, n)
             fc = fn[:, None] * n + ft
             if commit:
                 fresh = np.zeros_like(xi_all)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contact import HillCoefficients
+from .dem import tangential_forces
 
 
 @dataclass(frozen=True)
@@ -41,25 +42,20 @@ class ImpactResult:
 
 
 def hill_force(c: HillCoefficients, mu: float, overlap: float, overlap_rate: float,
-               vt: np.ndarray, xi: np.ndarray, dt: float) -> tuple[float, np.ndarray, np.ndarray]:
-    """Normal force, tangential force and the new tangential overlap (memo eqs. 9, 11, 12)."""
+               vt: np.ndarray, xi: np.ndarray, dt: float, rule: str = "memo",
+               n: np.ndarray | None = None) -> tuple[float, np.ndarray, np.ndarray]:
+    """Normal force, tangential force and the new tangential overlap (memo eqs. 9, 11, 12, or
+    the tangential rule asked for: dem.tangential_forces)."""
     sd, qd = math.sqrt(overlap), overlap**0.25
     fn = c.kn * overlap * sd + c.gn * qd * overlap_rate
-    ftmax = mu * fn if fn > 0.0 else 0.0
-    trial = -c.kt * sd * xi - c.gt * qd * vt
-    trial_mag = float(np.linalg.norm(trial))
-    if trial_mag <= ftmax:
-        xi = xi + vt * dt
-    else:
-        xi = -(ftmax / (c.kt * sd)) * trial / trial_mag
-    ft = -c.kt * sd * xi - c.gt * qd * vt
-    ft_mag = float(np.linalg.norm(ft))
-    if ft_mag > ftmax:
-        ft = ft * (ftmax / ft_mag)
-    return fn, ft, xi
+    ftmax = np.array([mu * fn if fn > 0.0 else 0.0])
+    normal = np.zeros((1, 3)) if n is None else n[None, :]
+    ft, xi = tangential_forces(rule, c.kt * sd, c.gt * qd, xi[None, :], vt[None, :], normal, ftmax, dt)
+    return fn, ft[0], xi[0]
 
 
-def wall_impact(c: HillCoefficients, mu: float, s: Sphere, dt: float, t_max: float) -> ImpactResult:
+def wall_impact(c: HillCoefficients, mu: float, s: Sphere, dt: float, t_max: float,
+                rule: str = "memo") -> ImpactResult:
     """A sphere against the plane z = 0 (the wall has infinite mass and radius, memo eq. 17)."""
     x, v, w = s.position.astype(float), s.velocity.astype(float), s.omega.astype(float)
     n = np.array([0.0, 0.0, -1.0])            # from the sphere centre towards the wall
@@ -75,7 +71,7 @@ def wall_impact(c: HillCoefficients, mu: float, s: Sphere, dt: float, t_max: flo
         u = -(v + np.cross(w, arm))           # wall velocity (0) minus the particle's at the contact
         udn = float(u @ n)
         us = u - udn * n
-        fn, ft, xi = hill_force(c, mu, overlap, -udn, us, xi, dt)
+        fn, ft, xi = hill_force(c, mu, overlap, -udn, us, xi, dt, rule, n)
         fwall = fn * n + ft                    # force on the wall; the sphere gets minus it
         return -fwall, np.cross(arm, -fwall), xi, overlap
 

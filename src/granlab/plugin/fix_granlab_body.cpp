@@ -2,7 +2,7 @@
 
    fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip
        mass M z Z [vz V] [axis X Y] hertz Eeff Geff alpha mu gravity g
-       [load v_name] [fixed yes|no] [guard F] [floor Zf]
+       [load v_name] [fixed yes|no] [guard F] [floor Zf] [tangential memo|incremental|demp]
    fix_modify ID hammer M Rface Eh alpha speed | hammer off
 
    z is the bottom face of a disc, the lowest point of the cone's tip. The
@@ -19,6 +19,7 @@
    contact law, its own mass enters only its equation of motion). */
 
 #include "fix_granlab_body.h"
+#include "granlab_tangential.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -51,7 +52,7 @@ inline void cross3(const double *a, const double *b, double *c)
 FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), shape(-1), rdisc(-1.0), thick(-1.0), rrod(-1.0), theta(-1.0), rtip(-1.0),
     ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
-    alpha(-1.0), mu(-1.0), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
+    alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
     ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0), load_start(0.0),
     dt(0.0), hammer_on(0),
     hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0)
@@ -118,6 +119,12 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
       if (strncmp(arg[iarg + 1], "v_", 2) != 0)
         error->all(FLERR, "fix granlab/body: load must be an equal-style variable v_name");
       load_var = utils::strdup(arg[iarg + 1] + 2);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "tangential") == 0) {
+      need(1);
+      tangential = granlab::tangential_rule(arg[iarg + 1]);
+      if (tangential < 0)
+        error->all(FLERR, "fix granlab/body: tangential must be memo, incremental or demp");
       iarg += 2;
     } else if (strcmp(arg[iarg], "fixed") == 0) {
       need(1);
@@ -413,16 +420,16 @@ void FixGranlabBody::contact_forces()
     // normal force: Hertz + Tsuji damping with d^(1/4) (DESIGN 2; memo eq. 9)
     const double fn = kn * delta * sd + gn * qd * ddot_n;
 
-    // tangential overlap: rotate into the new contact plane (project, keep
-    // length), then about the normal by the mean spin (memo eq. 2); a setup takes the stored
-    // overlap as it is (the force the last step ended with)
+    // tangential overlap: rotated into the new contact plane (project, keep length), then about
+    // the normal by the mean spin (memo eq. 2; not for the demp rule, which sums its increments
+    // unrotated); a setup takes the stored overlap as it is (the force the last step ended with)
     double xi[3] = {0.0, 0.0, 0.0};
     if (h[3] > 0.0) {
       xi[0] = h[0];
       xi[1] = h[1];
       xi[2] = h[2];
     }
-    if (h[3] > 0.0 && advance) {
+    if (h[3] > 0.0 && advance && granlab::rotates(tangential)) {
       const double mag_old = sqrt(dot3(xi, xi));
       const double xin = dot3(xi, n);
       for (int k = 0; k < 3; k++) xi[k] -= xin * n[k];
@@ -436,27 +443,10 @@ void FixGranlabBody::contact_forces()
       cross3(xi, sn, rot);
       for (int k = 0; k < 3; k++) xi[k] -= rot[k];
     }
-    // memo eq. 11: trial force, then grow the overlap or reset it to the limit
+    // memo eqs. 11-12 (or the rule asked for), the Coulomb limit on the net normal force
     const double ftmax = fn > 0.0 ? mu * fn : 0.0;
-    double ftrial[3];
-    for (int k = 0; k < 3; k++) ftrial[k] = -kt * sd * xi[k] - gt * qd * us[k];
-    const double ftrial_mag = sqrt(dot3(ftrial, ftrial));
-    if (!advance) {
-      // setup: the force of the stored overlap, capped below
-    } else if (ftrial_mag <= ftmax) {
-      for (int k = 0; k < 3; k++) xi[k] += us[k] * dt;
-    } else {
-      const double dtmax = ftmax / (kt * sd);
-      for (int k = 0; k < 3; k++) xi[k] = -dtmax * ftrial[k] / ftrial_mag;
-    }
-    // memo eq. 12: spring + dashpot, capped at the Coulomb limit
     double ft[3];
-    for (int k = 0; k < 3; k++) ft[k] = -kt * sd * xi[k] - gt * qd * us[k];
-    const double ft_mag = sqrt(dot3(ft, ft));
-    if (ft_mag > ftmax) {
-      const double s = ft_mag > 0.0 ? ftmax / ft_mag : 0.0;
-      for (int k = 0; k < 3; k++) ft[k] *= s;
-    }
+    granlab::tangential_force(tangential, xi, n, us, kt * sd, gt * qd, ftmax, dt, advance, ft);
 
     // force on the body F = fn n + ft; the particle gets -F at arm a n
     double fp[3];

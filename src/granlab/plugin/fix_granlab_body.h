@@ -62,6 +62,7 @@ class FixGranlabBody : public Fix {
   double mass, gravity;
   double zbody, vzbody;              // tracked height, vertical velocity
   double eeff, geff, alpha, mu;      // body-particle contact (DESIGN 2)
+  int tangential;                    // granlab_tangential.h: memo (default), incremental, demp
   int fixed;                         // 1 = held in place (reaction measured)
   char *load_var;
   int load_ivar;

@@ -12,6 +12,7 @@
 #include "comm.h"
 #include "error.h"
 #include "fix_granlab_hill_history.h"
+#include "granlab_tangential.h"
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
@@ -97,6 +98,7 @@ void PairGranlabHill::settings(int narg, char **arg)
   moisture = NONE;
   coulomb_absolute = 0;
   bridge_on_contact = false;
+  tangential = granlab::MEMO;
   auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
   int iarg = 0;
   while (iarg < narg) {
@@ -106,6 +108,14 @@ void PairGranlabHill::settings(int narg, char **arg)
       if (how != "signed" && how != "absolute" && how != "elastic")
         error->all(FLERR, "pair granlab/hill: coulomb must be 'signed' (memo eq. 11), 'absolute' or 'elastic'");
       coulomb_absolute = how == "absolute" ? 1 : (how == "elastic" ? 2 : 0);
+      iarg += 2;
+      continue;
+    }
+    if (key == "tangential" && iarg + 1 < narg) {
+      tangential = granlab::tangential_rule(arg[iarg + 1]);
+      if (tangential < 0)
+        error->all(FLERR, "pair granlab/hill: tangential must be 'memo' (report Appendix D eqs. 11-12), "
+                   "'incremental' (LAMMPS mindlin's order) or 'demp' (report 9.5.1)");
       iarg += 2;
       continue;
     }
@@ -120,7 +130,8 @@ void PairGranlabHill::settings(int narg, char **arg)
     }
     if (key != "moisture" || iarg + 1 >= narg)
       error->all(FLERR, "pair granlab/hill: expected 'moisture none | exponential Fmax Rm Scr | suction tau | "
-                 "bridge V theta gamma', 'bridges reach | contact' and/or 'coulomb signed | absolute'");
+                 "bridge V theta gamma', 'bridges reach | contact', 'coulomb signed | absolute | elastic' and/or "
+                 "'tangential memo | incremental | demp'");
     const std::string form = arg[iarg + 1];
     const int left = narg - iarg - 2;
     if (form == "none") {
@@ -517,16 +528,17 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
   // normal: Hertz + Tsuji damping (delta' = -vn), minus moisture (memo eqs. 9-10)
   const double fn = kn * delta * sd - gn * qd * vn - fm;
 
-  // tangential overlap from the last step, rotated with the contact plane (memo eq. 2). A run's
-  // setup (no history update) takes the stored overlap as it is: the force the last step ended
-  // with, as pair granular and fix wall/gran do (rotating and incrementing it there, unstored,
-  // put this step's k_t d^1/2 v_t dt into the first half-kick after every setup)
+  // tangential overlap from the last step, rotated with the contact plane (memo eq. 2; not for
+  // the demp rule, which sums its increments unrotated). A run's setup (no history update) takes
+  // the stored overlap as it is: the force the last step ended with, as pair granular and fix
+  // wall/gran do (rotating and incrementing it there, unstored, put this step's k_t d^1/2 v_t dt
+  // into the first half-kick after every setup)
   double *stored = history->overlap(i, jj);
   double xi[3] = {0.0, 0.0, 0.0};
   if (history->touched(i, jj)) {
     xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
     const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
-    if (len > 0.0 && update_history) {
+    if (len > 0.0 && update_history && granlab::rotates(tangential)) {
       const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
                                  (omega[i][2] + omega[j][2]) * nz) * dt;
       double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
@@ -539,32 +551,15 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
       xi[0] = px * keep, xi[1] = py * keep, xi[2] = pz * keep;
     }
   }
-  // memo eq. 11: trial force, then stick (increment) or slide (spring at the limit)
   // memo eq. 11: mu times the net normal force, none in tension ('coulomb absolute': mu |Fn|,
   // as LAMMPS granular, for comparisons)
   // ('coulomb elastic': mu times the force before the moisture, as hybrid/overlay would do)
   const double fcap = coulomb_absolute == 1 ? fabs(fn) : (coulomb_absolute == 2 ? fn + fm : fn);
   const double ftmax = fcap > 0.0 ? mu[itype][jtype] * fcap : 0.0;
-  const double ks = kt * sd, gs = gt * qd;
-  const double tx = -ks * xi[0] - gs * vtx, ty = -ks * xi[1] - gs * vty, tz = -ks * xi[2] - gs * vtz;
-  // (magnitudes compared squared: a sticking contact needs no square root)
-  const double ftmax2 = ftmax * ftmax;
-  const double tmag2 = tx * tx + ty * ty + tz * tz;
-  if (!update_history) {
-    // setup: the stored overlap's force, capped below
-  } else if (tmag2 <= ftmax2) {
-    xi[0] += vtx * dt, xi[1] += vty * dt, xi[2] += vtz * dt;
-  } else {
-    const double back = -ftmax / (ks * sqrt(tmag2));    // the spring stretched to the limit, against t
-    xi[0] = back * tx, xi[1] = back * ty, xi[2] = back * tz;
-  }
-  // memo eq. 12: the force from the updated overlap, capped at the limit
-  double ftx = -ks * xi[0] - gs * vtx, fty = -ks * xi[1] - gs * vty, ftz = -ks * xi[2] - gs * vtz;
-  const double fmag2 = ftx * ftx + fty * fty + ftz * ftz;
-  if (fmag2 > ftmax2) {
-    const double scale = ftmax / sqrt(fmag2);
-    ftx *= scale, fty *= scale, ftz *= scale;
-  }
+  const double normal[3] = {nx, ny, nz}, vt[3] = {vtx, vty, vtz};
+  double ft[3];
+  granlab::tangential_force(tangential, xi, normal, vt, kt * sd, gt * qd, ftmax, dt, update_history, ft);
+  const double ftx = ft[0], fty = ft[1], ftz = ft[2];
   if (update_history) {
     stored[0] = xi[0], stored[1] = xi[1], stored[2] = xi[2];
     history->touched(i, jj) = 1;

@@ -7,6 +7,7 @@
    pair_style granlab/hill [moisture none | exponential Fmax Rm Scr
                                        | suction tau | bridge V theta gamma]
                            [coulomb signed | absolute | elastic]
+                           [tangential memo | incremental | demp]
    pair_coeff I J E_eff G_eff alpha mu
 
    E_eff, G_eff are the pair's effective moduli (memo eq. 15), computed by
@@ -47,6 +48,7 @@ class PairGranlabHill : public Pair {
  protected:
   int moisture;
   int coulomb_absolute;                 // 0: mu max(Fn, 0) (memo); 1: mu |Fn| (LAMMPS granular);
+  int tangential;                       // granlab_tangential.h: memo (default), incremental, demp
   bool bridge_on_contact;               // moisture acts once a pair has touched, until rupture (PFC3D, report 9.5.1)
                                         // 2: mu max(Fn + Fm, 0) (friction blind to moisture)
   double fmax, rm, scr;                 // exponential form (PFC macros, memo eq. 10)
