@@ -43,7 +43,7 @@ def psi4(tmp_path_factory):
     return scenes.compare(steel_pair(4.0), tmp_path_factory.mktemp("psi4"))
 
 
-@pytest.mark.parametrize("rule", ["memo", "incremental", "demp"])
+@pytest.mark.parametrize("rule", scenes.RULES)
 @pytest.mark.parametrize("make", [steel_pair, granite_on_steel], ids=["sphere-sphere", "sphere-wall"])
 def test_the_kernel_equals_granlab_hill_and_granlab_body_for_each_rule(tmp_path, rule, make):
     scene = make(4.0)
@@ -61,6 +61,17 @@ def test_memo_and_lammps_order_part_at_psi_4_as_measured(psi4):
     assert ratio["hill-memo"] == pytest.approx(-2.929, abs=2e-3)
     assert ratio["hill-incremental"] == pytest.approx(-1.425, abs=2e-3)
     assert ratio["granular"] == pytest.approx(ratio["hill-incremental"], rel=0.015)
+
+
+@pytest.mark.parametrize("make", [steel_pair, granite_on_steel], ids=["sphere-sphere", "sphere-wall"])
+def test_the_incremental_rule_with_pair_granulars_conventions_is_pair_granular(tmp_path, make):
+    # friction limit mu |Fn| and LAMMPS's contact geometry (velocity at the radii, the overlap
+    # only projected): every observable to 1e-8
+    res = scenes.compare(make(4.0), tmp_path, ["granular", "hill-as-granular"])
+    g, h = res["granular"], res["hill-as-granular"]
+    for k in g:
+        if k != "wall time (s)" and "/ E0" not in k:
+            assert h[k] == pytest.approx(g[k], rel=1e-8), k
 
 
 def test_demp_on_a_contact_whose_plane_turns_little_is_incremental(psi4):
@@ -166,3 +177,75 @@ def test_crosscheck_runs_a_scene_file_on_every_engine_in_one_table(tmp_path):
         assert name in out.splitlines()[1]
     assert "rebound angle (deg)" in out and (tmp_path / "kernel-demp-forces.csv").exists()
     assert len((tmp_path / "scene.csv").read_text().splitlines()) > 10
+
+
+# ---- ten oblique scenes across the stick-slip transition (slow: about 2 minutes) ----
+
+AUDIT_STEPS = (200, 400, 800)
+
+
+@pytest.fixture(scope="module")
+def audited(tmp_path_factory):
+    """Each audit scene at three time steps on every engine: observables[scene][engine][k]."""
+    from granlab.liggghts import available
+    names = scenes.engines(available())
+    out = {}
+    for scene in scenes.audit_scenes():
+        work = tmp_path_factory.mktemp("audit")
+        out[scene.name] = {n: [] for n in names}
+        for steps in AUDIT_STEPS:
+            s = dataclasses.replace(scene, steps_per_contact=steps)
+            for n in names:
+                out[scene.name][n].append(scenes.observables(s, scenes.run(s, n, work)))
+    return out
+
+
+@pytest.mark.slow
+def test_the_audit_residual_falls_as_dt_squared_below_1e6_for_every_engine_and_rule(audited):
+    for scene, per in audited.items():
+        for name, runs in per.items():
+            r = [abs(o["audit residual / E0"]) for o in runs]
+            assert r[-1] < 1e-6, (scene, name, r)
+            assert all(math.log2(r[k] / r[k + 1]) > 1.5 for k in range(2)), (scene, name, r)
+
+
+@pytest.mark.slow
+def test_on_every_audit_scene_the_kernel_is_granlab_hill_and_as_granular_is_pair_granular(audited):
+    for scene, per in audited.items():
+        for k, g in per["granular"][-1].items():
+            if k == "wall time (s)" or "/ E0" in k:
+                continue
+            assert per["hill-as-granular"][-1][k] == pytest.approx(g, rel=1e-8), (scene, k)
+            for rule in scenes.RULES:
+                assert per[f"kernel-{rule}"][-1][k] == pytest.approx(per[f"hill-{rule}"][-1][k], rel=1e-9), (scene, k)
+
+
+@pytest.mark.slow
+def test_only_the_memo_rule_makes_energy_at_sliding_steps_of_the_elastic_audit_scenes(audited):
+    elastic = [s.name for s in scenes.audit_scenes() if s.damping_alpha == 0.0]
+    made = {name: min(per["hill-memo"][-1]["min sliding dissipation / E0 per s"], 0.0) for name, per in audited.items()
+            if name in elastic}
+    assert all(v < 0.0 for v in made.values()), made           # the memo's rule, in every elastic scene
+    for name in elastic:
+        for engine in ("granular", "hill-incremental", "hill-demp", "hill-as-granular"):
+            assert audited[name][engine][-1]["min sliding dissipation / E0 per s"] > 0.0, (name, engine)
+
+
+@pytest.mark.parametrize("material", sorted(scenes.MATERIALS))
+def test_hertz_and_the_gross_sliding_limit_for_each_material_on_every_engine(tmp_path, material):
+    # elastic, psi 12: sliding throughout, so the tangential impulse is mu times the normal one
+    # and the contact point loses 7/2 mu (1 + e) v_n, the spin gains 5/2 mu (1 + e) v_n / R with
+    # the lever arm R; the memo's arm R - d/2 (memo eq. 1) moves both by up to d_max / R (4 % for
+    # the rubber, 0.2 % for steel and granite)
+    from granlab.numerics import hertz_contact_time, hertz_max_overlap
+    radius, speed, mu = 0.004, 1.0, 0.3
+    scene = scenes.oblique(f"{material} psi 12", material, radius, speed, 12.0, mu, 0.0, "steel")
+    d_max = hertz_max_overlap(scene.meff, radius, scene.eeff, speed)
+    for name, r in scenes.compare(scene, tmp_path).items():
+        assert r["max overlap (m)"] == pytest.approx(d_max, rel=5e-3)
+        assert r["contact time (s)"] == pytest.approx(hertz_contact_time(scene.meff, radius, scene.eeff, speed),
+                                                      rel=5e-3)
+        e = r["normal restitution"]
+        arm = 5e-3 if name in ("granular", "hill-as-granular", "kernel-as-granular") else 5e-3 + d_max / radius
+        assert r["v_t'/(mu v_n)"] == pytest.approx(12.0 - 3.5 * (1.0 + e), rel=arm), name
+        assert abs(r["spin after (rad/s)"]) == pytest.approx(2.5 * mu * (1.0 + e) * speed / radius, rel=arm), name

@@ -314,9 +314,16 @@ class Trace:
     wall_s: float
 
 
+# the incremental rule with LAMMPS granular's other two conventions: friction limit mu |Fn|,
+# its contact geometry (pair granlab/hill 'coulomb absolute geometry lammps'; kernel 'lammps')
+AS_GRANULAR = "as-granular"
+RULES = (*TANGENTIAL_RULES, AS_GRANULAR)
+
+
 def engines(with_liggghts: bool = False) -> list[str]:
-    """Every engine a scene can run on: LAMMPS's law, granlab/hill and the kernel per rule."""
-    names = ["granular"] + [f"hill-{r}" for r in TANGENTIAL_RULES] + [f"kernel-{r}" for r in TANGENTIAL_RULES]
+    """Every engine a scene can run on: LAMMPS's law, granlab/hill and the kernel per rule (and
+    as pair granular's conventions)."""
+    names = ["granular"] + [f"hill-{r}" for r in RULES] + [f"kernel-{r}" for r in RULES]
     return names + (["liggghts"] if with_liggghts else [])
 
 
@@ -340,8 +347,9 @@ def run_kernel(scene: TwoBodyScene, rule: str) -> Trace:
     bed = Bed(x, v, w, np.array([b.radius_m for b in s]), np.array([b.mass for b in s]))
     wall_law = Law(scene.eeff, scene.geff, scene.damping_alpha, scene.friction)
     started = time.perf_counter()
+    convention = "lammps" if rule == AS_GRANULAR else "memo"
     k = Kernel(bed, scene.law, wall_law, dt=scene.dt, base=scene.wall is not None, gravity=0.0,
-               tangential_rule=rule)
+               tangential_rule="incremental" if rule == AS_GRANULAR else rule, convention=convention)
     frames = [[a.copy() for a in (bed.x, bed.v, bed.w, k.f, k.tq)]]
     for _ in range(scene.steps):
         k.step()
@@ -376,7 +384,8 @@ def _lammps_law(scene: TwoBodyScene, name: str) -> str:
                          f"{lammps_coeffs(mats[0], scene.wall.material, a, mu).pair_args()} zplane 0.0 NULL")
         return "\n".join(lines)
     rule = name.removeprefix("hill-")
-    lines = [f"pair_style granlab/hill tangential {rule}"] + [
+    options = f"tangential {rule}" if rule != AS_GRANULAR else "tangential incremental coulomb absolute geometry lammps"
+    lines = [f"pair_style granlab/hill {options}"] + [
         f"pair_coeff {i + 1} {j + 1} {effective_modulus(mats[i], mats[j])!r} "
         f"{effective_shear_modulus(mats[i], mats[j])!r} {a!r} {mu!r}" for i, j in pairs]
     if scene.wall is not None:
@@ -384,8 +393,7 @@ def _lammps_law(scene: TwoBodyScene, name: str) -> str:
         lo, hi = scene.box()
         radius, thick = 2.0 * float(np.max(np.abs([lo[:2], hi[:2]]))), s[0].radius_m
         lines.append(f"fix wall all granlab/body disc {radius!r} {thick!r} mass 1.0 z {-thick!r} "
-                     f"hertz {scene.eeff!r} {scene.geff!r} {a!r} {mu!r} gravity 0.0 fixed yes "
-                     f"tangential {rule}")
+                     f"hertz {scene.eeff!r} {scene.geff!r} {a!r} {mu!r} gravity 0.0 fixed yes {options}")
     return "\n".join(lines)
 
 
@@ -631,3 +639,46 @@ def write_results(results: dict[str, dict[str, float]], path: Path) -> None:
         w.writerow(["observable", *names])
         for k in keys:
             w.writerow([k, *(repr(results[n].get(k, math.nan)) for n in names)])
+
+
+# ---- the audit's scenes: oblique impacts across the stick-slip transition ----
+
+STEEL = dict(density_kg_m3=7850.0, youngs_modulus_pa=208e9, poisson_ratio=0.3)
+GRANITE = dict(density_kg_m3=2650.0, youngs_modulus_pa=29e9, poisson_ratio=0.15)     # report Table 2
+RUBBER = dict(density_kg_m3=1100.0, youngs_modulus_pa=1e7, poisson_ratio=0.45)
+MATERIALS = {"steel": STEEL, "granite": GRANITE, "rubber": RUBBER}
+
+
+def oblique(name: str, material: str, radius: float, speed: float, psi: float, friction: float,
+            alpha: float, other: str, other_radius: float | None = None, spin: float = 0.0) -> TwoBodyScene:
+    """Sphere 1 of ``material`` onto a wall of ``other`` (other_radius None) or onto a resting
+    sphere of ``other``: normal approach ``speed``, tangential psi mu v_n at the contact point,
+    spin about the axis that adds to it."""
+    gap = 1e-3 * radius
+    vt = psi * friction * speed
+    if other_radius is None:
+        s1 = SceneSphere(radius, position_m=(0.0, 0.0, radius + gap), velocity_m_s=(vt, 0.0, -speed),
+                         spin_rad_s=(0.0, spin, 0.0), **MATERIALS[material])
+        wall = MATERIALS[other]
+        return TwoBodyScene(name, (s1,), SceneWall(wall["youngs_modulus_pa"], wall["poisson_ratio"]),
+                            friction=friction, damping_alpha=alpha)
+    s1 = SceneSphere(radius, position_m=(0.0, 0.0, 0.0), velocity_m_s=(speed, vt, 0.0),
+                     spin_rad_s=(0.0, 0.0, spin), **MATERIALS[material])
+    s2 = SceneSphere(other_radius, position_m=(radius + other_radius + gap, 0.0, 0.0), **MATERIALS[other])
+    return TwoBodyScene(name, (s1, s2), friction=friction, damping_alpha=alpha)
+
+
+def audit_scenes() -> list[TwoBodyScene]:
+    """Ten oblique scenes: steel, granite and rubber (E from 1e7 to 2e11 Pa), radii 1e-5 to
+    0.1 m, sphere-wall and unequal spheres, psi = v_t / (mu v_n) from 1 to 6, elastic and damped."""
+    return [oblique("steel 10 um on steel, psi 2", "steel", 1e-5, 5.0, 2.0, 0.3, 0.0, "steel"),
+            oblique("steel 10 um onto steel 20 um, psi 4", "steel", 1e-5, 5.0, 4.0, 0.3, 0.0, "steel", 2e-5),
+            oblique("granite 5 mm on steel, psi 1", "granite", 5e-3, 1.0, 1.0, 0.3, 0.07, "steel"),
+            oblique("granite 5 mm onto granite 11 mm, psi 3", "granite", 5e-3, 1.0, 3.0, 0.4, 0.07, "granite", 0.011),
+            oblique("granite 0.1 m on steel, psi 3.5", "granite", 0.1, 0.5, 3.5, 0.3, 0.07, "steel"),
+            oblique("granite 3.5 mm onto granite 0.1 m, psi 5", "granite", 3.5e-3, 1.0, 5.0, 0.4, 0.07, "granite", 0.1),
+            oblique("rubber 10 mm on steel, psi 2", "rubber", 0.01, 0.5, 2.0, 0.5, 0.0, "steel"),
+            oblique("rubber 10 mm onto rubber 30 mm, psi 4", "rubber", 0.01, 0.5, 4.0, 0.5, 0.07, "rubber", 0.03),
+            oblique("steel 1 mm onto granite 5 mm, psi 3", "steel", 1e-3, 2.0, 3.0, 0.3, 0.0, "granite", 5e-3),
+            oblique("rubber 50 mm on granite, psi 6, spinning", "rubber", 0.05, 0.3, 6.0, 0.5, 0.07, "granite",
+                    spin=-20.0)]

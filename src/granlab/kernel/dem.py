@@ -298,9 +298,11 @@ class Kernel:
         keys = i[c] * len(b.r) + j[c]
         xi = self.lookup(keys)
         ic, jc, nc, dc = i[c], j[c], n[c], delta[c]
-        half = 0.0 if self.convention == "lammps" else 0.5   # contact point mid-way in the overlap (memo)
-        ai, aj = ri[c] - half * dc, rj[c] - half * dc
-        wsum = ai[:, None] * w[ic] + aj[:, None] * w[jc]
+        # contact point mid-way in the overlap (memo eq. 1), where the torques act; LAMMPS granular
+        # takes the velocity at the radii (lammps-notes.md)
+        ai, aj = ri[c] - 0.5 * dc, rj[c] - 0.5 * dc
+        half = 0.0 if self.convention == "lammps" else 0.5
+        wsum = (ri[c] - half * dc)[:, None] * w[ic] + (rj[c] - half * dc)[:, None] * w[jc]
         vr = v[ic] - v[jc] - cross(wsum, nc)
         vn = dot(vr, nc)
         vt = vr - vn[:, None] * nc
@@ -324,7 +326,10 @@ class Kernel:
     def turned(self, xi: np.ndarray, n: np.ndarray, spin: np.ndarray) -> np.ndarray:
         """The stored overlap made ready for this step: turned with the contact plane (memo eq.
         2), except under the demp rule, which sums its increments unrotated (report 9.5.1)."""
-        return xi if self.tangential_rule == "demp" else rotate_history(xi, n, spin, self.dt)
+        if self.tangential_rule == "demp":
+            return xi
+        # LAMMPS granular only projects the overlap (lammps-notes.md): no turn with the spin
+        return rotate_history(xi, n, 0.0 * spin if self.convention == "lammps" else spin, self.dt)
 
     def lookup(self, keys: np.ndarray) -> np.ndarray:
         xi = np.zeros((len(keys), 3))

@@ -3,6 +3,7 @@
    fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip
        mass M z Z [vz V] [axis X Y] hertz Eeff Geff alpha mu gravity g
        [load v_name] [fixed yes|no] [guard F] [floor Zf] [tangential memo|incremental|demp]
+       [geometry memo|lammps] [coulomb signed|absolute]
    fix_modify ID hammer M Rface Eh alpha speed | hammer off
 
    z is the bottom face of a disc, the lowest point of the cone's tip. The
@@ -52,7 +53,7 @@ inline void cross3(const double *a, const double *b, double *c)
 FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), shape(-1), rdisc(-1.0), thick(-1.0), rrod(-1.0), theta(-1.0), rtip(-1.0),
     ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
-    alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
+    alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), arm_shift(0.5), coulomb_absolute(0), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
     ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0), load_start(0.0),
     dt(0.0), hammer_on(0),
     hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0)
@@ -125,6 +126,19 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
       tangential = granlab::tangential_rule(arg[iarg + 1]);
       if (tangential < 0)
         error->all(FLERR, "fix granlab/body: tangential must be memo, incremental or demp");
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "geometry") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "memo") != 0 && strcmp(arg[iarg + 1], "lammps") != 0)
+        error->all(FLERR, "fix granlab/body: geometry must be memo (arm r - delta/2, overlap turned with the "
+                   "spin) or lammps (fix wall/gran's: arm r, overlap only projected)");
+      arm_shift = strcmp(arg[iarg + 1], "memo") == 0 ? 0.5 : 0.0;
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "coulomb") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "signed") != 0 && strcmp(arg[iarg + 1], "absolute") != 0)
+        error->all(FLERR, "fix granlab/body: coulomb must be signed (memo eq. 11) or absolute (fix wall/gran's)");
+      coulomb_absolute = strcmp(arg[iarg + 1], "absolute") == 0;
       iarg += 2;
     } else if (strcmp(arg[iarg], "fixed") == 0) {
       need(1);
@@ -395,8 +409,8 @@ void FixGranlabBody::contact_forces()
     // n: unit normal from the particle centre towards the body
     const double n[3] = {-nout[0], -nout[1], -nout[2]};
     // relative velocity of the body w.r.t. the particle at the contact point,
-    // which sits mid-way in the overlap: arm a = r - delta/2 (memo eqs. 1, 3-5)
-    const double arm = r - 0.5 * delta;
+    // which sits mid-way in the overlap: arm a = r - delta/2 (memo eqs. 1, 3-5; 'geometry lammps': r)
+    const double arm = r - arm_shift * delta;
     double wn[3];
     cross3(omega[i], n, wn);
     double udot[3];
@@ -437,14 +451,15 @@ void FixGranlabBody::contact_forces()
       if (mag_new > 0.0) {
         for (int k = 0; k < 3; k++) xi[k] *= mag_old / mag_new;
       }
-      const double spin = 0.5 * dot3(omega[i], n) * dt;
+      const double spin = arm_shift > 0.0 ? 0.5 * dot3(omega[i], n) * dt : 0.0;    // (lammps: no spin turn)
       double rot[3];
       const double sn[3] = {spin * n[0], spin * n[1], spin * n[2]};
       cross3(xi, sn, rot);
       for (int k = 0; k < 3; k++) xi[k] -= rot[k];
     }
     // memo eqs. 11-12 (or the rule asked for), the Coulomb limit on the net normal force
-    const double ftmax = fn > 0.0 ? mu * fn : 0.0;
+    const double fcap = coulomb_absolute ? fabs(fn) : fn;
+    const double ftmax = fcap > 0.0 ? mu * fcap : 0.0;
     double ft[3];
     granlab::tangential_force(tangential, xi, n, us, kt * sd, gt * qd, ftmax, dt, advance, ft);
 

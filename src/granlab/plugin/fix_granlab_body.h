@@ -63,6 +63,8 @@ class FixGranlabBody : public Fix {
   double zbody, vzbody;              // tracked height, vertical velocity
   double eeff, geff, alpha, mu;      // body-particle contact (DESIGN 2)
   int tangential;                    // granlab_tangential.h: memo (default), incremental, demp
+  double arm_shift;                  // lever arm r - arm_shift delta: 0.5 (memo eq. 1), 0 (fix wall/gran; no spin turn)
+  int coulomb_absolute;              // 0: mu max(Fn, 0) (memo eq. 11); 1: mu |Fn| (fix wall/gran)
   int fixed;                         // 1 = held in place (reaction measured)
   char *load_var;
   int load_ivar;

@@ -99,6 +99,7 @@ void PairGranlabHill::settings(int narg, char **arg)
   coulomb_absolute = 0;
   bridge_on_contact = false;
   tangential = granlab::MEMO;
+  arm_shift = 0.5;
   auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
   int iarg = 0;
   while (iarg < narg) {
@@ -116,6 +117,15 @@ void PairGranlabHill::settings(int narg, char **arg)
       if (tangential < 0)
         error->all(FLERR, "pair granlab/hill: tangential must be 'memo' (report Appendix D eqs. 11-12), "
                    "'incremental' (LAMMPS mindlin's order) or 'demp' (report 9.5.1)");
+      iarg += 2;
+      continue;
+    }
+    if (key == "geometry" && iarg + 1 < narg) {
+      const std::string how = arg[iarg + 1];
+      if (how != "memo" && how != "lammps")
+        error->all(FLERR, "pair granlab/hill: geometry must be 'memo' (contact point mid-way in the overlap, "
+                   "overlap turned with the spin; memo eqs. 1-2) or 'lammps' (pair granular's, for comparisons)");
+      arm_shift = how == "memo" ? 0.5 : 0.0;
       iarg += 2;
       continue;
     }
@@ -238,13 +248,16 @@ void PairGranlabHill::init_style()
     if (moisture == SUCTION) form = fmt::format(" tau {} Pa (Fmax = tau pi R0^2, decay R0)", tau);
     if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
     utils::logmesg(lmp, "granlab/hill: moisture {}{}; {}reach {} m beyond contact, neighbour skin {} m; "
-                   "{} neighbour list; Coulomb limit on the {} normal force{}\n", FORMS[moisture], form,
+                   "{} neighbour list; Coulomb limit on the {} normal force; tangential rule {}, contact geometry {}{}\n",
+                   FORMS[moisture], form,
                    moisture == NONE ? "" : (bridge_on_contact ? "bridges formed on contact, held to rupture "
                                                                 "(dry list, bridged pairs beyond it held); "
                                                               : "every pair within the reach attracted; "),
                    reach,
                    neighbor->skin, size_list ? "size-based" : "per-type cut-off",
                    coulomb_absolute == 1 ? "absolute" : (coulomb_absolute == 2 ? "elastic (before moisture)" : "signed net"),
+                   tangential == granlab::MEMO ? "memo" : (tangential == granlab::DEMP ? "demp" : "incremental"),
+                   arm_shift > 0.0 ? "memo (R - delta/2, turned with the spin)" : "lammps (velocity at R, overlap projected)",
                    moisture == SUCTION && !bridge_on_contact ? (simd ? "; suction of pairs apart vectorised (AVX2)"
                                                                      : "; suction of pairs apart scalar") : "");
   }
@@ -514,11 +527,14 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
   const double gt = gn * shear_ratio[itype][jtype];    // alpha sqrt(meff kt), kt / kn = 6 G / E
   const double sd = sqrt(delta), qd = sqrt(sd);    // delta^1/2, delta^1/4
 
-  // relative velocity of i's surface against j's at the contact point (memo eqs. 3-5)
+  // relative velocity of i's surface against j's at the contact point (memo eqs. 3-5), mid-way
+  // in the overlap; torques act there too ('geometry lammps': the velocity at the radii, as pair
+  // granular, whose torques act mid-way: lammps-notes.md)
   const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-  const double wx = ai * omega[i][0] + aj * omega[j][0];
-  const double wy = ai * omega[i][1] + aj * omega[j][1];
-  const double wz = ai * omega[i][2] + aj * omega[j][2];
+  const double vi = ri - arm_shift * delta, vj = rj - arm_shift * delta;
+  const double wx = vi * omega[i][0] + vj * omega[j][0];
+  const double wy = vi * omega[i][1] + vj * omega[j][1];
+  const double wz = vi * omega[i][2] + vj * omega[j][2];
   const double vrx = v[i][0] - v[j][0] - (wy * nz - wz * ny);
   const double vry = v[i][1] - v[j][1] - (wz * nx - wx * nz);
   const double vrz = v[i][2] - v[j][2] - (wx * ny - wy * nx);
@@ -539,8 +555,9 @@ inline void PairGranlabHill::contact(int i, int jj, bool update_history)
     xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
     const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
     if (len > 0.0 && update_history && granlab::rotates(tangential)) {
-      const double spin = 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
-                                 (omega[i][2] + omega[j][2]) * nz) * dt;
+      const double spin = arm_shift > 0.0 ? 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
+                                                   (omega[i][2] + omega[j][2]) * nz) * dt
+                                          : 0.0;    // (geometry lammps: the overlap only projected)
       double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
       double py = xi[1] + spin * (nz * xi[0] - nx * xi[2]);
       double pz = xi[2] + spin * (nx * xi[1] - ny * xi[0]);

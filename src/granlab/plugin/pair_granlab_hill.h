@@ -49,6 +49,7 @@ class PairGranlabHill : public Pair {
   int moisture;
   int coulomb_absolute;                 // 0: mu max(Fn, 0) (memo); 1: mu |Fn| (LAMMPS granular);
   int tangential;                       // granlab_tangential.h: memo (default), incremental, demp
+  double arm_shift;                     // velocity arms R - arm_shift delta: 0.5 (memo eq. 1), 0 (LAMMPS granular)
   bool bridge_on_contact;               // moisture acts once a pair has touched, until rupture (PFC3D, report 9.5.1)
                                         // 2: mu max(Fn + Fm, 0) (friction blind to moisture)
   double fmax, rm, scr;                 // exponential form (PFC macros, memo eq. 10)
