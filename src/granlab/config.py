@@ -116,6 +116,11 @@ class MoistureSection:
                                doc="the normal force of the Coulomb limit: net = elastic minus the moisture "
                                    "(memo eq. 11, report eqs. 8, 22); elastic = the solid contact's own force, "
                                    "which carries the bridge's pull (suction as an effective stress)")
+    body_contacts: str = spec("moist", units="-", choices=("moist", "dry"),
+                              doc="moist: the lid, plate, surcharge and cone take the particles' moisture "
+                                  "term too (the PFC macros give it to every contact, ball-wall included: "
+                                  "report App. C, memo Table 1); dry: their contacts carry none. The "
+                                  "container's base and cylinder stay dry (fix wall/gran)")
     added: str = spec("after_drop", units="-", choices=("after_drop", "after_compaction"),
                       doc="after_drop: the dry bed is moistened, then compacted (report 4.2.2, 4.3.2); "
                           "after_compaction: compacted dry, moistened before the plate or cone (the "

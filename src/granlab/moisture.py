@@ -41,8 +41,9 @@ def rupture_gap(volume: float, theta: float = 0.0) -> float:
 
 
 def derjaguin_radius(ri: float, rj: float) -> float:
-    """Equal-sphere radius standing for an unequal pair (physics-data 2: YADE, MercuryDPM)."""
-    return 2.0 * ri * rj / (ri + rj)
+    """Equal-sphere radius standing for an unequal pair (physics-data 2: YADE, MercuryDPM);
+    rj = inf (a plane) gives 2 ri."""
+    return 2.0 * ri / (1.0 + ri / rj)
 
 
 def meniscus(phi: float, s: float, r: float, theta: float) -> tuple[float, float]:

@@ -239,6 +239,7 @@ class Scene:
                 f"{effective_shear_modulus(p, m)!r} {self.cfg.contact.damping_alpha!r} "
                 f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r} "
                 f"tangential {self.cfg.contact.tangential_rule}"
+                + (" moisture pair" if self.moisture and self.cfg.moisture.body_contacts == "moist" else "")
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
         variables = [("body_z", self.body_ref(ident, 1)), ("body_vz", self.body_ref(ident, 2)),
                      ("body_force", self.body_ref(ident, 3))]
@@ -408,7 +409,7 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 # stay valid. max_timestep_s: no cap, what older runs did (the demo's; the paper's 1 us cap
 # changes its dt, so older paper stages are rerun); window_s: the default (complete stages settled
 # by the single-check test before it are kept, the later ones settle over the window)
-LATER_DEFAULTS = {"contact": {"pair_style": "auto"}, "moisture": {"bridges": "reach", "added": "after_drop",
+LATER_DEFAULTS = {"contact": {"pair_style": "auto", "tangential_rule": "memo"}, "moisture": {"bridges": "reach", "added": "after_drop",
                                                                  "friction_force": "net"},
                   "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
 
@@ -421,6 +422,16 @@ def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
             for k in sections}
 
 
+def recorded_inputs(rec: dict) -> dict | None:
+    """A manifest's inputs as this version states them: keys at their LATER_DEFAULTS value are
+    left out (a run made while such a key was stated stays valid)."""
+    inputs = rec.get("inputs")
+    if inputs is None:
+        return None
+    return {k: {key: v for key, v in section.items() if LATER_DEFAULTS.get(k, {}).get(key, object()) != v}
+            for k, section in inputs.items()}
+
+
 def manifest(stage_dir: Path) -> dict | None:
     path = stage_dir / "stage.json"
     return read_json(path) if path.exists() else None
@@ -429,7 +440,7 @@ def manifest(stage_dir: Path) -> dict | None:
 def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> dict | None:
     """The stage's manifest if it is complete with the inputs this configuration gives it."""
     man = manifest(rundir / name)
-    return man if man and man.get("status") == "complete" and man["inputs"] == stage_inputs(cfg, STAGES[name]) else None
+    return man if man and man.get("status") == "complete" and recorded_inputs(man) == stage_inputs(cfg, STAGES[name]) else None
 
 
 def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> dict:
@@ -445,7 +456,7 @@ def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> dict:
         raise StageOrderError(f"stage {stage.name} needs {stage.parent}, which is {man.get('status')} in "
                               f"{rundir}; {how}")
     expected = stage_inputs(cfg, STAGES[stage.parent])
-    changed = diff_keys(man["inputs"], expected)
+    changed = diff_keys(recorded_inputs(man), expected)
     if changed:
         raise StageOrderError(f"stage {stage.name}: {stage.parent} in {rundir} was made with different "
                               f"parameters: {'; '.join(changed[:5])}; rerun {stage.parent} or use a new --run")
@@ -789,7 +800,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
     if extend_s:
         if own is None or own.get("status") != "complete":
             raise StageOrderError(f"--extend: stage {name} is not complete in {rundir}; run it first")
-        changed = diff_keys(own["inputs"], stage_inputs(cfg, stage))
+        changed = diff_keys(recorded_inputs(own), stage_inputs(cfg, stage))
         if changed:
             raise StageOrderError(f"--extend: stage {name} was made with different parameters: "
                                   f"{'; '.join(changed[:5])}")
@@ -934,7 +945,7 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
     phases = stage.phases(scene, parent)
     for work in sorted(rundir.glob(f".{stage.name}.*")):
         rec = read_json(work / "stage.json") if (work / "stage.json").exists() else {}
-        if (rec.get("status") != "running" or rec.get("extend") or rec.get("inputs") != inputs
+        if (rec.get("status") != "running" or rec.get("extend") or recorded_inputs(rec) != inputs
                 or rec.get("parent_final_restart_sha256") != parent.get("final_restart_sha256")):
             continue
         events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []

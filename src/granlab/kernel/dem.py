@@ -63,6 +63,12 @@ class Moisture:
                              for a, b, c in zip(s, ri, rj)])
         return np.zeros_like(s)
 
+    def body_force(self, s: np.ndarray, r: np.ndarray, rbody: np.ndarray) -> np.ndarray:
+        """Against a body (fix granlab/body 'moisture pair'): a face (rbody 0) has no radius of its
+        own, so the suction's R0 is the particle's and the bridge sees a plane (Derjaguin 2 r)."""
+        partner = np.where(rbody > 0.0, rbody, np.inf) if self.form == "bridge" else r
+        return self.force(s, r, partner)
+
 
 @dataclass
 class Disc:
@@ -246,6 +252,7 @@ class Kernel:
     integrator: str = "verlet"      # verlet | rk4
     convention: str = "memo"        # memo | lammps (sliding rule and lever arms, for cross-checks)
     tangential_rule: str = "memo"   # memo | incremental | demp (docs/contact-law.md)
+    body_moisture: bool = False     # the discs' and cone's contacts take the moisture (report App. C)
     time: float = 0.0
     skin: float = 0.0
 
@@ -341,8 +348,9 @@ class Kernel:
         return xi
 
     def wall_contacts(self, name: str, x: np.ndarray, discs: np.ndarray):
-        """Particles touching a wall: their indices, overlap, normal (wall -> particle) and the
-        wall's vertical velocity."""
+        """Particles touching a wall, or within the moisture reach of a moist body: their
+        indices, overlap, normal (wall -> particle), the wall's vertical velocity, R_eff and the
+        moisture attraction."""
         r = self.bed.r
         rbody = np.zeros(len(r))
         if name == "base":
@@ -358,26 +366,34 @@ class Kernel:
             k = int(name[4:])
             delta, n, rbody = self.discs[k].contact(discs[k][0], x, r)
             vwall = np.full(len(r), discs[k][1])
-        idx = np.nonzero(delta > 0.0)[0]
+        moist = self.body_moisture and name.startswith("disc") and self.moisture.form != "none"
+        idx = np.nonzero(delta > (-self.moisture.reach(r) if moist else 0.0))[0]
         # R_eff: the particle's against a face, r rb / (r + rb) on a curved body (the cone's tip)
         reff = np.where(rbody[idx] > 0.0, r[idx] * rbody[idx] / (r[idx] + rbody[idx]), r[idx])
-        return idx, delta[idx], n[idx], vwall[idx], reff
+        fm = (self.moisture.body_force(-0.5 * delta[idx], r[idx], rbody[idx]) if moist
+              else np.zeros(len(idx)))
+        return idx, delta[idx], n[idx], vwall[idx], reff, fm
 
     def wall_forces(self, x, v, w, discs, f, tq, commit: bool) -> np.ndarray:
         b = self.bed
         disc_f = np.zeros(len(self.discs))
         for name in self.walls():
-            idx, delta, n, vwall, reff = self.wall_contacts(name, x, discs)
+            idx, delta, n, vwall, reff, fm = self.wall_contacts(name, x, discs)
             xi_all = self.wall_xi[name]
+            apart = delta <= 0.0
+            fc_apart = -fm[apart, None] * n[apart]                 # attraction only, through the centre
+            ia, idx, delta, n, vwall, reff, fm = (idx[apart], idx[~apart], delta[~apart], n[~apart],
+                                                  vwall[~apart], reff[~apart], fm[~apart])
             arm = b.r[idx] - (0.0 if self.convention == "lammps" else 0.5) * delta
             # the particle's surface against the wall's at the contact point (arm -arm n)
             vr = v[idx] - cross(arm[:, None] * w[idx], n) - vwall[:, None] * np.array([0.0, 0.0, 1.0])
             vn = dot(vr, n)
             vt = vr - vn[:, None] * n
             xi = self.turned(xi_all[idx], n, 0.5 * dot(w[idx], n))
-            fn, ft, xi_new = contact_forces(self.pw, reff, b.m[idx], delta, vn, vt, xi, np.zeros_like(delta),
+            fn, ft, xi_new = contact_forces(self.pw, reff, b.m[idx], delta, vn, vt, xi, fm,
                                             self.dt, self.convention, self.tangential_rule, n)
             fc = fn[:, None] * n + ft
+            np.add.at(f, ia, fc_apart)
             if commit:
                 fresh = np.zeros_like(xi_all)
                 fresh[idx] = xi_new
@@ -385,7 +401,7 @@ class Kernel:
             np.add.at(f, idx, fc)
             np.add.at(tq, idx, -arm[:, None] * cross(n, ft))
             if name.startswith("disc"):
-                disc_f[int(name[4:])] = -fc[:, 2].sum()
+                disc_f[int(name[4:])] = -fc[:, 2].sum() - fc_apart[:, 2].sum()
         return disc_f
 
     def forces(self, x, v, w, discs, commit: bool):

@@ -3,7 +3,7 @@
    fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip
        mass M z Z [vz V] [axis X Y] hertz Eeff Geff alpha mu gravity g
        [load v_name] [fixed yes|no] [guard F] [floor Zf] [tangential memo|incremental|demp]
-       [geometry memo|lammps] [coulomb signed|absolute]
+       [geometry memo|lammps] [coulomb signed|absolute] [moisture none|pair]
    fix_modify ID hammer M Rface Eh alpha speed | hammer off
 
    z is the bottom face of a disc, the lowest point of the cone's tip. The
@@ -17,14 +17,20 @@
    Eeff and Geff are the body-particle effective moduli of memo eq. 15 (one
    particle material per group); the fix uses R_eff = particle radius and
    m_eff = particle mass (memo eq. 17: the body counts as a wall in the
-   contact law, its own mass enters only its equation of motion). */
+   contact law, its own mass enters only its equation of motion).
+   moisture pair: the body's contacts take pair granlab/hill's moisture term
+   (its form, reach, bridges and Coulomb rule), as the report's PFC3D macros
+   give the moisture parameters to every contact, ball-wall included
+   (report Appendix C, memo Table 1); none (default): dry. */
 
 #include "fix_granlab_body.h"
 #include "granlab_tangential.h"
+#include "pair_granlab_hill.h"
 
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
+#include "force.h"
 #include "input.h"
 #include "memory.h"
 #include "update.h"
@@ -53,7 +59,7 @@ inline void cross3(const double *a, const double *b, double *c)
 FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), shape(-1), rdisc(-1.0), thick(-1.0), rrod(-1.0), theta(-1.0), rtip(-1.0),
     ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
-    alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), arm_shift(0.5), coulomb_absolute(0), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
+    alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), arm_shift(0.5), coulomb_absolute(0), moist(0), hill(nullptr), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
     ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0), load_start(0.0),
     dt(0.0), hammer_on(0),
     hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0)
@@ -140,6 +146,13 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "fix granlab/body: coulomb must be signed (memo eq. 11) or absolute (fix wall/gran's)");
       coulomb_absolute = strcmp(arg[iarg + 1], "absolute") == 0;
       iarg += 2;
+    } else if (strcmp(arg[iarg], "moisture") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "none") != 0 && strcmp(arg[iarg + 1], "pair") != 0)
+        error->all(FLERR, "fix granlab/body: moisture must be none (dry body contacts) or pair (pair "
+                   "granlab/hill's moisture term on them too)");
+      moist = strcmp(arg[iarg + 1], "pair") == 0;
+      iarg += 2;
     } else if (strcmp(arg[iarg], "fixed") == 0) {
       need(1);
       fixed = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -179,10 +192,10 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
   if (comm->me == 0)
     utils::logmesg(lmp,
                    "granlab/body {}: {} R={} H={} apex={} Rtip={} axis=({},{}) m={} z={} vz={} "
-                   "Eeff={} Geff={} alpha={} mu={} g={} load={} fixed={} guard={}\n",
+                   "Eeff={} Geff={} alpha={} mu={} g={} load={} fixed={} guard={} moisture={}\n",
                    id, shape == DISC ? "disc" : "cone", shape == DISC ? rdisc : rrod, thick,
                    2.0 * theta * 180.0 / M_PI, rtip, ax, ay, mass, zbody, vzbody, eeff, geff, alpha,
-                   mu, gravity, load_var ? load_var : "none", fixed, guard);
+                   mu, gravity, load_var ? load_var : "none", fixed, guard, moist ? "pair" : "none");
 }
 
 FixGranlabBody::~FixGranlabBody()
@@ -201,6 +214,14 @@ int FixGranlabBody::setmask()
 void FixGranlabBody::init()
 {
   dt = update->dt;
+  hill = nullptr;
+  if (moist) {
+    hill = dynamic_cast<PairGranlabHill *>(force->pair_match("granlab/hill", 1));
+    if (!hill)
+      error->all(FLERR, "fix granlab/body {}: 'moisture pair' needs pair_style granlab/hill (the moisture "
+                 "term is its); use 'moisture none' with another pair style", id);
+    if (!hill->moist()) hill = nullptr;    // a dry stage: nothing to add
+  }
   if (load_var) {
     load_ivar = input->variable->find(load_var);
     if (load_ivar < 0) error->all(FLERR, "fix granlab/body: variable {} does not exist", load_var);
@@ -378,6 +399,17 @@ int FixGranlabBody::out_of_reach(const double *x, double r) const
   return shape == DISC && x[2] - r >= zbody + thick;    // the rod reaches up through the box
 }
 
+// a particle apart from the body within the moisture reach: the attraction alone, along the
+// normal through the particle's centre (no torque), pulling it towards the body and back
+void FixGranlabBody::attract(int i, const double *nout, double fm, double *fsum) const
+{
+  double **f = atom->f;
+  for (int k = 0; k < 3; k++) {
+    f[i][k] -= fm * nout[k];
+    fsum[k] += fm * nout[k];
+  }
+}
+
 void FixGranlabBody::contact_forces()
 {
   double **x = atom->x, **v = atom->v, **f = atom->f;
@@ -395,15 +427,24 @@ void FixGranlabBody::contact_forces()
   for (int i = 0; i < nlocal; i++) {
     double *h = hist[i];
     const double r = radius[i];
-    if (!(mask[i] & groupbit) || out_of_reach(x[i], r)) {
+    const double reach = hill ? hill->body_moisture_reach(r) : 0.0;
+    if (!(mask[i] & groupbit) || out_of_reach(x[i], r + reach)) {
       if (advance) h[0] = h[1] = h[2] = h[3] = 0.0;
       continue;
     }
     double nout[3], rbody;
     const double dist = surface(x[i], nout, rbody);
     const double delta = r - dist;    // normal overlap, memo eq. 1 and 8
+    // moisture at half the surface gap, s = -delta/2 (memo eq. 10); 'bridges contact': apart only
+    // while the bridge formed at contact holds (h[3] kept set, the tangential overlap zero)
+    const bool bridged = hill && (!hill->bridges_held() || h[3] > 0.0 || delta > 0.0);
+    const double fm = bridged && delta > -reach ? hill->body_moisture_force(-0.5 * delta, r, rbody) : 0.0;
     if (delta <= 0.0) {
-      if (advance) h[0] = h[1] = h[2] = h[3] = 0.0;    // memo eq. 11: zeroed when a gap forms
+      if (advance) {    // memo eq. 11: zeroed when a gap forms
+        h[0] = h[1] = h[2] = 0.0;
+        h[3] = hill && hill->bridges_held() && fm != 0.0 ? 1.0 : 0.0;
+      }
+      if (fm != 0.0) attract(i, nout, fm, fsum);
       continue;
     }
     // n: unit normal from the particle centre towards the body
@@ -431,8 +472,8 @@ void FixGranlabBody::contact_forces()
     const double gt = alpha * sqrt(m * kt);
     const double sd = sqrt(delta), qd = sqrt(sd);
 
-    // normal force: Hertz + Tsuji damping with d^(1/4) (DESIGN 2; memo eq. 9)
-    const double fn = kn * delta * sd + gn * qd * ddot_n;
+    // normal force: Hertz + Tsuji damping with d^(1/4) minus the moisture (DESIGN 2; memo eqs. 9-10)
+    const double fn = kn * delta * sd + gn * qd * ddot_n - fm;
 
     // tangential overlap: rotated into the new contact plane (project, keep length), then about
     // the normal by the mean spin (memo eq. 2; not for the demp rule, which sums its increments
@@ -457,8 +498,10 @@ void FixGranlabBody::contact_forces()
       cross3(xi, sn, rot);
       for (int k = 0; k < 3; k++) xi[k] -= rot[k];
     }
-    // memo eqs. 11-12 (or the rule asked for), the Coulomb limit on the net normal force
-    const double fcap = coulomb_absolute ? fabs(fn) : fn;
+    // memo eqs. 11-12 (or the rule asked for), the Coulomb limit on the net normal force (or the
+    // elastic one, as the pair has it: moisture.friction_force)
+    const double fnc = hill && hill->coulomb_on_elastic() ? fn + fm : fn;
+    const double fcap = coulomb_absolute ? fabs(fnc) : fnc;
     const double ftmax = fcap > 0.0 ? mu * fcap : 0.0;
     double ft[3];
     granlab::tangential_force(tangential, xi, n, us, kt * sd, gt * qd, ftmax, dt, advance, ft);

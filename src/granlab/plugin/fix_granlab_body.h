@@ -65,6 +65,8 @@ class FixGranlabBody : public Fix {
   int tangential;                    // granlab_tangential.h: memo (default), incremental, demp
   double arm_shift;                  // lever arm r - arm_shift delta: 0.5 (memo eq. 1), 0 (fix wall/gran; no spin turn)
   int coulomb_absolute;              // 0: mu max(Fn, 0) (memo eq. 11); 1: mu |Fn| (fix wall/gran)
+  int moist;                         // 'moisture pair': the particles' moisture term on the body's contacts
+  class PairGranlabHill *hill;       // ... as pair granlab/hill has it (found at init)
   int fixed;                         // 1 = held in place (reaction measured)
   char *load_var;
   int load_ivar;
@@ -91,6 +93,7 @@ class FixGranlabBody : public Fix {
   int out_of_reach(const double *x, double r) const;
   double hammer_force() const;
   void contact_forces();
+  void attract(int i, const double *nout, double fm, double *fsum) const;
   double total_vertical_force() const;
 };
 

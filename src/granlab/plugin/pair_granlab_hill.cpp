@@ -347,6 +347,18 @@ inline double PairGranlabHill::moisture_force(double s, double ri, double rj) co
   }
 }
 
+// a particle against a body: the pair's form with the body as the partner. A face has no radius
+// of its own: the suction's R0 = (Ri + Rj) / 2 (report 7.2) takes the particle's radius for both,
+// and the bridge's Derjaguin radius 2 Ri Rj / (Ri + Rj) its limit 2 r (a sphere on a plane)
+double PairGranlabHill::body_moisture_force(double s, double r, double rbody) const
+{
+  if (moisture == BRIDGE) {
+    if (2.0 * MAX(s, 0.0) >= (1.0 + 0.5 * theta) * cbrt(volume)) return 0.0;
+    return bridge_force(MAX(s, 0.0), rbody > 0.0 ? 2.0 * r * rbody / (r + rbody) : 2.0 * r);
+  }
+  return moisture_force(s, r, r);
+}
+
 void PairGranlabHill::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);

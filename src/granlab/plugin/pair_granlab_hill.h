@@ -45,6 +45,14 @@ class PairGranlabHill : public Pair {
   // drop the listed pairs that cannot come within reach before the next build
   void trim_list();
 
+  // the same moisture between a particle of radius r and a rigid body (fix granlab/body 'moisture
+  // pair'): rbody is the body's radius of curvature there, 0 for a face (memo eq. 17: a wall)
+  bool moist() const { return moisture != NONE; }
+  bool bridges_held() const { return bridge_on_contact; }      // attract once touched, to rupture
+  bool coulomb_on_elastic() const { return coulomb_absolute == 2; }
+  double body_moisture_force(double s, double r, double rbody) const;
+  double body_moisture_reach(double r) const { return moisture_reach(r, r); }
+
  protected:
   int moisture;
   int coulomb_absolute;                 // 0: mu max(Fn, 0) (memo); 1: mu |Fn| (LAMMPS granular);
