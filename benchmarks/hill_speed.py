@@ -12,6 +12,7 @@ pair time per step (LAMMPS timer breakdown), their ratio to pair granular on the
 particle-steps per second, neighbours and contacts per atom and list builds per 1000 steps.
 
     python benchmarks/hill_speed.py --restart runs/paper/lwd-compact/final.restart --steps 2000
+    python benchmarks/hill_speed.py --restart ... --baseline-plugin OLD/granlab.so   # before/after
 """
 
 from __future__ import annotations
@@ -65,9 +66,9 @@ def typed_bed(restart: Path, nominal: tuple[float, ...], workdir: Path) -> Path:
     return workdir / "typed.data"
 
 
-def deck(scene: Scene, bed: Path, steps: int) -> str:
+def deck(scene: Scene, bed: Path, steps: int, plugin: Path | None = None) -> str:
     c = scene.common
-    return preamble(str(plugin_path())) + f"""read_data {bed}
+    return preamble(str(plugin or plugin_path())) + f"""read_data {bed}
 timestep {c['dt']!r}
 neighbor {c['skin']!r} {c['neighbor_style']}
 comm_modify mode {c['comm_mode']}
@@ -95,7 +96,8 @@ def timings(log: str) -> tuple[float, float, dict]:
     pair = float(re.search(r"^Pair\s*\|\s*([\d.eE+-]+)", last, re.M).group(1))
     atoms = int(re.search(r"with (\d+) atoms", last).group(1))
     touching = float(re.findall(r"^\s*\d+\s+([\d.eE+-]+)\s*$", before, re.M)[-1])
-    return loop, pair, {"neighbours": float(re.search(r"Ave neighs/atom = ([\d.eE+-]+)", last).group(1)),
+    return loop, pair, {"atoms": atoms,
+                        "neighbours": float(re.search(r"Ave neighs/atom = ([\d.eE+-]+)", last).group(1)),
                         "contacts": touching / atoms,
                         "builds": int(re.search(r"Neighbor list builds = (\d+)", last).group(1))}
 
@@ -113,6 +115,9 @@ def main() -> None:
                     help="run only the variants whose name holds one of these words")
     ap.add_argument("--repeat", type=int, default=3,
                     help="runs of each variant, interleaved; the fastest counts (a shared machine's noise)")
+    ap.add_argument("--baseline-plugin", type=Path, default=None, metavar="SO",
+                    help="another build of granlab's plugin (an earlier version's granlab.so): its "
+                         "granlab/hill variants run too, interleaved, for before/after in one run")
     a = ap.parse_args()
     base, _ = load_config(a.test, a.preset)
     keep = tempfile.TemporaryDirectory()
@@ -138,19 +143,21 @@ def main() -> None:
         if a.neighbor:
             scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
         decks[name] = deck(scene, bed_file, a.steps)
+        if a.baseline_plugin and scene.common["pair_style"].startswith("granlab/hill"):
+            decks[f"{name} [baseline]"] = deck(scene, bed_file, a.steps, a.baseline_plugin.resolve())
     best: dict[str, tuple[float, float, dict]] = {}
     for _ in range(a.repeat):
         for name, text in decks.items():
             loop, pair, counts = run_deck(text)
             fastest = best.get(name, (loop, pair, counts))
             best[name] = (min(fastest[0], loop), min(fastest[1], pair), counts)
-    print(f"{len(best)} variants, {a.steps} steps each, fastest of {a.repeat} runs; "
-          f"{base.mixture.count} particles, 1 rank")
+    atoms = next(iter(best.values()))[2]["atoms"]
+    print(f"{len(best)} variants, {a.steps} steps each, fastest of {a.repeat} runs; {atoms} particles, 1 rank")
     reference = best["granular (dry)"]
     for name, (loop, pair, counts) in best.items():
         print(f"{name:38s} {loop / a.steps * 1e3:7.3f} ms/step (x{loop / reference[0]:5.2f})  "
               f"pair {pair / a.steps * 1e3:7.3f} ms/step (x{pair / reference[1]:5.2f})  "
-              f"{base.mixture.count * a.steps / loop:9.0f} particle-steps/s  neighbours/atom "
+              f"{atoms * a.steps / loop:9.0f} particle-steps/s  neighbours/atom "
               f"{counts['neighbours']:5.1f}  contacts/atom {counts['contacts']:4.2f}  "
               f"builds/1000 steps {1000 * counts['builds'] / a.steps:5.1f}", flush=True)
 

@@ -111,3 +111,27 @@ def test_per_type_cut_offs_give_the_forces_of_a_size_based_list(tmp_path, plugin
     np.testing.assert_allclose(per_type[:, 1:4], size_based[:, 1:4], rtol=0, atol=1e-12)
     np.testing.assert_allclose(per_type[:, 4:7], size_based[:, 4:7], rtol=0, atol=1e-8 * scale)
     assert "per-type cut-off neighbour list" in (tmp_path / "suction-two-types" / "log.lammps").read_text()
+
+
+@pytest.mark.parametrize("rule", ["memo", "incremental", "demp"])
+def test_the_contact_batch_four_at_a_time_gives_the_one_at_a_time_numbers(tmp_path, plugin, rule):
+    # granlab_contact_batch.h: the AVX2 build (four contacts per instruction, no FMA) and the
+    # generic one (GRANLAB_SCALAR=1) round alike, so a run's forces are bit for bit the same
+    import os
+    deck = (preamble(plugin) + moving_block() + pair("exponential").replace(
+        "moisture exponential 0.2 0.004 0.0008", f"tangential {rule}")
+        + f"run {STEPS}\n" + DUMP.format("forces.dump"))
+    runs = {}
+    for scalar in ("0", "1"):
+        work = tmp_path / scalar
+        work.mkdir()
+        os.environ["GRANLAB_SCALAR"] = scalar
+        try:
+            run_lmp(work, deck, 1)
+        finally:
+            del os.environ["GRANLAB_SCALAR"]
+        runs[scalar] = dump(work / "forces.dump")
+        told = "four at a time (AVX2)" if scalar == "0" else "two at a time (SSE2)"
+        assert f"contacts {told}" in (work / "log.lammps").read_text()
+    assert np.count_nonzero(runs["0"][:, 4:7]) > 100      # contacts carried force
+    np.testing.assert_array_equal(runs["0"], runs["1"])

@@ -19,7 +19,7 @@ from pathlib import Path
 from . import engine
 from .errors import EngineMissing
 
-FLAGS = ["-O3", "-fPIC", "-shared", "-std=c++17", "-DLAMMPS_SMALLBIG"]
+FLAGS = ["-O3", "-fno-math-errno", "-fno-trapping-math", "-fPIC", "-shared", "-std=c++17", "-DLAMMPS_SMALLBIG"]
 
 
 def sources() -> list[Path]:

@@ -71,6 +71,10 @@ class FixGranlabHillHistory : public Fix {
   // the overlap of the jj-th neighbour of atom i in the pair list (3 doubles) and its touch flag
   double *overlap(int i, int jj) { return &aligned[3 * (first[i] + jj)]; }
   char &touched(int i, int jj) { return touch[first[i] + jj]; }
+  // the same by list entry (slot(i, jj)), for contacts gathered into a batch
+  int slot(int i, int jj) const { return first[i] + jj; }
+  double *overlap_at(int s) { return &aligned[3 * s]; }
+  char &touched_at(int s) { return touch[s]; }
   void changed() { dirty = true; }
   // bridged pairs outside the list: owner (local index) and partner tag; alive until ruptured
   struct Held {

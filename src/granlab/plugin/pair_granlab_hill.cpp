@@ -12,6 +12,7 @@
 #include "comm.h"
 #include "error.h"
 #include "fix_granlab_hill_history.h"
+#include "granlab_contact_batch.h"
 #include "granlab_tangential.h"
 #include "force.h"
 #include "memory.h"
@@ -56,7 +57,7 @@ static inline double suction_decay(double u)
 
 PairGranlabHill::PairGranlabHill(LAMMPS *lmp) :
     Pair(lmp), moisture(NONE), coulomb_absolute(0), bridge_on_contact(false), fmax(0.0), rm(0.0), scr(0.0), tau(0.0), volume(0.0), theta(0.0),
-    gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), shear_ratio(nullptr), maxrad(0.0), history(nullptr), simd(false)
+    gamma(0.0), e_eff(nullptr), g_eff(nullptr), alpha(nullptr), mu(nullptr), shear_ratio(nullptr), maxrad(0.0), history(nullptr), batch(new granlab::ContactBatch), simd(false), simd_contacts(false)
 {
   single_enable = 1;
   restartinfo = 0;    // every granlab deck redefines its pair style
@@ -67,6 +68,7 @@ PairGranlabHill::PairGranlabHill(LAMMPS *lmp) :
 
 PairGranlabHill::~PairGranlabHill()
 {
+  delete batch;
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -213,6 +215,7 @@ void PairGranlabHill::init_style()
   // (GRANLAB_SCALAR=1 in the environment: the scalar loop, for comparisons)
   const char *scalar = getenv("GRANLAB_SCALAR");
   simd = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && !(scalar && std::string(scalar) == "1");
+  simd_contacts = __builtin_cpu_supports("avx2") && !(scalar && std::string(scalar) == "1");
   const double reach = moisture_reach(maxrad, maxrad);
   if (size_list) {
     neighbor->add_request(this, NeighConst::REQ_SIZE);
@@ -248,7 +251,8 @@ void PairGranlabHill::init_style()
     if (moisture == SUCTION) form = fmt::format(" tau {} Pa (Fmax = tau pi R0^2, decay R0)", tau);
     if (moisture == BRIDGE) form = fmt::format(" V {} m3, theta {} rad, gamma {} N/m", volume, theta, gamma);
     utils::logmesg(lmp, "granlab/hill: moisture {}{}; {}reach {} m beyond contact, neighbour skin {} m; "
-                   "{} neighbour list; Coulomb limit on the {} normal force; tangential rule {}, contact geometry {}{}\n",
+                   "{} neighbour list; Coulomb limit on the {} normal force; tangential rule {}, contact geometry {}; "
+                   "contacts {}{}\n",
                    FORMS[moisture], form,
                    moisture == NONE ? "" : (bridge_on_contact ? "bridges formed on contact, held to rupture "
                                                                 "(dry list, bridged pairs beyond it held); "
@@ -258,6 +262,7 @@ void PairGranlabHill::init_style()
                    coulomb_absolute == 1 ? "absolute" : (coulomb_absolute == 2 ? "elastic (before moisture)" : "signed net"),
                    tangential == granlab::MEMO ? "memo" : (tangential == granlab::DEMP ? "demp" : "incremental"),
                    arm_shift > 0.0 ? "memo (R - delta/2, turned with the spin)" : "lammps (velocity at R, overlap projected)",
+                   simd_contacts ? "four at a time (AVX2)" : "two at a time (SSE2)",
                    moisture == SUCTION && !bridge_on_contact ? (simd ? "; suction of pairs apart vectorised (AVX2)"
                                                                      : "; suction of pairs apart scalar") : "");
   }
@@ -274,6 +279,10 @@ double PairGranlabHill::init_one(int i, int j)
   if (setflag[i][j] == 0) error->all(FLERR, "pair granlab/hill: pair_coeff {} {} is missing", i, j);
   e_eff[j][i] = e_eff[i][j], g_eff[j][i] = g_eff[i][j], alpha[j][i] = alpha[i][j], mu[j][i] = mu[i][j];
   shear_ratio[i][j] = shear_ratio[j][i] = sqrt(6.0 * g_eff[i][j] / e_eff[i][j]);
+  // the pair of types' coefficients side by side, for the contact batch's gather
+  const int stride = atom->ntypes + 1;
+  if (static_cast<int>(coeffs.size()) != stride * stride) coeffs.assign(stride * stride, {});
+  coeffs[i * stride + j] = coeffs[j * stride + i] = {e_eff[i][j], g_eff[i][j], alpha[i][j], shear_ratio[i][j], mu[i][j]};
   // size-based list: binning and ghost cut-off of the largest touching pair (the reach is in
   // the skin); per-type list: the types' largest touching distance plus their reach
   // ('bridges contact': the dry distance; the history fix holds bridged pairs beyond it)
@@ -359,49 +368,68 @@ double PairGranlabHill::body_moisture_force(double s, double r, double rbody) co
   return moisture_force(s, r, r);
 }
 
-void PairGranlabHill::compute(int eflag, int vflag)
+// each atom's listed pairs sorted, without a square root or a branch: touching (their
+// separation kept for the contact law), apart within the moisture reach ('bridges contact': only
+// those still bridged), or neither (their touch flag cleared: an opened contact forgets its
+// tangential overlap); the contacts of an atom run once its list is sorted
+template <bool MOIST> void PairGranlabHill::sort_pairs(bool update_history)
 {
-  ev_init(eflag, vflag);
-  const bool update_history = !update->setupflag;
   const bool bridges = bridge_on_contact;
   const double *const *const x = atom->x;
   const double *const radius = atom->radius;
   const Reach reach = reach_rule();
-  apart.n = 0;
-
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2], ri = radius[i];
     const int *const jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    if (static_cast<int>(touching.size()) < jnum) touching.resize(jnum);
-    int *const near_touching = touching.data();
-    apart.make_room(jnum);
+    touching.make_room(jnum);
+    int *const tjj = touching.jj.data(), *const tj = touching.j.data();
+    double *const tdx = touching.dx.data(), *const tdy = touching.dy.data(), *const tdz = touching.dz.data();
+    double *const trsq = touching.rsq.data();
+    if (MOIST) apart.make_room(jnum);
     int *const ai = apart.i.data(), *const aj = apart.j.data(), *const ajj = apart.jj.data();
     double *const adx = apart.dx.data(), *const ady = apart.dy.data(), *const adz = apart.dz.data();
     double *const arsq = apart.rsq.data(), *const arad = apart.radsum.data();
     char *const touch = &history->touched(i, 0);
-    // sort the listed pairs, without a square root or a branch: touching, apart within the
-    // moisture reach ('bridges contact': only those still bridged), or neither (their touch
-    // flag cleared: an opened contact forgets its tangential overlap)
     int ntouching = 0, n = apart.n;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
       const double radsum = ri + radius[j];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double lim = reach.limit(radsum);
       const bool overlapping = rsq < radsum * radsum;
-      const bool near = (rsq < lim * lim) & (!bridges | (touch[jj] != 0));
-      near_touching[ntouching] = jj;
+      tjj[ntouching] = jj, tj[ntouching] = j, tdx[ntouching] = dx, tdy[ntouching] = dy, tdz[ntouching] = dz, trsq[ntouching] = rsq;
       ntouching += overlapping;
-      ai[n] = i, aj[n] = j, ajj[n] = jj, adx[n] = dx, ady[n] = dy, adz[n] = dz, arsq[n] = rsq, arad[n] = radsum;
-      n += near & !overlapping;
-      if (update_history) touch[jj] = overlapping | (bridges & near) ? touch[jj] : 0;
+      if (MOIST) {
+        const double lim = reach.limit(radsum);
+        const bool near = (rsq < lim * lim) & (!bridges | (touch[jj] != 0));
+        ai[n] = i, aj[n] = j, ajj[n] = jj, adx[n] = dx, ady[n] = dy, adz[n] = dz, arsq[n] = rsq, arad[n] = radsum;
+        n += near & !overlapping;
+        if (update_history) touch[jj] = overlapping | (bridges & near) ? touch[jj] : 0;
+      } else if (update_history) {
+        touch[jj] = overlapping ? touch[jj] : 0;
+      }
     }
     apart.n = n;
-    for (int k = 0; k < ntouching; k++) contact(i, near_touching[k], update_history);
+    for (int k = 0; k < ntouching; k++) {
+      if (batch->n == granlab::ContactBatch::SIZE) flush_contacts(update_history);
+      add_contact(i, tj[k], tjj[k], tdx[k], tdy[k], tdz[k], trsq[k]);
+    }
   }
+  flush_contacts(update_history);
+}
+
+void PairGranlabHill::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  const bool update_history = !update->setupflag;
+  apart.n = 0;
+  // a dry stage has no pairs apart to keep: its loop stores nothing for them
+  if (moisture == NONE)
+    sort_pairs<false>(update_history);
+  else
+    sort_pairs<true>(update_history);
   attract_apart(update_history);
   compute_held(update_history);
   if (update_history) history->changed();
@@ -439,6 +467,15 @@ void PairGranlabHill::trim_list()
     }
     list->numneigh[i] = kept;
   }
+}
+
+void PairGranlabHill::TouchingPairs::make_room(int more)
+{
+  if (static_cast<int>(rsq.size()) >= more) return;
+  const size_t size = std::max(static_cast<size_t>(more), 2 * rsq.size());
+  jj.resize(size);
+  j.resize(size);
+  for (auto *v : {&dx, &dy, &dz, &rsq}) v->resize(size);
 }
 
 void PairGranlabHill::ApartPairs::make_room(int more)
@@ -515,96 +552,58 @@ __attribute__((target("avx2,fma"))) void PairGranlabHill::suction_pull_avx2()
   }
 }
 
-// a touching pair: Hertz-Mindlin with Tsuji damping, minus moisture (memo eqs. 1-12)
-inline void PairGranlabHill::contact(int i, int jj, bool update_history)
+// a touching pair into the batch (granlab_contact_batch.h computes the law): dx, dy, dz (i's
+// centre from j's) and rsq as the sort loop found them, the pair's state and coefficients
+inline void PairGranlabHill::add_contact(int i, int j, int jj, double dx, double dy, double dz, double rsq)
 {
-  double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
-  double *radius = atom->radius, *rmass = atom->rmass;
-  const double dt = update->dt;
-  const int j = list->firstneigh[i][jj] & NEIGHMASK;
-  const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-  const double ri = radius[i], rj = radius[j];
-  const double radsum = ri + rj;
-  const double r = sqrt(dx * dx + dy * dy + dz * dz);
-  const double rinv = 1.0 / r;
-  const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;    // from j to i
-  const double delta = radsum - r;
-  const double fm = moisture ? moisture_force(-0.5 * delta, ri, rj) : 0.0;
+  const double *const *const v = atom->v, *const *const omega = atom->omega;
+  const double *const radius = atom->radius, *const rmass = atom->rmass;
+  granlab::ContactBatch &b = *batch;
+  const int k = b.n++;
+  const int s = history->slot(i, jj);
   const int itype = atom->type[i], jtype = atom->type[j];
-  const double reff = ri * rj / radsum;
-  const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
-  const double kn = 4.0 / 3.0 * sqrt(reff) * e_eff[itype][jtype];
-  const double kt = 8.0 * sqrt(reff) * g_eff[itype][jtype];
-  const double gn = alpha[itype][jtype] * sqrt(meff * kn);
-  const double gt = gn * shear_ratio[itype][jtype];    // alpha sqrt(meff kt), kt / kn = 6 G / E
-  const double sd = sqrt(delta), qd = sqrt(sd);    // delta^1/2, delta^1/4
+  b.i[k] = i, b.j[k] = j, b.slot[k] = s;
+  b.dx[k] = dx, b.dy[k] = dy, b.dz[k] = dz, b.rsq[k] = rsq;
+  b.ri[k] = radius[i], b.rj[k] = radius[j], b.mi[k] = rmass[i], b.mj[k] = rmass[j];
+  b.dvx[k] = v[i][0] - v[j][0], b.dvy[k] = v[i][1] - v[j][1], b.dvz[k] = v[i][2] - v[j][2];
+  b.wix[k] = omega[i][0], b.wiy[k] = omega[i][1], b.wiz[k] = omega[i][2];
+  b.wjx[k] = omega[j][0], b.wjy[k] = omega[j][1], b.wjz[k] = omega[j][2];
+  const double *stored = history->overlap_at(s);
+  b.xi0[k] = stored[0], b.xi1[k] = stored[1], b.xi2[k] = stored[2];
+  b.touched[k] = history->touched_at(s) ? 1.0 : 0.0;
+  const std::array<double, 5> &c = coeffs[itype * (atom->ntypes + 1) + jtype];
+  b.e[k] = c[0], b.g[k] = c[1], b.alpha[k] = c[2], b.shear[k] = c[3], b.mu[k] = c[4];
+  // the moisture at contact (memo eq. 10: its value at zero gap)
+  b.fm[k] = moisture ? moisture_force(-0.5 * (radius[i] + radius[j] - sqrt(rsq)), radius[i], radius[j]) : 0.0;
+}
 
-  // relative velocity of i's surface against j's at the contact point (memo eqs. 3-5), mid-way
-  // in the overlap; torques act there too ('geometry lammps': the velocity at the radii, as pair
-  // granular, whose torques act mid-way: lammps-notes.md)
-  const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-  const double vi = ri - arm_shift * delta, vj = rj - arm_shift * delta;
-  const double wx = vi * omega[i][0] + vj * omega[j][0];
-  const double wy = vi * omega[i][1] + vj * omega[j][1];
-  const double wz = vi * omega[i][2] + vj * omega[j][2];
-  const double vrx = v[i][0] - v[j][0] - (wy * nz - wz * ny);
-  const double vry = v[i][1] - v[j][1] - (wz * nx - wx * nz);
-  const double vrz = v[i][2] - v[j][2] - (wx * ny - wy * nx);
-  const double vn = vrx * nx + vry * ny + vrz * nz;    // > 0: separating
-  const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
-
-  // normal: Hertz + Tsuji damping (delta' = -vn), minus moisture (memo eqs. 9-10)
-  const double fn = kn * delta * sd - gn * qd * vn - fm;
-
-  // tangential overlap from the last step, rotated with the contact plane (memo eq. 2; not for
-  // the demp rule, which sums its increments unrotated). A run's setup (no history update) takes
-  // the stored overlap as it is: the force the last step ended with, as pair granular and fix
-  // wall/gran do (rotating and incrementing it there, unstored, put this step's k_t d^1/2 v_t dt
-  // into the first half-kick after every setup)
-  double *stored = history->overlap(i, jj);
-  double xi[3] = {0.0, 0.0, 0.0};
-  if (history->touched(i, jj)) {
-    xi[0] = stored[0], xi[1] = stored[1], xi[2] = stored[2];
-    const double len = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
-    if (len > 0.0 && update_history && granlab::rotates(tangential)) {
-      const double spin = arm_shift > 0.0 ? 0.5 * ((omega[i][0] + omega[j][0]) * nx + (omega[i][1] + omega[j][1]) * ny +
-                                                   (omega[i][2] + omega[j][2]) * nz) * dt
-                                          : 0.0;    // (geometry lammps: the overlap only projected)
-      double px = xi[0] + spin * (ny * xi[2] - nz * xi[1]);
-      double py = xi[1] + spin * (nz * xi[0] - nx * xi[2]);
-      double pz = xi[2] + spin * (nx * xi[1] - ny * xi[0]);
-      const double along = px * nx + py * ny + pz * nz;
-      px -= along * nx, py -= along * ny, pz -= along * nz;
-      const double plen = sqrt(px * px + py * py + pz * pz);
-      const double keep = plen > 0.0 ? len / plen : 0.0;
-      xi[0] = px * keep, xi[1] = py * keep, xi[2] = pz * keep;
+// the batch's contact law, then its forces and torques on the atoms in the order gathered, the
+// overlaps stored; the pair's virial r_ij F_ij (centre to centre, as pair granular), half to each
+// owned atom
+void PairGranlabHill::flush_contacts(bool update_history)
+{
+  granlab::ContactBatch &b = *batch;
+  if (b.n == 0) return;
+  const granlab::ContactRules rules{tangential, coulomb_absolute, arm_shift, update->dt, update_history};
+  granlab::contact_batch(b, rules, simd_contacts);
+  double **f = atom->f, **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  for (int k = 0; k < b.n; k++) {
+    const int i = b.i[k], j = b.j[k];
+    f[i][0] += b.fx[k], f[i][1] += b.fy[k], f[i][2] += b.fz[k];
+    torque[i][0] += b.tix[k], torque[i][1] += b.tiy[k], torque[i][2] += b.tiz[k];
+    if (j < nlocal) {
+      f[j][0] -= b.fx[k], f[j][1] -= b.fy[k], f[j][2] -= b.fz[k];
+      torque[j][0] += b.tjx[k], torque[j][1] += b.tjy[k], torque[j][2] += b.tjz[k];
     }
+    if (update_history) {
+      double *stored = history->overlap_at(b.slot[k]);
+      stored[0] = b.xi0[k], stored[1] = b.xi1[k], stored[2] = b.xi2[k];
+      history->touched_at(b.slot[k]) = 1;
+    }
+    if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, b.fx[k], b.fy[k], b.fz[k], b.dx[k], b.dy[k], b.dz[k]);
   }
-  // memo eq. 11: mu times the net normal force, none in tension ('coulomb absolute': mu |Fn|,
-  // as LAMMPS granular, for comparisons)
-  // ('coulomb elastic': mu times the force before the moisture, as hybrid/overlay would do)
-  const double fcap = coulomb_absolute == 1 ? fabs(fn) : (coulomb_absolute == 2 ? fn + fm : fn);
-  const double ftmax = fcap > 0.0 ? mu[itype][jtype] * fcap : 0.0;
-  const double normal[3] = {nx, ny, nz}, vt[3] = {vtx, vty, vtz};
-  double ft[3];
-  granlab::tangential_force(tangential, xi, normal, vt, kt * sd, gt * qd, ftmax, dt, update_history, ft);
-  const double ftx = ft[0], fty = ft[1], ftz = ft[2];
-  if (update_history) {
-    stored[0] = xi[0], stored[1] = xi[1], stored[2] = xi[2];
-    history->touched(i, jj) = 1;
-  }
-
-  const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
-  // torques from the tangential force at the contact point: arm -ai n on i, +aj n on j
-  const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-  f[i][0] += fx, f[i][1] += fy, f[i][2] += fz;
-  torque[i][0] -= ai * cx, torque[i][1] -= ai * cy, torque[i][2] -= ai * cz;
-  if (j < atom->nlocal) {
-    f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
-    torque[j][0] -= aj * cx, torque[j][1] -= aj * cy, torque[j][2] -= aj * cz;
-  }
-  // the pair's virial r_ij F_ij (centre to centre, as pair granular), half to each owned atom
-  if (evflag) ev_tally_xyz(i, j, atom->nlocal, 0, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
+  b.n = 0;
 }
 
 // 'bridges contact': the bridged pairs beyond the dry list, moisture only (central, on the

@@ -20,7 +20,12 @@
 
 #include "pair.h"
 
+#include <array>
 #include <vector>
+
+namespace granlab {
+struct ContactBatch;
+}
 
 namespace LAMMPS_NS {
 
@@ -77,8 +82,16 @@ class PairGranlabHill : public Pair {
     double limit(double radsum) const { return radsum + share * radsum + fixed; }
   };
   Reach reach_rule() const;
-  void contact(int i, int jj, bool update_history);
-  std::vector<int> touching;    // one atom's touching pairs (their list index), sorted by compute()
+  template <bool MOIST> void sort_pairs(bool update_history);
+  void add_contact(int i, int j, int jj, double dx, double dy, double dz, double rsq);
+  void flush_contacts(bool update_history);
+  granlab::ContactBatch *batch;    // touching pairs gathered for the contact law (granlab_contact_batch.h)
+  struct TouchingPairs {    // one atom's touching pairs: list index and separation, from sort_pairs()
+    std::vector<int> jj, j;
+    std::vector<double> dx, dy, dz, rsq;
+    void make_room(int more);
+  } touching;
+  std::vector<std::array<double, 5>> coeffs;    // per pair of types: E_eff, G_eff, alpha, sqrt(kt/kn), mu
   // the pairs apart within the moisture reach in one compute(): attracted in one pass after the
   // contacts (vectorised for suction); pull = Fm / r
   struct ApartPairs {
@@ -88,6 +101,7 @@ class PairGranlabHill : public Pair {
     void make_room(int more);
   } apart;
   bool simd;                    // AVX2 and FMA: suction_pull_avx2 (GRANLAB_SCALAR=1: scalar)
+  bool simd_contacts;           // AVX2: the contact batch four at a time (GRANLAB_SCALAR=1: one)
   void attract_apart(bool update_history);
   void suction_pull_avx2();
 };
