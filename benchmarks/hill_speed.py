@@ -31,9 +31,12 @@ from granlab.decks import preamble
 from granlab.plugin import plugin_path
 from granlab.stages import Scene, size_class
 
+# every variant on LAMMPS's walls (fix wall/gran) but the last: the pair styles compared alike
+WALLS = {"container": {"walls": "granular"}}
 VARIANTS = {
     "granular (dry)": {"contact": {"pair_style": "granular"}},
     "hill dry": {"contact": {"pair_style": "hill"}},
+    "hill dry, the report's walls": {"contact": {"pair_style": "hill"}, "container": {"walls": "hill"}},
     "hill suction 250 kPa": {"moisture": {"model": "hybrid", "tau_kpa": 250.0}},
     "hill suction 250 kPa, bridges contact": {"moisture": {"model": "hybrid", "tau_kpa": 250.0,
                                                            "bridges": "contact"}},
@@ -75,8 +78,8 @@ comm_modify mode {c['comm_mode']}
 neigh_modify delay 0 every 1 check yes
 pair_style {c['pair_style']}
 pair_coeff * * {c['pair_args']}
-fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
-fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
+fix container all {c['container_fix']}
+fix base all {c['base_fix']}
 fix integrate all nve/sphere
 fix gravity all gravity {c['gravity']!r} vector 0 0 -1
 compute contacts all contact/atom
@@ -136,14 +139,16 @@ def main() -> None:
             print(f"{name}: skipped (held bridges need comm mode single, not the per-type ghosts of multi)")
             continue
         data = as_dict(base)
-        for section, keys in change.items():
+        for section, keys in {**WALLS, **change}.items():
             data[section] = dict(data[section], **keys)
         cfg, _ = with_overrides(a.test, data)
         scene = Scene(cfg, moist=True)
         if a.neighbor:
             scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
         decks[name] = deck(scene, bed_file, a.steps)
-        if a.baseline_plugin and scene.common["pair_style"].startswith("granlab/hill"):
+        # (an earlier build may lack what the report's walls need: those run on this one only)
+        if (a.baseline_plugin and scene.common["pair_style"].startswith("granlab/hill")
+                and cfg.container.walls == "granular"):
             decks[f"{name} [baseline]"] = deck(scene, bed_file, a.steps, a.baseline_plugin.resolve())
     best: dict[str, tuple[float, float, dict]] = {}
     for _ in range(a.repeat):

@@ -117,10 +117,10 @@ class MoistureSection:
                                    "(memo eq. 11, report eqs. 8, 22); elastic = the solid contact's own force, "
                                    "which carries the bridge's pull (suction as an effective stress)")
     body_contacts: str = spec("moist", units="-", choices=("moist", "dry"),
-                              doc="moist: the lid, plate, surcharge and cone take the particles' moisture "
-                                  "term too (the PFC macros give it to every contact, ball-wall included: "
-                                  "report App. C, memo Table 1); dry: their contacts carry none. The "
-                                  "container's base and cylinder stay dry (fix wall/gran)")
+                              doc="moist: the lid, plate, surcharge, cone and (container.walls = hill) the "
+                                  "container take the particles' moisture term too (the PFC macros give it "
+                                  "to every contact, ball-wall included: report App. C, memo Table 1); "
+                                  "dry: their contacts carry none")
     added: str = spec("after_drop", units="-", choices=("after_drop", "after_compaction"),
                       doc="after_drop: the dry bed is moistened, then compacted (report 4.2.2, 4.3.2); "
                           "after_compaction: compacted dry, moistened before the plate or cone (the "
@@ -182,6 +182,11 @@ class MixtureSection:
 @dataclass(frozen=True)
 class ContainerSection:
     radius_m: float = spec(0.13, 0, 10.0, open_low=True, units="m", pfc="dp_cylrad")
+    walls: str = spec("hill", units="-", choices=("hill", "granular"),
+                      doc="the base and cylinder: hill = the report's ball-wall law (memo: a wall is flat, "
+                          "R_eff the particle's; contact.tangential_rule; the moisture per "
+                          "moisture.body_contacts) in fix granlab/body; granular = LAMMPS fix wall/gran "
+                          "(mindlin, the cylinder's curvature in R_eff, dry). LIGGGHTS keeps its own")
 
 
 @dataclass(frozen=True)

@@ -142,7 +142,9 @@ class Scene:
             "pair_style": pair_style,
             "pair_args": pair_args,
             "moisture_note": self.moisture.note if self.moisture else "none (dry)",
-            "wall_args": pw.pair_args(),
+            "wall_args": pw.pair_args(),    # bare LAMMPS's walls (bench.py)
+            "container_fix": self.container_fix("cylinder", pw),
+            "base_fix": self.container_fix("plane", pw),
             "container_radius": cfg.container.radius_m,
             "gravity": GRAVITY,
             "check_steps": self.check_steps,
@@ -159,6 +161,26 @@ class Scene:
             "history_title": outputs.history_title(cfg.test),
             "history_print": outputs.history_print(cfg.test),
         }
+
+    def container_fix(self, shape: str, pw) -> str:
+        """The fix of one of the container's walls (container.walls): granlab/body's plane or
+        cylinder under the report's ball-wall law (memo eqs. 15, 17: flat, R_eff = particle
+        radius), or LAMMPS's fix wall/gran with pw's mapping (contact.py)."""
+        cfg = self.cfg
+        if cfg.container.walls == "granular" or self.engine != "lammps":
+            where = f"zcylinder {cfg.container.radius_m!r}" if shape == "cylinder" else "zplane 0.0 NULL"
+            return f"wall/gran granular {pw.pair_args()} {where}"
+        form = f"cylinder {cfg.container.radius_m!r}" if shape == "cylinder" else "plane"
+        return f"granlab/body {form} z 0.0 {self.contact_args('wall')}"
+
+    def contact_args(self, material: str) -> str:
+        """fix granlab/body's contact law against the particles: memo eq. 15 moduli, alpha, the wall
+        friction (C.3, C.4), the overlap guard, the tangential rule, the moisture when on."""
+        p, m, c = self.cfg.particle.material(), self.material(material), self.cfg.contact
+        moist = " moisture pair" if self.moisture and self.cfg.moisture.body_contacts == "moist" else ""
+        return (f"hertz {effective_modulus(p, m)!r} {effective_shear_modulus(p, m)!r} {c.damping_alpha!r} "
+                f"{c.friction_wall!r} guard {self.cfg.numerics.max_overlap_fraction!r} "
+                f"tangential {c.tangential_rule}{moist}")
 
     def radii(self) -> np.ndarray:
         return mixture_radii(self.cfg)[0]
@@ -232,14 +254,7 @@ class Scene:
         ``placement`` tells apart the placements of a body placed again (the lid's impacts; on
         LIGGGHTS its mesh's fix ID, which a restart holding the same ID would put back in place).
         """
-        p = self.cfg.particle.material()
-        m = self.material(material)
-        guard = self.cfg.numerics.max_overlap_fraction
-        args = (f"{shape} mass {mass!r} vz {vz!r} hertz {effective_modulus(p, m)!r} "
-                f"{effective_shear_modulus(p, m)!r} {self.cfg.contact.damping_alpha!r} "
-                f"{self.cfg.contact.friction_wall!r} gravity {GRAVITY!r} guard {guard!r} "
-                f"tangential {self.cfg.contact.tangential_rule}"
-                + (" moisture pair" if self.moisture and self.cfg.moisture.body_contacts == "moist" else "")
+        args = (f"{shape} mass {mass!r} vz {vz!r} gravity {GRAVITY!r} {self.contact_args(material)}"
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
         variables = [("body_z", self.body_ref(ident, 1)), ("body_vz", self.body_ref(ident, 2)),
                      ("body_force", self.body_ref(ident, 3))]

@@ -184,13 +184,29 @@ def rotate_history(xi: np.ndarray, n: np.ndarray, spin: np.ndarray, dt: float) -
     return p * scale[:, None]
 
 
+def rotate_history_plane_first(xi: np.ndarray, n: np.ndarray, spin: np.ndarray, dt: float) -> np.ndarray:
+    """memo eq. 2 in its own order, as fix granlab/body turns a wall's overlap: projected into
+    the new contact plane, its length kept, then turned about the normal by the spin."""
+    if len(xi) == 0:
+        return xi
+    length = np.linalg.norm(xi, axis=1)
+    p = xi - dot(xi, n)[:, None] * n
+    plen = np.linalg.norm(p, axis=1)
+    p *= np.divide(length, plen, out=np.zeros_like(length), where=plen > 0.0)[:, None]
+    return p + (spin * dt)[:, None] * cross(n, p)
+
+
 TANGENTIAL_RULES = ("memo", "incremental", "demp")
 
 
-def tangential_forces(rule: str, ks, gs, xi, vt, n, ftmax, dt):
+def tangential_forces(rule: str, ks, gs, xi, vt, n, ftmax, dt, advance: bool = True):
     """Tangential force and the overlap to store under one rule (docs/contact-law.md; the same
     steps as the plugin's granlab_tangential.h). xi: the stored overlap made ready for the step
-    (memo, incremental: turned into the contact plane; demp: the unrotated sum S)."""
+    (memo, incremental: turned into the contact plane; demp: the unrotated sum S). Not advancing
+    (a run's set-up): the force of the stored overlap as it is, capped."""
+    if not advance:
+        spring = xi - dot(xi, n)[:, None] * n if rule == "demp" else xi
+        return capped(-ks * spring - gs * vt, ftmax)[0], xi
     if rule == "memo":
         # memo eq. 11: the stick test on the trial force of the rotated overlap, before the increment
         trial = -ks * xi - gs * vt
@@ -215,7 +231,7 @@ def capped(ft, ftmax):
 
 
 def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: str = "memo",
-                   rule: str = "memo", n=None):
+                   rule: str = "memo", n=None, advance: bool = True):
     """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12, or
     the tangential ``rule``; n the contact normals, needed by demp).
 
@@ -232,7 +248,7 @@ def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: 
         rule, ftmax = "incremental", law.mu * np.abs(fn)
     else:
         ftmax = np.where(fn > 0.0, law.mu * fn, 0.0)
-    ft, xi_new = tangential_forces(rule, ks, gs, xi, vt, n, ftmax, dt)
+    ft, xi_new = tangential_forces(rule, ks, gs, xi, vt, n, ftmax, dt, advance)
     return fn, ft, xi_new
 
 
@@ -266,7 +282,10 @@ class Kernel:
         self.xi = np.empty((0, 3))
         self.wall_xi = {name: np.zeros((n, 3)) for name in self.walls()}
         self.rebuild(self.bed.x)
+        # the set-up's forces take the stored overlaps as they are (as a LAMMPS run's set-up does)
+        self.advancing = False
         self.f, self.tq, self.disc_f = self.forces(self.bed.x, self.bed.v, self.bed.w, self.disc_state(), commit=False)
+        self.advancing = True
 
     def walls(self) -> list[str]:
         return (["base"] if self.base else []) + (["cylinder"] if self.rc else []) + \
@@ -318,7 +337,7 @@ class Kernel:
         reff = ri[c] * rj[c] / (ri[c] + rj[c])
         meff = b.m[ic] * b.m[jc] / (b.m[ic] + b.m[jc])
         fn, ft, xi_new = contact_forces(self.pp, reff, meff, dc, vn, vt, xi, fm[c], self.dt, self.convention,
-                                        self.tangential_rule, nc)
+                                        self.tangential_rule, nc, self.advancing)
         fc[c] = fn[:, None] * nc + ft
         if commit:
             self.keys, self.xi = keys, xi_new
@@ -330,13 +349,15 @@ class Kernel:
         np.add.at(tq, ic, -ai[:, None] * arm_t)
         np.add.at(tq, jc, -aj[:, None] * arm_t)
 
-    def turned(self, xi: np.ndarray, n: np.ndarray, spin: np.ndarray) -> np.ndarray:
+    def turned(self, xi: np.ndarray, n: np.ndarray, spin: np.ndarray, wall: bool = False) -> np.ndarray:
         """The stored overlap made ready for this step: turned with the contact plane (memo eq.
-        2), except under the demp rule, which sums its increments unrotated (report 9.5.1)."""
-        if self.tangential_rule == "demp":
+        2; a pair as pair granlab/hill, a wall as fix granlab/body orders the two turns), except
+        under the demp rule, which sums its increments unrotated (report 9.5.1)."""
+        if self.tangential_rule == "demp" or not self.advancing:
             return xi
         # LAMMPS granular only projects the overlap (lammps-notes.md): no turn with the spin
-        return rotate_history(xi, n, 0.0 * spin if self.convention == "lammps" else spin, self.dt)
+        turn = rotate_history_plane_first if wall else rotate_history
+        return turn(xi, n, 0.0 * spin if self.convention == "lammps" else spin, self.dt)
 
     def lookup(self, keys: np.ndarray) -> np.ndarray:
         xi = np.zeros((len(keys), 3))
@@ -389,9 +410,9 @@ class Kernel:
             vr = v[idx] - cross(arm[:, None] * w[idx], n) - vwall[:, None] * np.array([0.0, 0.0, 1.0])
             vn = dot(vr, n)
             vt = vr - vn[:, None] * n
-            xi = self.turned(xi_all[idx], n, 0.5 * dot(w[idx], n))
+            xi = self.turned(xi_all[idx], n, 0.5 * dot(w[idx], n), wall=True)
             fn, ft, xi_new = contact_forces(self.pw, reff, b.m[idx], delta, vn, vt, xi, fm,
-                                            self.dt, self.convention, self.tangential_rule, n)
+                                            self.dt, self.convention, self.tangential_rule, n, self.advancing)
             fc = fn[:, None] * n + ft
             np.add.at(f, ia, fc_apart)
             if commit:

@@ -1,12 +1,16 @@
 /* granlab/body: see fix_granlab_body.h for what and why.
 
-   fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip
+   fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip | plane | cylinder Rc
        mass M z Z [vz V] [axis X Y] hertz Eeff Geff alpha mu gravity g
        [load v_name] [fixed yes|no] [guard F] [floor Zf] [tangential memo|incremental|demp]
        [geometry memo|lammps] [coulomb signed|absolute] [moisture none|pair]
    fix_modify ID hammer M Rface Eh alpha speed | hammer off
 
-   z is the bottom face of a disc, the lowest point of the cone's tip. The
+   z is the bottom face of a disc, the lowest point of the cone's tip, the
+   height of a plane (particles above it). plane and cylinder (the inside of
+   a vertical cylinder of radius Rc on the axis) are the container's walls:
+   held in place, flat in the contact law (memo eq. 17, R_eff = particle
+   radius), their reactions summed only when a deck asks for them. The
    hammer (report Appendix B) is armed touching the anvil, moving down at
    speed (its free-fall speed after the drop height); its Hertz contact with
    the anvil uses Rface and the steel-steel modulus Eh, the memo's damping
@@ -44,6 +48,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 namespace {
+const char *const SHAPES[] = {"disc", "cone", "plane", "cylinder"};
 inline double dot3(const double *a, const double *b)
 {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -58,7 +63,7 @@ inline void cross3(const double *a, const double *b, double *c)
 
 FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), shape(-1), rdisc(-1.0), thick(-1.0), rrod(-1.0), theta(-1.0), rtip(-1.0),
-    ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
+    rcyl(-1.0), ax(0.0), ay(0.0), mass(-1.0), gravity(0.0), zbody(0.0), vzbody(0.0), eeff(-1.0), geff(-1.0),
     alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), arm_shift(0.5), coulomb_absolute(0), moist(0), hill(nullptr), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
     ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0), load_start(0.0),
     dt(0.0), hammer_on(0),
@@ -83,6 +88,14 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
       theta = 0.5 * utils::numeric(FLERR, arg[iarg + 2], false, lmp) * M_PI / 180.0;
       rtip = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
       iarg += 4;
+    } else if (strcmp(arg[iarg], "plane") == 0) {
+      shape = PLANE;
+      iarg += 1;
+    } else if (strcmp(arg[iarg], "cylinder") == 0) {
+      need(1);
+      shape = CYLINDER;
+      rcyl = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "axis") == 0) {
       need(2);
       ax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -161,12 +174,19 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, "fix granlab/body: unknown keyword {}", arg[iarg]);
     }
   }
-  if (shape < 0) error->all(FLERR, "fix granlab/body: give a shape, disc R H or cone Rrod apex_deg Rtip");
+  if (shape < 0)
+    error->all(FLERR, "fix granlab/body: give a shape, disc R H, cone Rrod apex_deg Rtip, plane or cylinder Rc");
+  if (shape == CYLINDER && rcyl <= 0.0) error->all(FLERR, "fix granlab/body: cylinder Rc must be > 0");
+  if (wall()) {    // the container: held in place, no mass of its own in the law
+    fixed = 1;
+    if (mass <= 0.0) mass = 1.0;
+  }
   if (shape == DISC && (rdisc <= 0.0 || thick <= 0.0))
     error->all(FLERR, "fix granlab/body: disc R H must be > 0");
   if (shape == CONE && (rrod <= 0.0 || rtip <= 0.0 || rtip >= rrod || theta <= 0.0 || theta >= 0.5 * M_PI))
     error->all(FLERR, "fix granlab/body: cone needs Rrod > Rtip > 0 and 0 < apex_deg < 180");
   if (mass <= 0.0) error->all(FLERR, "fix granlab/body: mass must be > 0");
+  if (fixed && has_floor) error->all(FLERR, "fix granlab/body: a body held in place has no floor to reach");
   if (!have_z) error->all(FLERR, "fix granlab/body: z (bottom-face height) is required");
   if (eeff <= 0.0 || geff <= 0.0 || alpha < 0.0 || mu < 0.0)
     error->all(FLERR, "fix granlab/body: hertz Eeff Geff alpha mu need Eeff,Geff > 0, alpha,mu >= 0");
@@ -184,6 +204,8 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
 
   fbody[0] = fbody[1] = fbody[2] = 0.0;
+  for (double &l : local) l = 0.0;
+  reduced = true;
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -193,7 +215,7 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     utils::logmesg(lmp,
                    "granlab/body {}: {} R={} H={} apex={} Rtip={} axis=({},{}) m={} z={} vz={} "
                    "Eeff={} Geff={} alpha={} mu={} g={} load={} fixed={} guard={} moisture={}\n",
-                   id, shape == DISC ? "disc" : "cone", shape == DISC ? rdisc : rrod, thick,
+                   id, SHAPES[shape], shape == DISC ? rdisc : (shape == CYLINDER ? rcyl : rrod), thick,
                    2.0 * theta * 180.0 / M_PI, rtip, ax, ay, mass, zbody, vzbody, eeff, geff, alpha,
                    mu, gravity, load_var ? load_var : "none", fixed, guard, moist ? "pair" : "none");
 }
@@ -309,6 +331,18 @@ double FixGranlabBody::surface(const double *x, double *nout, double &rbody) con
   const double p[3] = {x[0] - ax, x[1] - ay, x[2]};
   const double rho = sqrt(p[0] * p[0] + p[1] * p[1]);
   rbody = 0.0;
+  if (shape == PLANE) {    // the base: particles above z
+    nout[0] = nout[1] = 0.0;
+    nout[2] = 1.0;
+    return p[2] - zbody;
+  }
+  if (shape == CYLINDER) {    // the inside of the container's side wall, normal towards the axis
+    const double inv = rho > 0.0 ? 1.0 / rho : 0.0;
+    nout[0] = -p[0] * inv;
+    nout[1] = -p[1] * inv;
+    nout[2] = 0.0;
+    return rcyl - rho;
+  }
   return shape == DISC ? disc_surface(p, rho, nout) : cone_surface(p, rho, nout, rbody);
 }
 
@@ -393,6 +427,11 @@ double FixGranlabBody::cone_surface(const double *p, double rho, double *nout, d
 int FixGranlabBody::out_of_reach(const double *x, double r) const
 {
   const double dx = x[0] - ax, dy = x[1] - ay;
+  if (shape == PLANE) return x[2] - r >= zbody;
+  if (shape == CYLINDER) {
+    const double inner = rcyl - r;
+    return inner > 0.0 && dx * dx + dy * dy <= inner * inner;
+  }
   const double reach = (shape == DISC ? rdisc : rrod) + r;
   if (dx * dx + dy * dy >= reach * reach) return 1;
   if (x[2] + r <= zbody) return 1;
@@ -485,6 +524,8 @@ void FixGranlabBody::contact_forces()
       xi[2] = h[2];
     }
     if (h[3] > 0.0 && advance && granlab::rotates(tangential)) {
+      // memo eq. 2 in its order: into the new contact plane (length kept), then about the normal
+      // by the spin (pair granlab/hill turns first, then projects: the same to first order)
       const double mag_old = sqrt(dot3(xi, xi));
       const double xin = dot3(xi, n);
       for (int k = 0; k < 3; k++) xi[k] -= xin * n[k];
@@ -530,16 +571,20 @@ void FixGranlabBody::contact_forces()
     if (delta / r > dmax[1]) dmax[1] = delta / r;
   }
 
-  // two reductions per step (sums, maxima): every one is a synchronisation of all ranks
-  double sums[4] = {fsum[0], fsum[1], fsum[2], count}, sall[4], dall[2];
-  MPI_Allreduce(sums, sall, 4, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(dmax, dall, 2, MPI_DOUBLE, MPI_MAX, world);
-  fbody[0] = sall[0];
-  fbody[1] = sall[1];
-  fbody[2] = sall[2];
-  ncontact = sall[3];
-  maxoverlap = dall[0];
-  maxfraction = dall[1];
+  local[0] = fsum[0], local[1] = fsum[1], local[2] = fsum[2], local[3] = count;
+  local[4] = dmax[0], local[5] = dmax[1];
+  reduced = false;
+  if (fixed) {
+    // a body held in place (the container's walls): its reaction is summed over the ranks only
+    // when a deck asks for it (compute_vector); each rank checks its own particles
+    if (guard > 0.0 && dmax[1] > guard)
+      error->one(FLERR,
+                 "granlab/body {}: unstable: a particle overlaps the body by {:.3g} of its radius at "
+                 "step {} (limit {}); lower the time step",
+                 id, dmax[1], update->ntimestep, guard);
+    return;
+  }
+  reduce();
   if (has_floor && zbody < floor)
     error->all(FLERR,
                "granlab/body {}: reached the container base (z = {:.4g} m < {} m) at step {}: the bed "
@@ -550,6 +595,22 @@ void FixGranlabBody::contact_forces()
                "granlab/body {}: unstable: a particle overlaps the body by {:.3g} of its radius at "
                "step {} (limit {}); lower the time step",
                id, maxfraction, update->ntimestep, guard);
+}
+
+// the step's contact sums and maxima over all ranks: two reductions, each a synchronisation
+void FixGranlabBody::reduce()
+{
+  if (reduced) return;
+  double sall[4], dall[2];
+  MPI_Allreduce(local, sall, 4, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(local + 4, dall, 2, MPI_DOUBLE, MPI_MAX, world);
+  fbody[0] = sall[0];
+  fbody[1] = sall[1];
+  fbody[2] = sall[2];
+  ncontact = sall[3];
+  maxoverlap = dall[0];
+  maxfraction = dall[1];
+  reduced = true;
 }
 
 void FixGranlabBody::post_force(int)
@@ -569,6 +630,7 @@ void FixGranlabBody::post_force(int)
 // 14 their potential energy m g z
 double FixGranlabBody::compute_vector(int n)
 {
+  if (n == 2 || n == 3 || n == 4 || n == 6 || n == 7 || n == 8) reduce();
   switch (n) {
     case 0: return zbody;
     case 1: return vzbody;

@@ -50,7 +50,7 @@ class FixGranlabBody : public Fix {
  private:
   static constexpr int NHIST = 4;    // xi_x, xi_y, xi_z, in-contact flag
 
-  enum Shape { DISC, CONE };
+  enum Shape { DISC, CONE, PLANE, CYLINDER };
   // disc: solid disc of radius rdisc and thickness thick, bottom face at z.
   // cone: rod of radius rrod above a cone of half-angle theta and the same
   // base radius, blunted by a tip sphere of radius rtip tangent to the cone;
@@ -58,6 +58,7 @@ class FixGranlabBody : public Fix {
   int shape;
   double rdisc, thick;
   double rrod, theta, rtip;
+  double rcyl;                       // cylinder: the container's inner radius
   double ax, ay;
   double mass, gravity;
   double zbody, vzbody;              // tracked height, vertical velocity
@@ -75,6 +76,9 @@ class FixGranlabBody : public Fix {
   double fbody[3];                   // summed contact force on the body
   double fload;                      // applied downward load (N)
   double ncontact, maxoverlap, maxfraction;
+  double local[6];                   // this rank's sums (force, contacts) and maxima of the step
+  bool reduced;                      // fbody .. maxfraction hold the step's totals
+  void reduce();
   double guard;                      // stop when overlap/radius exceeds this (0 = off)
   double floor;                      // stop when z falls below this (has_floor)
   int has_floor;
@@ -91,6 +95,7 @@ class FixGranlabBody : public Fix {
   double disc_surface(const double *p, double rho, double *nout) const;
   double cone_surface(const double *p, double rho, double *nout, double &rbody) const;
   int out_of_reach(const double *x, double r) const;
+  bool wall() const { return shape == PLANE || shape == CYLINDER; }
   double hammer_force() const;
   void contact_forces();
   void attract(int i, const double *nout, double fm, double *fsum) const;
