@@ -423,9 +423,10 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
 # keys added after runs existed: left out of a stage's inputs at these values, so that older runs
 # stay valid. max_timestep_s: no cap, what older runs did (the demo's; the paper's 1 us cap
 # changes its dt, so older paper stages are rerun); window_s: the default (complete stages settled
-# by the single-check test before it are kept, the later ones settle over the window)
-LATER_DEFAULTS = {"contact": {"pair_style": "auto", "tangential_rule": "memo"}, "moisture": {"bridges": "reach", "added": "after_drop",
-                                                                 "friction_force": "net"},
+# by the single-check test before it are kept, the later ones settle over the window);
+# container.walls: LAMMPS's walls, what older runs had (the demo's; the paper's are rerun)
+LATER_DEFAULTS = {"contact": {"pair_style": "auto", "tangential_rule": "memo"}, "container": {"walls": "granular"},
+                  "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net"},
                   "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
 
 
