@@ -31,7 +31,7 @@ def one_pulse(cfg, rule: str):
 
 def load(rundir: Path, name: str, cfg, disturbance_seed: int = 0) -> float:
     """Peak deflection (um) of the pulse on the parent's placed plate; with a seed, every particle
-    first moved by up to 1e-9 m in each direction (displace_atoms random)."""
+    first moved by up to 1e-9 m in each direction (uniform, its own seed per direction)."""
     s = STAGES["lwd-load"]
     work = rundir / name
     shutil.rmtree(work, ignore_errors=True)
@@ -39,7 +39,10 @@ def load(rundir: Path, name: str, cfg, disturbance_seed: int = 0) -> float:
     for fname, text in prepare(s, stage_scene(s, cfg), manifest(rundir / s.parent)).items():
         if disturbance_seed and fname == DECK:
             line = next(ln for ln in text.splitlines() if ln.startswith("read_restart"))
-            text = text.replace(line, f"{line}\ndisplace_atoms  all random 1e-9 1e-9 1e-9 {disturbance_seed} units box", 1)
+            # (displace_atoms refuses a restart's per-atom state; set moves the atoms in place)
+            moves = "".join(f"\nvariable        moved_{c} atom {c}+1.0e-9*(2*random(0,1,{disturbance_seed + k})-1)"
+                            f"\nset             group all {c} v_moved_{c}" for k, c in enumerate("xyz"))
+            text = text.replace(line, line + moves, 1)
         (work / fname).write_text(text)
     engine.run_deck("lwd-load", work, DECK, engine.Launch(np=1, in_process=False))
     return analysis.peak_deflections_um(outputs.parse_history(work, "lwd"), [1])[0]
@@ -50,12 +53,13 @@ def main() -> None:
     ap.add_argument("--parent", type=Path, required=True, help="an LWD run with lwd-plate complete (granlab/hill)")
     ap.add_argument("--run", type=Path, required=True)
     ap.add_argument("--disturbed", type=int, default=3, help="disturbed copies of the bed under the memo rule")
+    ap.add_argument("--only-disturbed", action="store_true", help="skip the rules (run before)")
     a = ap.parse_args()
     cfg = resolve_config(a.parent, "lwd", None, (), ())
     a.run.mkdir(parents=True, exist_ok=True)
     shutil.copytree(a.parent / "lwd-plate", a.run / "lwd-plate", dirs_exist_ok=True)
     rows = {}
-    for rule in TANGENTIAL_RULES:
+    for rule in TANGENTIAL_RULES if not a.only_disturbed else ():
         rows[rule] = load(a.run, f"load-{rule}", one_pulse(cfg, rule))
         print(f"  {rule:12s} peak deflection {rows[rule]:8.3f} um", flush=True)
     spread = [load(a.run, f"load-memo-disturbed{k}", one_pulse(cfg, "memo"), 1000 + k) for k in range(1, a.disturbed + 1)]

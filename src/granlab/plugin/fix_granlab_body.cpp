@@ -74,6 +74,15 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
   auto need = [&](int n) {
     if (iarg + n >= narg) error->all(FLERR, "fix granlab/body: keyword {} needs {} values", arg[iarg], n);
   };
+  // a keyword of two choices: true for the second
+  auto either = [&](const char *first, const char *second, const char *what) {
+    need(1);
+    const char *value = arg[iarg + 1];
+    if (strcmp(value, first) != 0 && strcmp(value, second) != 0)
+      error->all(FLERR, "fix granlab/body: {} must be {}", arg[iarg], what);
+    iarg += 2;
+    return strcmp(value, second) == 0;
+  };
   while (iarg < narg) {
     if (strcmp(arg[iarg], "disc") == 0) {
       need(2);
@@ -147,25 +156,13 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "fix granlab/body: tangential must be memo, incremental or demp");
       iarg += 2;
     } else if (strcmp(arg[iarg], "geometry") == 0) {
-      need(1);
-      if (strcmp(arg[iarg + 1], "memo") != 0 && strcmp(arg[iarg + 1], "lammps") != 0)
-        error->all(FLERR, "fix granlab/body: geometry must be memo (arm r - delta/2, overlap turned with the "
-                   "spin) or lammps (fix wall/gran's: arm r, overlap only projected)");
-      arm_shift = strcmp(arg[iarg + 1], "memo") == 0 ? 0.5 : 0.0;
-      iarg += 2;
+      arm_shift = either("lammps", "memo", "memo (arm r - delta/2, overlap turned with the spin) or lammps "
+                                           "(fix wall/gran's: arm r, overlap only projected)") ? 0.5 : 0.0;
     } else if (strcmp(arg[iarg], "coulomb") == 0) {
-      need(1);
-      if (strcmp(arg[iarg + 1], "signed") != 0 && strcmp(arg[iarg + 1], "absolute") != 0)
-        error->all(FLERR, "fix granlab/body: coulomb must be signed (memo eq. 11) or absolute (fix wall/gran's)");
-      coulomb_absolute = strcmp(arg[iarg + 1], "absolute") == 0;
-      iarg += 2;
+      coulomb_absolute = either("signed", "absolute", "signed (memo eq. 11) or absolute (fix wall/gran's)");
     } else if (strcmp(arg[iarg], "moisture") == 0) {
-      need(1);
-      if (strcmp(arg[iarg + 1], "none") != 0 && strcmp(arg[iarg + 1], "pair") != 0)
-        error->all(FLERR, "fix granlab/body: moisture must be none (dry body contacts) or pair (pair "
-                   "granlab/hill's moisture term on them too)");
-      moist = strcmp(arg[iarg + 1], "pair") == 0;
-      iarg += 2;
+      moist = either("none", "pair", "none (dry body contacts) or pair (pair granlab/hill's moisture term on "
+                                     "them too)");
     } else if (strcmp(arg[iarg], "fixed") == 0) {
       need(1);
       fixed = utils::logical(FLERR, arg[iarg + 1], false, lmp);
