@@ -47,3 +47,57 @@ def test_bad_command_line_is_refused_with_a_documented_exit_code(tmp_path, args,
     assert proc.returncode == code, proc.stderr
     assert message in proc.stderr
     assert not any(run.glob("lwd-*")) if run.exists() else True
+
+
+def corpus() -> list[tuple[str, str]]:
+    """(key, value) for every key of the LWD configuration: inf, nan and an out-of-range value,
+    from the key specifications (config.describe); a word for keys of choices."""
+    from granlab.config import LwdConfig, describe
+    cases = []
+    for row in describe(LwdConfig):
+        key, default = row["key"], row["default"]
+        if isinstance(default, bool):
+            cases.append((key, "maybe"))
+        elif isinstance(default, str):
+            cases.append((key, "no-such-choice"))
+        else:
+            wrap = (lambda v: f"[{v}]") if isinstance(default, tuple) else (lambda v: v)
+            cases += [(key, wrap("inf")), (key, wrap("-inf")), (key, wrap("nan"))]
+            low, high = _bounds(key)
+            if high is not None and high != float("inf"):
+                cases.append((key, wrap(repr(2 * high + 1))))
+            elif low is not None:
+                cases.append((key, wrap(repr(low - 1))))
+    return cases
+
+
+def _bounds(key: str) -> tuple:
+    from dataclasses import fields
+    from granlab.config import LwdConfig
+    section, name = key.split(".")
+    cls = next(f.default_factory for f in fields(LwdConfig) if f.name == section)
+    meta = next(f.metadata for f in fields(cls) if f.name == name)
+    return meta.get("low"), meta.get("high")
+
+
+def checksums(root: Path) -> dict[str, str]:
+    import hashlib
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def test_every_bad_value_of_every_key_leaves_a_finished_run_as_it_was(tmp_path, tiny_run, capsys):
+    import shutil
+    from granlab.cli import main
+    src, _ = tiny_run
+    run = tmp_path / "finished"
+    shutil.copytree(src, run)
+    before = checksums(run)
+    cases = corpus()
+    assert len(cases) > 250
+    for key, value in cases:
+        code = main(["run", "lwd", "--run", str(run), "--set", f"{key}={value}"])
+        err = capsys.readouterr().err
+        assert code == 2, (key, value, err)
+        assert key.split(".")[-1] in err, (key, value, err)
+    assert checksums(run) == before

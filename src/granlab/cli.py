@@ -11,8 +11,10 @@ import argparse
 import json
 import os
 import sys
+import threading
 from pathlib import Path
 
+from . import engine
 from .chains import STAGES
 from .errors import ConfigError, GranlabError
 
@@ -214,8 +216,6 @@ def cmd_sweep(args) -> int:
     from . import sweep as sw
     if args.jobs < 1 or args.np < 1:
         raise ConfigError("--jobs and --np: need at least 1")
-    import signal
-    signal.signal(signal.SIGTERM, signal.default_int_handler)   # kill: stop the members too
     path = sw.resolve_sweep_file(args.file)
     spec = sw.load_sweep(path)
     out = args.out or Path(path.name.removesuffix(".toml").removesuffix(".sweep"))
@@ -369,6 +369,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import signal
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, signal.default_int_handler)   # kill: as Ctrl-C (exit 130)
     ap = parser()
     try:
         args = ap.parse_args(argv)
@@ -377,7 +380,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except KeyboardInterrupt:
-        print("granlab: interrupted; run the same command again to continue", file=sys.stderr)
+        print(engine.INTERRUPTED, file=sys.stderr)
         return 130
     except BrokenPipeError:   # output piped into head, less, ...: not an error of the run
         sys.stderr.close()

@@ -545,14 +545,15 @@ def _range_text(meta: dict) -> str:
     if low is None and high is None:
         return ""
     lo_b = "(" if meta.get("open_low") else "["
+    hi_b = ")" if high == INF else "]"     # no value is infinite: inf bounds a range, never in it
     unit = f" {meta['units']}" if meta.get("units") and meta["units"] != "-" else ""
-    return f" in {lo_b}{low:g}, {high:g}]{unit}"
+    return f" in {lo_b}{low:g}, {high:g}{hi_b}{unit}"
 
 
 def _check_range(key: str, value: float, meta: dict) -> None:
     low, high = meta.get("low"), meta.get("high")
-    if math.isnan(value):
-        raise ConfigError(f"{key}: NaN is not allowed; allowed range{_range_text(meta)}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{key} = {value}: not a finite number; allowed{_range_text(meta)[3:]}")
     bad_low = low is not None and (value <= low if meta.get("open_low") else value < low)
     bad_high = high is not None and value > high
     if bad_low or bad_high:

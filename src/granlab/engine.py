@@ -9,11 +9,16 @@ module runs a deck in a directory and either returns or raises
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import os
 import re
+import select
+import signal
 import subprocess
+import sys
+import threading
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -21,6 +26,8 @@ from pathlib import Path
 from .errors import EngineMissing, LammpsRunError
 
 DONE_MARKER = "GRANLAB_DECK_DONE"
+INTERRUPTED = "granlab: interrupted; run the same command again to continue"
+STOP_SIGNALS = {int(signal.SIGINT), int(signal.SIGTERM)}
 LAMMPS_WHEEL_VERSION = "2025.7.22.4.0"
 
 
@@ -168,14 +175,57 @@ def run_commands(commands: str, workdir: Path):
     return lmp
 
 
+@contextlib.contextmanager
+def interrupts_end_the_process():
+    """While LAMMPS runs in this process, Ctrl-C or kill (SIGINT, SIGTERM) end the process at
+    once with exit code 130: Python runs its signal handlers only between its own instructions,
+    never inside a LAMMPS run that may take hours. What the stage has written stays as a kill
+    leaves it (checkpoints, the scratch directory): the same command resumes. The signal's
+    number reaches a watcher thread through Python's wake-up descriptor, whichever thread the
+    kernel delivered it to."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    handlers = {sig: signal.getsignal(sig) for sig in STOP_SIGNALS}
+    for sig, handler in handlers.items():
+        if handler in (signal.SIG_DFL, signal.SIG_IGN, None):
+            signal.signal(sig, signal.default_int_handler)
+    read_end, write_end = os.pipe()
+    os.set_blocking(write_end, False)
+    old_fd = signal.set_wakeup_fd(write_end, warn_on_full_buffer=False)
+    done = threading.Event()
+
+    def watch() -> None:
+        while not done.is_set():
+            if select.select([read_end], [], [], 0.2)[0] and STOP_SIGNALS & set(os.read(read_end, 64)):
+                print(INTERRUPTED, file=sys.stderr, flush=True)
+                os._exit(130)
+
+    watcher = threading.Thread(target=watch, name="granlab-interrupts", daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        done.set()
+        watcher.join()
+        signal.set_wakeup_fd(old_fd)
+        os.close(read_end)
+        os.close(write_end)
+        for sig, handler in handlers.items():
+            if handler is not None:
+                signal.signal(sig, handler)
+
+
 def _run_in_process(stage: str, workdir: Path, deck: str, log: Path) -> None:
     lammps = lammps_module()
     cwd = os.getcwd()
     os.chdir(workdir)
     lmp = None
     try:
-        lmp = lammps.lammps(cmdargs=["-log", log.name, "-screen", "none", "-nocite"])
-        lmp.file(deck)
+        # the signals blocked first: threads MPI starts with LAMMPS inherit the block
+        with interrupts_end_the_process():
+            lmp = lammps.lammps(cmdargs=["-log", log.name, "-screen", "none", "-nocite"])
+            lmp.file(deck)
     except Exception as exc:  # LAMMPS raises its own exception type with the error text
         text = log.read_text(errors="replace") if log.exists() else ""
         raise LammpsRunError(stage, error_line(text) or str(exc).strip(), str(log)) from None
@@ -188,8 +238,36 @@ def _run_in_process(stage: str, workdir: Path, deck: str, log: Path) -> None:
 def _run_mpiexec(stage: str, workdir: Path, deck: str, log: Path, np: int) -> None:
     cmd = [str(mpich_bin("mpiexec")), "-n", str(np), str(lmp_binary()), "-in", deck, "-log", log.name,
            "-screen", "none", "-nocite"]
-    proc = subprocess.run(cmd, cwd=workdir, env=engine_env(), capture_output=True, text=True, check=False)
+    proc = run_group(cmd, cwd=workdir, env=engine_env())
     if proc.returncode != 0:
         text = log.read_text(errors="replace") if log.exists() else ""
         msg = error_line(text) or error_line(proc.stdout) or (proc.stderr.strip().splitlines() or ["?"])[-1]
         raise LammpsRunError(stage, f"{msg} (exit code {proc.returncode})", str(log))
+
+
+def run_group(cmd: list[str], **kw) -> subprocess.CompletedProcess:
+    """Run an engine command in its own process group, its output captured; on an interrupt
+    (Ctrl-C, kill) or any error here the whole group is stopped (mpiexec and every rank), then
+    the interrupt goes on."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, **kw)
+    try:
+        out, err = proc.communicate()
+    except BaseException:
+        stop_group(proc)
+        raise
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+
+
+def stop_group(proc: subprocess.Popen, grace_s: float = 5.0) -> None:
+    """SIGTERM to the process group, SIGKILL to what is left after grace_s."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=grace_s)
+            return
+        except subprocess.TimeoutExpired:
+            continue

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+from . import engine
 from .errors import EngineMissing, LammpsRunError
 
 BINARY_ENV = "GRANLAB_LIGGGHTS"
@@ -66,8 +67,8 @@ def error_line(text: str) -> str:
 def run_deck(name: str, workdir: Path, deck: str, done: str = DONE, log_name: str = "log.liggghts") -> None:
     """Run workdir/deck with workdir as the current directory (argument list, no shell)."""
     log = workdir / log_name
-    proc = subprocess.run([str(binary()), "-in", deck, "-log", log.name, "-echo", "none", "-screen", SCREEN],
-                          cwd=workdir, capture_output=True, text=True, check=False)
+    proc = engine.run_group([str(binary()), "-in", deck, "-log", log.name, "-echo", "none", "-screen", SCREEN],
+                            cwd=workdir)
     text = log.read_text(errors="replace") if log.exists() else ""
     if proc.returncode != 0 or done not in text:
         msg = error_line(text) or error_line(proc.stdout) or (proc.stderr.strip().splitlines() or ["no output"])[-1]

@@ -46,9 +46,9 @@ def record_config(rundir: Path, cfg: ChainConfig, preset: str | None) -> None:
 
 def stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, preset: str | None,
           extend_s: float = 0.0) -> StageResult:
-    rundir.mkdir(parents=True, exist_ok=True)
-    record_config(rundir, cfg, preset)
-    result = run_stage(rundir, name, cfg, launch, extend_s)
+    # the configuration is recorded once the stage has checked its inputs and its decks render,
+    # as its run starts: a refused change leaves the run directory as it was
+    result = run_stage(rundir, name, cfg, launch, extend_s, on_start=lambda: record_config(rundir, cfg, preset))
     write_run_outputs(rundir, cfg)
     return result
 

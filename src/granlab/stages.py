@@ -793,21 +793,23 @@ def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -
     return dict(res, **stage.results(cfg, events, history))
 
 
-def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float = 0.0) -> StageResult:
+def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float = 0.0,
+              on_start=None) -> StageResult:
     """Run one stage into its directory; the warnings it raised are kept in its manifest (status,
-    report) and shown as usual."""
+    report) and shown as usual. ``on_start()`` is called once the stage's inputs are checked and
+    its decks render, before anything is written into the run directory."""
     caught: list = []
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            return _run_stage(rundir, name, cfg, launch, extend_s, caught)
+            return _run_stage(rundir, name, cfg, launch, extend_s, caught, on_start)
     finally:   # outside the catch: shown as usual
         for w in caught:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, extend_s: float,
-               caught: list) -> StageResult:
+               caught: list, on_start=None) -> StageResult:
     stage = STAGES[name]
     parent = check_parent(rundir, stage, cfg)
     scene = stage_scene(stage, cfg, rundir)
@@ -820,7 +822,10 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
         if changed:
             raise StageOrderError(f"--extend: stage {name} was made with different parameters: "
                                   f"{'; '.join(changed[:5])}")
+    prepare(stage, scene, parent)    # every number renders (a non-finite one is refused) before a write
     rundir.mkdir(parents=True, exist_ok=True)
+    if on_start:
+        on_start()
     inputs = stage_inputs(cfg, stage)
     resumed = None if extend_s else resume_point(rundir, stage, scene, parent, inputs)
     for stale in rundir.glob(f".{name}.*"):  # scratch left by a killed run of this stage
