@@ -95,6 +95,18 @@ def test_status_of_a_complete_run(tiny_run):
     assert proc.stdout.count(" complete ") == 4 and "delta_um" in proc.stdout and proc.stdout.endswith("complete\n")
 
 
+def test_status_of_a_run_whose_restart_was_changed_after_it_completed(tiny_run, tmp_path):
+    import shutil
+    rundir = tmp_path / "edited"
+    shutil.copytree(tiny_run[0], rundir)
+    with open(rundir / "lwd-plate" / "final.restart", "ab") as fh:
+        fh.write(b"\0")
+    proc = granlab_cli("status", "--run", str(rundir))
+    assert proc.returncode == 8, proc.stdout + proc.stderr
+    assert "lwd-plate    changed" in proc.stdout and "was changed after the stage completed" in proc.stdout
+    assert "they do not stand" in proc.stdout and proc.stdout.endswith("incomplete\n")
+
+
 def test_rerun_skips_complete_stages(tiny_run):
     rundir, cfg = tiny_run
     msgs = []

@@ -13,7 +13,9 @@ from pathlib import Path
 from . import engine
 from .chains import CHAINS
 from .errors import ConfigError
-from .rundir import read_json
+from .rundir import read_json, sha256_file
+
+FINAL_RESTART = "final.restart"    # as stages.py names it (status reads run directories only)
 
 COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
 
@@ -21,7 +23,7 @@ COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
 @dataclass
 class StageStatus:
     name: str
-    state: str                     # complete | running | interrupted | failed | not started
+    state: str                     # complete | running | interrupted | failed | changed | not started
     phases_done: int = 0
     simulated_s: float | None = None
     wall_s: float | None = None
@@ -91,6 +93,11 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         return StageStatus(name, "failed", 0, last_time(failed), None, line or "see its log",
                            lammps_warnings(failed))
     if man and man.get("status") == "complete":
+        restart = final / FINAL_RESTART
+        if not restart.exists() or sha256_file(restart) != man.get("final_restart_sha256"):
+            return StageStatus(name, "changed", len(man.get("events", [])), None, man.get("wall_time_s"),
+                               f"{restart} is missing or was changed after the stage completed: its results "
+                               f"and the next stage's do not stand; run 'granlab stage {name} --run {rundir}'")
         res = man.get("results", {})
         detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
                            if isinstance(res.get(k), (int, float)))
@@ -128,7 +135,12 @@ def report(rundir: Path) -> tuple[str, int]:
     keys = ("fill_height_m", "delta_um", "e_lwd_mpa", "initial_penetration_mm", "penetrations_mm", "dpi_mm")
     found = {k: summary[k] for k in keys if k in summary}
     if found:
-        lines.append("  results: " + json.dumps(found, default=float))
+        # a stage running again over a complete one: its old results are still in the summary
+        again = [s.name for s in stages if s.state in ("running", "interrupted") and (rundir / s.name).is_dir()]
+        changed = [s.name for s in stages if s.state == "changed"]
+        label = ("results (they do not stand: " + ", ".join(changed) + " changed after completing)" if changed
+                 else f"results from before {again[0]} was started again" if again else "results")
+        lines.append(f"  {label}: " + json.dumps(found, default=float))
     code = exit_code(stages)
     lines.append({COMPLETE: "complete", INCOMPLETE: "incomplete", FAILED: "failed"}[code])
     return "\n".join(lines), code
