@@ -11,7 +11,8 @@ import pytest
 
 from conftest import granlab_cli
 
-BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
+# GRANLAB_BROWSER: the browser to use; set empty, none (CI's pass without the optional packages)
+BROWSER = os.environ.get("GRANLAB_BROWSER", shutil.which("chromium") or shutil.which("chromium-browser")) or None
 
 
 def rendered_dom(page) -> str:

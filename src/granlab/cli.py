@@ -45,9 +45,9 @@ def _cfg(args, test: str):
     cfg = resolve_config(args.run, test, args.preset, tuple(args.config), sets)
     if cfg.numerics.engine == "liggghts":
         from .liggghts import binary
-        binary()   # a clear message before anything runs when it is missing
-        if args.np != 1:
+        if args.np != 1:   # a configuration error comes before the search for the engine
             raise ConfigError(f"--np {args.np}: granlab runs LIGGGHTS on one rank (--np 1)")
+        binary()   # a clear message before anything runs when it is missing
     return cfg
 
 
