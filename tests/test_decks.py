@@ -88,3 +88,16 @@ def test_each_phase_settles_by_the_reports_conditions_for_it(name, terms):
         assert "v_w_height_rate" in line and "v_landed" in line
         assert ("v_w_velocity_rate" in line) == ("velocity" in terms)
         assert ("v_w_body_rate" in line) == ("body" in terms)
+
+
+def test_the_liggghts_closing_deck_takes_off_the_lid_of_the_last_impact_run():
+    # each lid placement is its own mesh on LIGGGHTS: after 2 impacts the lid lifted off is
+    # impact 2's, not that of the last impact the stage could have run (compact.max_impacts)
+    import dataclasses
+    cfg = liggghts_config()
+    cfg = dataclasses.replace(cfg, compact=dataclasses.replace(cfg.compact, max_impacts=5))
+    files = prepare(STAGES["lwd-compact"], Scene(cfg), PARENT, **DECKS["lwd-compact-closing"])
+    deck = files["deck.lmp"]    # (the LIGGGHTS dialect's deck, under the same name)
+    unfixed = [line.split()[1] for line in deck.splitlines() if line.startswith("unfix")]
+    assert any("impact2" in name for name in unfixed)
+    assert not any(f"impact{cfg.compact.max_impacts}" in name for name in unfixed)

@@ -568,9 +568,19 @@ def first_deck(stage: Stage, cfg: ChainConfig) -> int:
 
 
 def closed_after(phases: list[dict], n: int, closing: int) -> list[dict]:
-    """The first n phases, then the closing ones (the last ``closing`` of the list) numbered on."""
-    tail = phases[len(phases) - closing:]
-    return phases[:n] + [dict(p, index=n + 1 + k) for k, p in enumerate(tail)]
+    """The first n phases, then the closing ones (the last ``closing`` of the list) numbered on.
+    A closing phase that takes a body off takes the placement the first n made last (the lid of
+    the last impact run, not of the last one the stage could have run: on LIGGGHTS each
+    placement is its own mesh)."""
+    head, tail = phases[:n], phases[len(phases) - closing:]
+
+    def placed_last(body: dict | None) -> dict | None:
+        if body is None:
+            return None
+        return next((p["body_on"] for p in reversed(head) if p["body_on"] and p["body_on"]["id"] == body["id"]),
+                    body)
+
+    return head + [dict(p, index=n + 1 + k, body_off=placed_last(p["body_off"])) for k, p in enumerate(tail)]
 
 
 def phases_run(stage: Stage, cfg: ChainConfig, phases: list[dict], events: list[dict]) -> list[dict]:
