@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -370,3 +371,14 @@ def test_every_stage_leaves_a_snapshot_and_dumps_when_asked(tiny_run, tmp_path):
     assert proc.returncode == 0, proc.stderr
     frames = (tmp_path / "r" / "lwd-drop" / "particles.dump").read_text().split("ITEM: TIMESTEP")[1:]
     assert len(frames) >= 4 and "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz" in frames[0]
+
+
+def test_without_a_terminal_each_phase_end_is_told_in_one_line(tmp_path):
+    from conftest import TINY
+    proc = granlab_cli("stage", "lwd-drop", "--run", str(tmp_path / "r"), "--config", str(TINY),
+                       "--set", "drop.max_time_s=0.1")
+    assert proc.returncode == 0, proc.stderr
+    assert re.search(r"^lwd-drop: drop ended by its cap \(not at rest\) at t = 0\.1\d* s \(\d+ s wall\)$", proc.stderr, re.M)
+    # warnings read as granlab's, without Python's file and line
+    assert "granlab: warning: lwd-drop: phase drop ended by its cap" in proc.stderr
+    assert "UserWarning" not in proc.stderr

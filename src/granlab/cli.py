@@ -372,6 +372,9 @@ def main(argv: list[str] | None = None) -> int:
     import signal
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, signal.default_int_handler)   # kill: as Ctrl-C (exit 130)
+    import warnings
+    # a warning is the user's to read: what and what to do, not Python's file and line
+    warnings.formatwarning = lambda message, category, *rest, **kw: f"granlab: warning: {message}\n"
     ap = parser()
     try:
         args = ap.parse_args(argv)

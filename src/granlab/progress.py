@@ -1,6 +1,7 @@
-"""Progress of a running stage on an interactive terminal (phase reached, simulated time against
-the stage's most, wall time, time left at most); nothing when the output is a log or CI.
-GRANLAB_PROGRESS=0 turns it off, =1 on even without a terminal."""
+"""Progress of a running stage: on an interactive terminal one line kept up to date (phase
+reached, simulated time against the stage's most, wall time, time left at most); in a log or CI
+one line as each phase ends (how and when it ended). GRANLAB_PROGRESS=0 turns both off, =1
+gives the terminal's line even without a terminal."""
 
 from __future__ import annotations
 
@@ -58,11 +59,28 @@ class Watcher:
         return text
 
 
+def phase_lines(name: str, work: Path, seen: int, started: float) -> tuple[list[str], int]:
+    """A line for each phase that ended since the first ``seen`` (events.jsonl), and their count."""
+    path = work / "events.jsonl"
+    events = [json.loads(x) for x in path.read_text().splitlines() if x.strip()] if path.exists() else []
+    def how(e: dict) -> str:    # as outputs.parse_events names the reasons
+        return ("after its fixed time" if e.get("fixed") else "at rest" if e.get("settled")
+                else "by its cap (not at rest)")
+
+    lines = [f"{name}: {e['tag']} ended {how(e)} at t = {e['t_end_s']:.4g} s "
+             f"({clock(time.time() - started)} wall)" for e in events[seen:]]
+    return lines, max(seen, len(events))
+
+
 @contextmanager
 def watch(name: str, work: Path, stream=sys.stderr, interval_s: float = 2.0):
-    """Show the stage's progress line while the body runs (LAMMPS releases the GIL)."""
-    if not wanted(stream):
+    """Show the stage's progress while the body runs (LAMMPS releases the GIL)."""
+    if os.environ.get("GRANLAB_PROGRESS") == "0":
         yield
+        return
+    if not wanted(stream):
+        with phase_ends(name, work, stream, interval_s):
+            yield
         return
     stop, watcher = threading.Event(), Watcher(name, work)
 
@@ -86,3 +104,35 @@ def watch(name: str, work: Path, stream=sys.stderr, interval_s: float = 2.0):
     finally:
         stop.set()
         thread.join()
+
+
+@contextmanager
+def phase_ends(name: str, work: Path, stream, interval_s: float):
+    """Without a terminal: a line as each phase of the stage ends."""
+    stop = threading.Event()
+    rec = json.loads((work / "stage.json").read_text()) if (work / "stage.json").exists() else {}
+    started = rec.get("started", time.time())    # the stage's start, not this deck's
+    # a resumed stage's phases that ended before are not told again
+    seen = [phase_lines(name, work, 0, started)[1]]
+
+    def tell() -> None:
+        try:
+            lines, seen[0] = phase_lines(name, work, seen[0], started)
+        except (OSError, ValueError, KeyError):
+            return
+        for text in lines:
+            stream.write(text + "\n")
+        stream.flush()
+
+    def loop() -> None:
+        while not stop.wait(interval_s):
+            tell()
+
+    thread = threading.Thread(target=loop, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+        tell()
