@@ -382,3 +382,13 @@ def test_without_a_terminal_each_phase_end_is_told_in_one_line(tmp_path):
     # warnings read as granlab's, without Python's file and line
     assert "granlab: warning: lwd-drop: phase drop ended by its cap" in proc.stderr
     assert "UserWarning" not in proc.stderr
+
+
+def test_a_finished_run_prints_its_results_with_units_and_json_on_request(tiny_run, tmp_path):
+    rundir, _ = tiny_run
+    table = granlab_cli("run", "lwd", "--run", str(rundir))
+    assert table.returncode == 0, table.stderr
+    assert "Delta (averaged peaks)" in table.stdout and " um" in table.stdout and " MPa" in table.stdout
+    assert len(table.stdout.splitlines()) < 12
+    full = granlab_cli("run", "lwd", "--run", str(rundir), "--json")
+    assert json.loads(full.stdout)["delta_um"] > 0.0

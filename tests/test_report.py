@@ -63,3 +63,14 @@ def test_a_broken_image_is_counted_as_not_shown(tmp_path):
 def test_report_of_a_directory_that_is_neither_is_refused(tmp_path):
     proc = granlab_cli("report", str(tmp_path))
     assert proc.returncode == 2 and "neither a run directory" in proc.stderr
+
+
+def test_report_takes_the_run_directory_as_every_command_does(tiny_run, tmp_path):
+    import shutil
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run[0], run)
+    proc = granlab_cli("report", "--run", str(run))
+    assert proc.returncode == 0, proc.stderr
+    assert (run / "report.html").exists()
+    both = granlab_cli("report", str(run), "--run", str(run))
+    assert both.returncode == 2 and "one of them" in both.stderr

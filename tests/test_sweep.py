@@ -16,7 +16,7 @@ def test_an_interrupted_sweep_stops_its_members_and_resumes_the_rest(tiny_sweep)
     out, interrupted, first, second = tiny_sweep
     assert interrupted == 130 and "run the same command again" in first
     assert second.returncode == 0, second.stdout + second.stderr
-    assert "4 members, 1 complete, 3 to run" in second.stdout
+    assert "4 members, 1 complete, 3 to run" in second.stderr    # the log on stderr, the results on stdout
     table = pd.read_csv(out / "results.csv")
     assert len(table) == 4 and table["complete"].all() and (table["delta_um"] > 0).all()
 
@@ -49,7 +49,7 @@ def test_the_fit_is_written_for_the_complete_members(tiny_sweep):
 def test_a_member_that_is_complete_is_not_run_again(tiny_sweep):
     out = tiny_sweep[0]
     proc = granlab_cli("sweep", str(TINY_SWEEP), "--out", str(out))
-    assert proc.returncode == 0 and "4 complete, 0 to run" in proc.stdout
+    assert proc.returncode == 0 and "4 complete, 0 to run" in proc.stderr
 
 
 @pytest.mark.parametrize("text,message", [

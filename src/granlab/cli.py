@@ -65,8 +65,39 @@ def cmd_run(args) -> int:
     from . import runs
     cfg = _cfg(args, args.chain)
     runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset)
-    print(json.dumps(runs.summary(args.run, cfg), indent=2, default=float))
+    summary = runs.summary(args.run, cfg)
+    print(json.dumps(summary, indent=2, default=float) if args.json else results_table(summary))
     return 0
+
+
+# (label, summary key or key path, scale, unit) of the results a chain's user reads first
+RESULTS = {
+    "lwd": (("fill height after compaction", "fill_height_m", 1e3, "mm"),
+            ("solid fraction after compaction", ("solid_fraction", "after_compaction"), 1.0, ""),
+            ("peak deflections", "peak_deflections_um", 1.0, "um"),
+            ("Delta (averaged peaks)", "delta_um", 1.0, "um"), ("E_LWD", "e_lwd_mpa", 1.0, "MPa")),
+    "dcp": (("fill height after compaction", "fill_height_m", 1e3, "mm"),
+            ("solid fraction after compaction", ("solid_fraction", "after_compaction"), 1.0, ""),
+            ("initial penetration", "initial_penetration_mm", 1.0, "mm"),
+            ("penetration per blow", "penetrations_mm", 1.0, "mm"), ("DPI", "dpi_mm", 1.0, "mm/blow")),
+}
+
+
+def results_table(summary: dict) -> str:
+    """The chain's headline results, one per line with units (--json: the whole summary)."""
+    rows = []
+    for label, key, scale, unit in RESULTS[summary["test"]]:
+        value = summary
+        for part in (key,) if isinstance(key, str) else key:
+            value = value.get(part) if isinstance(value, dict) else None
+        if value is None:
+            continue
+        shown = (", ".join(f"{v * scale:.4g}" for v in value) if isinstance(value, list)
+                 else f"{value * scale:.4g}")
+        rows.append(f"  {label:34s} {shown} {unit}".rstrip())
+    rest = {None: "unknown", True: "yes", False: "no: a phase ended by its cap (granlab status)"}
+    rows.append(f"  {'every phase came to rest':34s} {rest[summary.get('at_rest')]}")
+    return "\n".join([f"{summary['test'].upper()} results (--json: every number of summary.json)", *rows])
 
 
 def cmd_plugin(args) -> int:
@@ -252,7 +283,9 @@ def cmd_bench(args) -> int:
 
 def cmd_report(args) -> int:
     from .report import write_report
-    print(f"wrote {write_report(args.dir)}")
+    if (args.dir is None) == (args.run is None):
+        raise ConfigError("granlab report: give the run or sweep directory, as DIR or --run DIR (one of them)")
+    print(f"wrote {write_report(args.dir or args.run)}")
     return 0
 
 
@@ -286,6 +319,7 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a whole chain, skipping complete stages")
     p.add_argument("chain", nargs="?", default="lwd", choices=sorted(CHAINS))
     _config_args(p)
+    p.add_argument("--json", action="store_true", help="print the whole summary.json, not the results table")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("render", help="print a stage's deck without running it")
@@ -349,7 +383,8 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("report", help="one self-contained HTML page for a run or sweep directory")
-    p.add_argument("dir", type=Path, help="run directory or sweep directory")
+    p.add_argument("dir", type=Path, nargs="?", help="run directory or sweep directory")
+    p.add_argument("--run", type=Path, default=None, help="the same, as the other commands take it")
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("moisture", help="print the moisture term a run's stages after the drop use")

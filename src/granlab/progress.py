@@ -17,8 +17,9 @@ PLAN = "plan.json"   # written by stages.prepare: the phases a deck will run, wi
 
 
 def say(message: str) -> None:
-    """A line of a chain's or a sweep's log, out at once (a pipe would hold it back)."""
-    print(message, flush=True)
+    """A line of a chain's or a sweep's log, out at once (a pipe would hold it back), on stderr
+    (stdout holds the results: --json)."""
+    print(message, file=sys.stderr, flush=True)
 
 
 def wanted(stream) -> bool:
