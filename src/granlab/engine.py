@@ -246,24 +246,24 @@ def _run_mpiexec(stage: str, workdir: Path, deck: str, log: Path, np: int) -> No
 
 
 def run_group(cmd: list[str], **kw) -> subprocess.CompletedProcess:
-    """Run an engine command in its own process group, its output captured; on an interrupt
-    (Ctrl-C, kill) or any error here the whole group is stopped (mpiexec and every rank), then
-    the interrupt goes on."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, **kw)
+    """Run an engine command, its output captured; on an interrupt (Ctrl-C, kill) or any error
+    here the engine is stopped (mpiexec passes the signal on to every rank), then the interrupt
+    goes on. The engine stays in granlab's process group: a kill of the group (kill -9 -PGID)
+    reaches it too."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
     try:
         out, err = proc.communicate()
     except BaseException:
-        stop_group(proc)
+        stop(proc)
         raise
     return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
-def stop_group(proc: subprocess.Popen, grace_s: float = 5.0) -> None:
-    """SIGTERM to the process group, SIGKILL to what is left after grace_s."""
+def stop(proc: subprocess.Popen, grace_s: float = 5.0) -> None:
+    """SIGTERM to the engine, SIGKILL if it is still there after grace_s."""
     for sig in (signal.SIGTERM, signal.SIGKILL):
         try:
-            os.killpg(proc.pid, sig)
+            proc.send_signal(sig)
         except ProcessLookupError:
             return
         try:
