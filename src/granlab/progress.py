@@ -83,34 +83,28 @@ def watch(name: str, work: Path, stream=sys.stderr, interval_s: float = 2.0):
         with phase_ends(name, work, stream, interval_s):
             yield
         return
-    stop, watcher = threading.Event(), Watcher(name, work)
+    watcher, width = Watcher(name, work), [0]
 
-    def loop():
-        width = 0
-        while not stop.wait(interval_s):
-            try:
-                text = watcher.line()
-            except (OSError, ValueError, KeyError):
-                continue
-            stream.write("\r" + text.ljust(width))
-            stream.flush()
-            width = len(text)
-        stream.write("\r" + " " * width + "\r")
+    def show() -> None:
+        try:
+            text = watcher.line()
+        except (OSError, ValueError, KeyError):
+            return
+        stream.write("\r" + text.ljust(width[0]))
+        stream.flush()
+        width[0] = len(text)
+
+    def clear() -> None:
+        stream.write("\r" + " " * width[0] + "\r")
         stream.flush()
 
-    thread = threading.Thread(target=loop, daemon=True)
-    thread.start()
-    try:
+    with every(interval_s, show, clear):
         yield
-    finally:
-        stop.set()
-        thread.join()
 
 
 @contextmanager
 def phase_ends(name: str, work: Path, stream, interval_s: float):
     """Without a terminal: a line as each phase of the stage ends."""
-    stop = threading.Event()
     rec = json.loads((work / "stage.json").read_text()) if (work / "stage.json").exists() else {}
     started = rec.get("started", time.time())    # the stage's start, not this deck's
     # a resumed stage's phases that ended before are not told again
@@ -125,9 +119,18 @@ def phase_ends(name: str, work: Path, stream, interval_s: float):
             stream.write(text + "\n")
         stream.flush()
 
+    with every(interval_s, tell, tell):
+        yield
+
+
+@contextmanager
+def every(interval_s: float, tick, last):
+    """tick() every interval_s in a thread while the body runs, last() once after it."""
+    stop = threading.Event()
+
     def loop() -> None:
         while not stop.wait(interval_s):
-            tell()
+            tick()
 
     thread = threading.Thread(target=loop, daemon=True)
     thread.start()
@@ -136,4 +139,4 @@ def phase_ends(name: str, work: Path, stream, interval_s: float):
     finally:
         stop.set()
         thread.join()
-        tell()
+        last()
