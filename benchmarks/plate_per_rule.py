@@ -66,7 +66,9 @@ def main() -> None:
     if spread:
         print(f"  memo, {len(spread)} beds disturbed by 1e-9 m: {' '.join(f'{p:.3f}' for p in spread)} um "
               f"(range {max(spread) - min(spread):.3f} um, sd {statistics.pstdev(spread):.3f} um)")
-    (a.run / "plate_per_rule.json").write_text(json.dumps({"rules": rows, "disturbed_memo": spread}, indent=1))
+    out = a.run / "plate_per_rule.json"
+    kept = json.loads(out.read_text()) if out.exists() else {}    # --only-disturbed keeps the rules run before
+    out.write_text(json.dumps({"rules": rows or kept.get("rules", {}), "disturbed_memo": spread}, indent=1))
 
 
 if __name__ == "__main__":
