@@ -573,8 +573,9 @@ inline void PairGranlabHill::add_contact(int i, int j, int jj, double dx, double
   b.touched[k] = history->touched_at(s) ? 1.0 : 0.0;
   const std::array<double, 5> &c = coeffs[itype * (atom->ntypes + 1) + jtype];
   b.e[k] = c[0], b.g[k] = c[1], b.alpha[k] = c[2], b.shear[k] = c[3], b.mu[k] = c[4];
-  // the moisture at contact (memo eq. 10: its value at zero gap)
-  b.fm[k] = moisture ? moisture_force(-0.5 * (radius[i] + radius[j] - sqrt(rsq)), radius[i], radius[j]) : 0.0;
+  // the moisture at contact: every form gives its value at zero gap for any overlap (memo eq. 10),
+  // so the overlap itself (a square root) is not needed here
+  b.fm[k] = moisture ? moisture_force(-1.0, radius[i], radius[j]) : 0.0;
 }
 
 // the batch's contact law, then its forces and torques on the atoms in the order gathered, the
