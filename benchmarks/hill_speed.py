@@ -118,9 +118,10 @@ def main() -> None:
                     help="run only the variants whose name holds one of these words")
     ap.add_argument("--repeat", type=int, default=3,
                     help="runs of each variant, interleaved; the fastest counts (a shared machine's noise)")
-    ap.add_argument("--baseline-plugin", type=Path, default=None, metavar="SO",
+    ap.add_argument("--baseline-plugin", type=Path, action="append", default=[], metavar="SO",
                     help="another build of granlab's plugin (an earlier version's granlab.so): its "
-                         "granlab/hill variants run too, interleaved, for before/after in one run")
+                         "granlab/hill variants run too, interleaved, for before/after in one run "
+                         "(repeat for several builds; each is named by its file name)")
     a = ap.parse_args()
     base, _ = load_config(a.test, a.preset)
     keep = tempfile.TemporaryDirectory()
@@ -146,14 +147,19 @@ def main() -> None:
         if a.neighbor:
             scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
         decks[name] = deck(scene, bed_file, a.steps)
-        # (an earlier build may lack what the report's walls need: those run on this one only)
-        if (a.baseline_plugin and scene.common["pair_style"].startswith("granlab/hill")
-                and cfg.container.walls == "granular"):
-            decks[f"{name} [baseline]"] = deck(scene, bed_file, a.steps, a.baseline_plugin.resolve())
+        # (an earlier build may lack what a variant needs: that variant then runs on this one only)
+        if scene.common["pair_style"].startswith("granlab/hill") or cfg.container.walls == "hill":
+            for other in a.baseline_plugin:
+                decks[f"{name} [{other.stem}]"] = deck(scene, bed_file, a.steps, other.resolve())
     best: dict[str, tuple[float, float, dict]] = {}
     for _ in range(a.repeat):
-        for name, text in decks.items():
-            loop, pair, counts = run_deck(text)
+        for name, text in list(decks.items()):
+            try:
+                loop, pair, counts = run_deck(text)
+            except subprocess.CalledProcessError:
+                print(f"{name}: this build cannot run it (left out)")
+                del decks[name]
+                continue
             fastest = best.get(name, (loop, pair, counts))
             best[name] = (min(fastest[0], loop), min(fastest[1], pair), counts)
     atoms = next(iter(best.values()))[2]["atoms"]

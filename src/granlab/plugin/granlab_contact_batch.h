@@ -21,7 +21,9 @@ namespace granlab {
 // types' E_eff, G_eff, alpha, sqrt(kt/kn), mu and the moisture at contact; out: force on i,
 // torques on i and j, the overlap to store
 struct ContactBatch {
-  static constexpr int SIZE = 256;
+  // 64 pairs: the batch's 39 arrays (19 KB) stay in the first-level data cache between the
+  // gather, the law and the scatter; 256 (77 KB) did not, and cost 1.4 x the pair time
+  static constexpr int SIZE = 64;
   int n = 0;
   int i[SIZE], j[SIZE], slot[SIZE];
   double dx[SIZE], dy[SIZE], dz[SIZE], rsq[SIZE], ri[SIZE], rj[SIZE], mi[SIZE], mj[SIZE];

@@ -416,8 +416,10 @@ template <bool MOIST> void PairGranlabHill::sort_pairs(bool update_history)
       if (batch->n == granlab::ContactBatch::SIZE) flush_contacts(update_history);
       add_contact(i, tj[k], tjj[k], tdx[k], tdy[k], tdz[k], trsq[k]);
     }
+    if (MOIST && apart.n >= APART_CHUNK) attract_apart(update_history);
   }
   flush_contacts(update_history);
+  if (MOIST) attract_apart(update_history);
 }
 
 void PairGranlabHill::compute(int eflag, int vflag)
@@ -430,7 +432,6 @@ void PairGranlabHill::compute(int eflag, int vflag)
     sort_pairs<false>(update_history);
   else
     sort_pairs<true>(update_history);
-  attract_apart(update_history);
   compute_held(update_history);
   if (update_history) history->changed();
 }
@@ -521,6 +522,7 @@ void PairGranlabHill::attract_apart(bool update_history)
     if (j < nlocal) f[j][0] -= fx, f[j][1] -= fy, f[j][2] -= fz;
     if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, apart.dx[k], apart.dy[k], apart.dz[k]);
   }
+  apart.n = 0;
 }
 
 // Models II/III (report 7.1 / 9.2) for the pairs apart, four at a time: Fm = tau pi R0^2

@@ -92,8 +92,10 @@ class PairGranlabHill : public Pair {
     void make_room(int more);
   } touching;
   std::vector<std::array<double, 5>> coeffs;    // per pair of types: E_eff, G_eff, alpha, sqrt(kt/kn), mu
-  // the pairs apart within the moisture reach in one compute(): attracted in one pass after the
-  // contacts (vectorised for suction); pull = Fm / r
+  // the pairs apart within the moisture reach, attracted a chunk at a time once at least
+  // APART_CHUNK are gathered (vectorised for suction; a chunk stays in the first-level cache);
+  // pull = Fm / r
+  static constexpr int APART_CHUNK = 256;
   struct ApartPairs {
     int n = 0;
     std::vector<int> i, j, jj;
