@@ -4,6 +4,9 @@ what is allowed, and an exit code from the documented set (README, granlab.cli).
 
 from __future__ import annotations
 
+import contextlib
+import os
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -100,4 +103,41 @@ def test_every_bad_value_of_every_key_leaves_a_finished_run_as_it_was(tmp_path, 
         err = capsys.readouterr().err
         assert code == 2, (key, value, err)
         assert key.split(".")[-1] in err, (key, value, err)
+    assert checksums(run) == before
+
+
+@contextlib.contextmanager
+def read_only(path: Path):
+    """``path`` read-only for this process: a read-only bind mount over it as root (who ignores
+    permission bits), its write permission removed otherwise."""
+    if os.geteuid() == 0:
+        if subprocess.run(["mount", "--bind", "-o", "ro", str(path), str(path)], capture_output=True).returncode:
+            pytest.skip("cannot make a read-only bind mount here")
+        try:
+            yield
+        finally:
+            subprocess.run(["umount", str(path)], check=True)
+        return
+    modes = {p: p.stat().st_mode for p in [path, *path.rglob("*")]}
+    for p in modes:
+        p.chmod(modes[p] & ~0o222)
+    try:
+        yield
+    finally:
+        for p, mode in modes.items():
+            p.chmod(mode)
+
+
+@pytest.mark.parametrize("command", [["run", "lwd", "--run"], ["stage", "lwd-load", "--run"], ["report"],
+                                     ["report", "--run"]])
+def test_a_read_only_run_directory_is_refused_with_a_message_and_left_as_it_was(tmp_path, tiny_run, command):
+    import shutil
+    src, _ = tiny_run
+    run = tmp_path / "finished"
+    shutil.copytree(src, run)
+    before = checksums(run)
+    with read_only(run):
+        proc = granlab_cli(*command, str(run))
+    assert proc.returncode == 10, proc.stderr
+    assert f"cannot write in {run}" in proc.stderr and "Traceback" not in proc.stderr
     assert checksums(run) == before

@@ -29,7 +29,8 @@ def test_paper_preset_holds_every_default_of_appendix_c3():
 def test_the_plate_stage_warns_when_a_particle_can_wedge_between_rim_and_wall():
     """A particle wider than the rim-to-wall gap can carry the plate against the wall (it did on
     the former demo scene). The paper's scene and the demo leave a gap wider than the largest
-    particle; a scene that does not is warned about before it runs."""
+    particle; a scene that does not is refused unless accepted as a test scene, and then warned
+    about before it runs."""
     import warnings
     from granlab.lwd import wedge_warning
     for preset in ("paper", "demo"):
@@ -38,7 +39,7 @@ def test_the_plate_stage_warns_when_a_particle_can_wedge_between_rim_and_wall():
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             wedge_warning(cfg)
-    narrow, _ = load_config("lwd", "demo", sets=("container.radius_m=0.045",))
+    narrow, _ = load_config("lwd", "demo", sets=("container.radius_m=0.045", "numerics.accept_small_scene=true"))
     with pytest.warns(UserWarning, match=r"gap .* \(7.5 mm.* narrower than the largest particle \(11.0 mm"):
         wedge_warning(narrow)
 
@@ -141,3 +142,34 @@ def test_the_paper_time_step_is_at_most_the_macros_1_us(test):
         assert chain_timestep(paper).dt_s == 1e-6
     demo, _ = load_config(test, "demo")
     assert demo.numerics.max_timestep_s == 0.0 and chain_timestep(demo).dt_s > 2e-6
+
+
+@pytest.mark.parametrize("test,preset", [("lwd", "paper"), ("lwd", "demo"), ("dcp", "paper"), ("dcp", "demo")])
+def test_the_presets_carry_their_plate_or_cone(test, preset):
+    cfg, _ = load_config(test, preset)
+    assert cfg.bed_depth_m() >= 3 * 2 * cfg.mixture.max_radius_m
+
+
+def test_the_bed_depth_estimate_is_the_reports_fill_height():
+    # report Table 13: the paper LWD bed after compaction, 176 mm (DEMP-3D) and 190 mm (PFC3D)
+    cfg, _ = load_config("lwd", "paper")
+    assert 0.17 < cfg.bed_depth_m() < 0.19
+
+
+@pytest.mark.parametrize("count", [60, 120])
+def test_a_bed_too_shallow_for_the_plate_is_refused_with_the_count_that_would_do(count):
+    with pytest.raises(ConfigError, match=rf"mixture.count = {count}: .* at least 3 under it: raise mixture.count "
+                                          r"to at least 295, or set numerics.accept_small_scene = true"):
+        load_config("lwd", "demo", (), (f"mixture.count={count}",))
+
+
+def test_a_plate_whose_rim_leaves_no_room_for_a_particle_is_refused():
+    with pytest.raises(ConfigError, match=r"plate.radius_m = 0.045: the plate's rim would be 0.005 m from the wall"):
+        load_config("lwd", "demo", (), ("plate.radius_m=0.045",))
+    with pytest.raises(ConfigError, match=r"cone.rod_radius_m = 0.03: the cone's rim"):
+        load_config("dcp", "demo", (), ("cone.rod_radius_m=0.03",))
+
+
+def test_a_small_scene_runs_when_the_user_accepts_it():
+    cfg, _ = load_config("lwd", "demo", (), ("mixture.count=120", "numerics.accept_small_scene=true"))
+    assert cfg.mixture.count == 120

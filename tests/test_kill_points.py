@@ -1,8 +1,9 @@
 """Nothing lost (issue 7): a whole chain killed with kill -9 at several points (during a LAMMPS
 step of the drop, between lid impacts, while granlab writes a stage's outputs, inside a load
 pulse) and started again with the same command each time ends complete, every phase run once,
-with results close to an uninterrupted run. Granular runs do not restart bit-exactly (DESIGN:
-restarts), so the comparison has a tolerance: KILL_TOLERANCE."""
+with the results of an uninterrupted run to the last bit: a resumed deck sets up once after
+reading its restart, and the run that wrote the restart sets up there too, its clock rebased at
+the restart (templates/macros.lmp.j2)."""
 
 from __future__ import annotations
 
@@ -82,10 +83,8 @@ def test_every_phase_ran_once_and_the_histories_continue(killed_and_whole):
         assert repeated["killed"] == repeated["whole"]
 
 
-# restart tolerance: measured on this scene (1 rank, in-process), the resumed chain equals the
-# uninterrupted one to the last printed digit (the restarts hold the full state, the decks
-# re-declare everything); 1e-6 leaves room for the summation order of another machine
-KILL_TOLERANCE = 1e-6
+# the same machine, the same decomposition: the resumed chain equals the uninterrupted one exactly
+KILL_TOLERANCE = 0.0
 
 
 def test_results_match_an_uninterrupted_run_within_the_restart_tolerance(killed_and_whole):
@@ -95,3 +94,57 @@ def test_results_match_an_uninterrupted_run_within_the_restart_tolerance(killed_
         assert a[key] == pytest.approx(b[key], rel=KILL_TOLERANCE)
     assert a["solid_fraction"] == pytest.approx(b["solid_fraction"], rel=KILL_TOLERANCE)
     assert a["peak_deflections_um"] == pytest.approx(b["peak_deflections_um"], rel=KILL_TOLERANCE)
+
+
+def probe_at_phase(deck: str, phase: int) -> str:
+    """The deck up to the start of phase ``phase``, then two steps with every particle's position,
+    velocity, force and spin dumped to the last bit."""
+    lines = deck.splitlines()
+    start = lines.index(f"variable        phase equal {phase}")
+    probe = ["dump            probe all custom 1 probe.txt id x y z vx vy vz fx fy fz omegax omegay omegaz",
+             "dump_modify     probe format float %.17g sort id", "run             20 post no"]
+    return "\n".join(lines[:start] + probe) + "\n"
+
+
+@pytest.mark.parametrize("ranks,phase", [(1, 2), (2, 3)])
+def test_a_deck_resumed_after_a_phase_computes_the_forces_of_the_run_that_went_on(tiny_run, tmp_path, ranks, phase):
+    """The resumed deck reads the phase's restart and sets up once before the next phase; the run
+    that wrote the restart sets up there too (a setup is not idempotent to the last bit)."""
+    import shutil
+    from conftest import run_lmp
+    from granlab.stages import DECK, STAGES, manifest, prepare, stage_scene
+    run, cfg = tiny_run
+    stage = STAGES["lwd-load"]
+    scene, parent = stage_scene(stage, cfg, run), manifest(run / "lwd-plate")
+    dumps = {}
+    for name, resume in (("went on", 0), ("resumed", phase - 1)):
+        work = tmp_path / "lwd-load" if resume == 0 else tmp_path / "resumed"
+        work.mkdir()
+        deck = prepare(stage, scene, parent, 0.0, manifest(run / "lwd-load"), resume=resume)[DECK]
+        if resume:    # the restart the run that went on wrote at the end of the phase before
+            shutil.copy(tmp_path / "lwd-load" / f"impact_{resume}.restart", work)
+        else:
+            shutil.copytree(run / "lwd-plate", tmp_path / "lwd-plate")
+        run_lmp(work, probe_at_phase(deck, phase), ranks)
+        dumps[name] = (work / "probe.txt").read_text()
+    assert dumps["resumed"] == dumps["went on"]
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_a_load_stage_run_again_and_killed_after_its_second_pulse_resumes_exactly(killed_and_whole, tmp_path, ranks):
+    """A finished run, its load stage run again with another peak force, killed with kill -9 after
+    the second pulse's restart and started again, ends where the uninterrupted run does."""
+    import shutil
+    _, whole = killed_and_whole
+    runs = {}
+    for name in ("uninterrupted", "killed"):
+        runs[name] = tmp_path / name
+        shutil.copytree(whole, runs[name])
+    cmd = [*chain_cmd(runs["killed"]), "--np", str(ranks), "--set", "load.peak_force_n=300"]
+    assert granlab_cli(*[*chain_cmd(runs["uninterrupted"]), "--np", str(ranks), "--set",
+                         "load.peak_force_n=300"][3:]).returncode == 0
+    kill_after(cmd, f"{runs['killed']}/.lwd-load.*/impact_2.restart", 0.0)
+    assert granlab_cli(*cmd[3:]).returncode == 0
+    a, b = summary(runs["killed"]), summary(runs["uninterrupted"])
+    assert json.loads((runs["killed"] / "lwd-load" / "stage.json").read_text())["resumed_after_phases"] == 2
+    assert a["peak_deflections_um"] == b["peak_deflections_um"] and a["delta_um"] == b["delta_um"]

@@ -48,10 +48,32 @@ def test_run_report_has_plots_snapshots_inputs_and_versions(tiny_sweep):
     assert proc.returncode == 0, proc.stderr
     dom = rendered_dom(member / "report.html")
     shown, total = images_shown(dom)
-    assert total == 3 + 4 and shown == total          # compaction, plate, load + 4 stage snapshots
-    for text in ("LWD run", "delta_um", "[moisture]", "LAMMPS", "22 Jul 2025", "Warnings"):
+    # compaction, plate, load, the load loops and the peaks per impact + 4 stage snapshots
+    assert total == 5 + 4 and shown == total
+    for text in ("LWD run", "delta_um", "[moisture]", "LAMMPS", "22 Jul 2025", "Warnings", "how each phase ended"):
         assert text in dom
-    assert (member / "plots" / "load.png").exists()
+    for name in ("load", "load_loops", "peaks"):
+        assert (member / "plots" / f"{name}.png").exists()
+
+
+def test_the_report_gives_its_results_with_units_and_each_phase_by_its_name(tiny_run, tmp_path):
+    import shutil
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run[0], run)
+    assert granlab_cli("report", str(run)).returncode == 0
+    page = (run / "report.html").read_text()
+    assert "<th>Delta (averaged peaks)</th>" in page and "<td>um</td>" in page
+    assert "solid fraction after the last lid drop" in page and "solid fraction after the bed settled" in page
+    assert "images shown" not in page and "impacts / blows" not in page
+    assert "lid_off after its fixed time" in page
+
+
+def test_a_plot_names_each_phase_as_the_stage_does():
+    from granlab.plots import phase_label
+    assert phase_label("impact3", "impact") == "impact 3"
+    assert phase_label("blow2", "blow") == "blow 2"
+    assert phase_label("lid_off", "impact") == "lid off"    # not "impact 7"
+    assert phase_label("settle", "impact") == "settle"
 
 
 def test_a_broken_image_is_counted_as_not_shown(tmp_path):

@@ -1,13 +1,14 @@
 """granlab command line: one registry of subcommands, each with its arguments and run function.
 
 Exit codes: 0 ok, 1 other granlab error, 2 bad configuration or command line, 3 engine or
-compiler missing, 4 stage order / stale parent, 5 LAMMPS failed, 6 instability, 7 bad outputs;
-130 interrupted (rerun to continue); 'granlab status': 0 complete, 8 incomplete (running, interrupted or not started), 9 failed.
+compiler missing, 4 stage order / stale parent, 5 LAMMPS failed, 6 instability, 7 bad outputs,
+10 the run directory cannot be written; 130 interrupted (rerun to continue); 'granlab status': 0 complete, 8 incomplete (running, interrupted or not started), 9 failed.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import sys
@@ -16,7 +17,12 @@ from pathlib import Path
 
 from . import engine
 from .chains import STAGES
-from .errors import ConfigError, GranlabError
+from .errors import ConfigError, GranlabError, RunDirError
+from .outputs import headline
+from .rundir import cannot_write, check_writable
+
+# what an unwritable run directory raises
+WRITE_ERRNOS = (errno.EROFS, errno.EACCES, errno.EPERM, errno.ENOSPC, errno.EDQUOT)
 
 
 def _config_args(p: argparse.ArgumentParser) -> None:
@@ -43,6 +49,7 @@ def _cfg(args, test: str):
     from .runs import resolve_config
     sets = tuple(args.set) + ((f"numerics.engine={args.engine}",) if args.engine else ())
     cfg = resolve_config(args.run, test, args.preset, tuple(args.config), sets)
+    check_writable(args.run)
     if cfg.numerics.engine == "liggghts":
         from .liggghts import binary
         if args.np != 1:   # a configuration error comes before the search for the engine
@@ -71,32 +78,9 @@ def cmd_run(args) -> int:
 
 
 # (label, summary key or key path, scale, unit) of the results a chain's user reads first
-RESULTS = {
-    "lwd": (("fill height after compaction", "fill_height_m", 1e3, "mm"),
-            ("solid fraction after compaction", ("solid_fraction", "after_compaction"), 1.0, ""),
-            ("peak deflections", "peak_deflections_um", 1.0, "um"),
-            ("Delta (averaged peaks)", "delta_um", 1.0, "um"), ("E_LWD", "e_lwd_mpa", 1.0, "MPa")),
-    "dcp": (("fill height after compaction", "fill_height_m", 1e3, "mm"),
-            ("solid fraction after compaction", ("solid_fraction", "after_compaction"), 1.0, ""),
-            ("initial penetration", "initial_penetration_mm", 1.0, "mm"),
-            ("penetration per blow", "penetrations_mm", 1.0, "mm"), ("DPI", "dpi_mm", 1.0, "mm/blow")),
-}
-
-
 def results_table(summary: dict) -> str:
     """The chain's headline results, one per line with units (--json: the whole summary)."""
-    rows = []
-    for label, key, scale, unit in RESULTS[summary["test"]]:
-        value = summary
-        for part in (key,) if isinstance(key, str) else key:
-            value = value.get(part) if isinstance(value, dict) else None
-        if value is None:
-            continue
-        shown = (", ".join(f"{v * scale:.4g}" for v in value) if isinstance(value, list)
-                 else f"{value * scale:.4g}")
-        rows.append(f"  {label:34s} {shown} {unit}".rstrip())
-    rest = {None: "unknown", True: "yes", False: "no: a phase ended by its cap (granlab status)"}
-    rows.append(f"  {'every phase came to rest':34s} {rest[summary.get('at_rest')]}")
+    rows = [f"  {label:34s} {shown} {unit}".rstrip() for label, shown, unit in headline(summary)]
     return "\n".join([f"{summary['test'].upper()} results (--json: every number of summary.json)", *rows])
 
 
@@ -107,9 +91,21 @@ def cmd_plugin(args) -> int:
 
 
 def cmd_params(args) -> int:
-    from .config import CONFIGS, describe
-    print(params_table(describe(CONFIGS[args.test])) if args.markdown else "\n".join(
-        f"{r['key']:<38} {r['default']!s:<24} {r['units']:<7} {r['pfc']}" for r in describe(CONFIGS[args.test])))
+    from .config import CONFIGS, as_dict, describe, load_config
+    rows = describe(CONFIGS[args.test])
+    if args.markdown:
+        print(params_table(rows))
+        return 0
+    # the values a preset gives (the class defaults are the paper preset's)
+    values = as_dict(load_config(args.test, args.preset)[0])
+    print(f"{args.test.upper()} keys, values of preset '{args.preset}'")
+    print(f"{'key':<38} {'value':<24} {'units':<7} {'allowed':<22} PFC macro")
+    for r in rows:
+        section, key = r["key"].split(".", 1)
+        value = values[section][key]
+        shown = (", ".join(f"{v:g}" for v in value) if isinstance(value, (list, tuple))
+                 else f"{value:g}" if isinstance(value, float) else f"{value}")
+        print(f"{r['key']:<38} {shown:<24} {r['units']:<7} {r['range']:<22} {r['pfc']}")
     return 0
 
 
@@ -137,7 +133,7 @@ def cmd_predict(args) -> int:
     """Model parameters and predicted field values for a material (report Chapter 8)."""
     from .translation import EQS, predict
     try:
-        p = predict(args.test, args.gn, args.moisture)
+        p = predict(args.test, args.gn, args.moisture_pct)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     what = "Delta (um)" if args.test == "lwd" else "DPI (mm/blow)"
@@ -285,6 +281,7 @@ def cmd_report(args) -> int:
     from .report import write_report
     if (args.dir is None) == (args.run is None):
         raise ConfigError("granlab report: give the run or sweep directory, as DIR or --run DIR (one of them)")
+    check_writable(args.dir or args.run)
     print(f"wrote {write_report(args.dir or args.run)}")
     return 0
 
@@ -330,7 +327,8 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("predict", help="model parameters and predicted Delta/E_LWD or DPI for a material")
     p.add_argument("--test", choices=sorted(CHAINS), required=True)
     p.add_argument("--gn", type=float, required=True, help="grading number")
-    p.add_argument("--moisture", type=float, required=True, metavar="W", help="gravimetric moisture (%%)")
+    p.add_argument("--moisture-pct", type=float, required=True, metavar="W",
+                   help="gravimetric moisture in percent (8.58, not 0.0858 as moisture.moisture_gravimetric)")
     p.set_defaults(func=cmd_predict)
 
     p = sub.add_parser("status", help="where a run stands: stages, progress, results, warnings")
@@ -398,7 +396,8 @@ def parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("params", help="list every configuration key with its default, units and PFC name")
     p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
-    p.add_argument("--markdown", action="store_true", help="as the README's Markdown table")
+    p.add_argument("--markdown", action="store_true", help="as the README's Markdown table (the defaults)")
+    p.add_argument("--preset", choices=["paper", "demo"], default="paper", help="show this preset's values")
     p.set_defaults(func=cmd_params)
     return ap
 
@@ -423,6 +422,12 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:   # output piped into head, less, ...: not an error of the run
         sys.stderr.close()
         return 0
+    except OSError as exc:
+        # a run directory that became unwritable while granlab ran (disk full, remounted read-only)
+        if exc.errno not in WRITE_ERRNOS or args.traceback or os.environ.get("GRANLAB_TRACEBACK"):
+            raise
+        print(f"granlab: error: {cannot_write(Path(exc.filename or '.').parent, exc)}", file=sys.stderr)
+        return RunDirError.exit_code
     except GranlabError as exc:
         if args.traceback or os.environ.get("GRANLAB_TRACEBACK"):
             raise

@@ -189,6 +189,15 @@ class ContainerSection:
                           "(mindlin, the cylinder's curvature in R_eff, dry). LIGGGHTS keeps its own")
 
 
+# What a bed needs to carry a plate or cone test, at the report's solid fraction after compaction
+# (Table 13: 0.60-0.65): at least BED_LAYERS of its largest particles deep, and the plate's or
+# cone's rim at least one largest particle's diameter from the wall. The presets: paper LWD 7.4
+# layers and 30 mm from the wall for 24.2 mm particles, demo LWD 4.6 layers and 12.5 mm for 11 mm;
+# the demo with 120 particles (1.2 layers) loses the plate through the bed.
+BED_LAYERS = 3.0
+BED_SOLID_FRACTION = 0.6
+
+
 @dataclass(frozen=True)
 class NumericsSection:
     timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="a fixed time step; 0 = chosen from the scene (DESIGN 5)")
@@ -209,6 +218,9 @@ class NumericsSection:
     engine: str = spec("lammps", units="-", choices=("lammps", "liggghts"),
                        doc="the DEM engine: LAMMPS (granlab's plugin) or Debian's LIGGGHTS-PUBLIC 3.8 "
                            "(dry LWD chain; bodies as meshes moved by a tracker atom)")
+    accept_small_scene: bool = spec(False, doc="run a scene below the test's limits (the bed at least "
+                                    f"{BED_LAYERS:g} largest particles deep, the plate's or cone's rim a largest "
+                                    "particle's diameter from the wall): test scenes, not tests")
     checkpoint_interval_s: float = spec(0.05, 0.0, 100.0, units="s",
                                         doc="a settling phase (the drop) writes a restart this often, "
                                             "so a killed run resumes inside it; 0 = off")
@@ -390,6 +402,28 @@ class ChainConfig:
         if self.numerics.engine == "liggghts":
             self.check_liggghts()
 
+    def bed_depth_m(self) -> float:
+        """The compacted bed's depth to expect: the particles' volume at BED_SOLID_FRACTION."""
+        return (self.mixture.count * self.mixture.mean_volume_m3()
+                / (BED_SOLID_FRACTION * math.pi * self.container.radius_m**2))
+
+    def check_scene(self, body: str, key: str, body_radius_m: float) -> None:
+        """A bed that can carry the test (BED_LAYERS): refused unless numerics.accept_small_scene."""
+        if self.numerics.accept_small_scene:
+            return
+        anyway = "or set numerics.accept_small_scene = true to run it anyway (a test scene, not a test)"
+        d, depth, rc = 2.0 * self.mixture.max_radius_m, self.bed_depth_m(), self.container.radius_m
+        if depth < BED_LAYERS * d:
+            need = math.ceil(self.mixture.count * BED_LAYERS * d / depth)
+            raise ConfigError(f"mixture.count = {self.mixture.count}: the bed would be about {depth:.3g} m deep "
+                              f"(solid fraction {BED_SOLID_FRACTION:g} in container.radius_m = {rc:g}), "
+                              f"{depth / d:.2g} of its largest particles ({d:.3g} m); the {body} needs at least "
+                              f"{BED_LAYERS:g} under it: raise mixture.count to at least {need}, {anyway}")
+        if rc - body_radius_m < d:
+            raise ConfigError(f"{key} = {body_radius_m:g}: the {body}'s rim would be {rc - body_radius_m:.3g} m from "
+                              f"the wall (container.radius_m = {rc:g}), less than the largest particle's diameter "
+                              f"{d:.3g} m: a particle jams between them; lower {key} or widen the container, {anyway}")
+
     def check_liggghts(self) -> None:
         """What granlab's LAMMPS path does and LIGGGHTS-PUBLIC cannot (issue 8): refused here,
         before anything runs, not approximated."""
@@ -450,6 +484,7 @@ class LwdConfig(ChainConfig):
             raise ConfigError(f"load.max_impacts = {self.load.max_impacts} must be >= "
                               f"load.impacts = {self.load.impacts}")
         check_pulse("load", self.load.rise_time_s, self.load.fall_time_s, "impact_time_s", self.load.impact_time_s)
+        self.check_scene("plate", "plate.radius_m", self.plate.radius_m)
 
     def compaction(self) -> Compaction:
         c = self.compact
@@ -491,6 +526,7 @@ class DcpConfig(ChainConfig):
         check_pulse("blows", b.rise_time_s, b.fall_time_s, "blow_time_s", b.blow_time_s)
         if c.min_time_s > c.max_time_s:
             raise ConfigError("cone.min_time_s must be <= cone.max_time_s")
+        self.check_scene("cone", "cone.rod_radius_m", c.rod_radius_m + off)
 
     def compaction(self) -> Compaction:
         s = self.surcharge

@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import re
+
+
+def without_source(line: str) -> str:
+    """An engine's error line without the source file and line it names ("(src/modify.cpp:948)"):
+    what the user reads is the error and the keys to change; the log keeps the whole line."""
+    return re.sub(r"\s*\([^()]*\.(?:cpp|h):\d+\)", "", line)
+
 
 class GranlabError(Exception):
     """Base of granlab's errors; ``exit_code`` is what the CLI returns."""
@@ -33,7 +41,7 @@ class LammpsRunError(GranlabError):
     exit_code = 5
 
     def __init__(self, stage: str, error_line: str, log_path: str, engine: str = "LAMMPS"):
-        super().__init__(f"stage {stage}: {engine} failed: {error_line} (log: {log_path})")
+        super().__init__(f"stage {stage}: {engine} failed: {without_source(error_line)} (log: {log_path})")
         self.stage, self.error_line, self.log_path, self.engine = stage, error_line, log_path, engine
 
 
@@ -47,3 +55,9 @@ class OutputError(GranlabError):
     """A stage's outputs are missing or do not parse."""
 
     exit_code = 7
+
+
+class RunDirError(GranlabError):
+    """The run directory cannot be written (read-only file system, no permission, disk full)."""
+
+    exit_code = 10

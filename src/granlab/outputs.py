@@ -78,8 +78,25 @@ def parse_events(stage_dir: Path) -> list[dict]:
         raise OutputError(f"{stage_dir.name}: events.jsonl is missing")
     events = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     for e in events:
-        e["reason"] = "fixed" if e.pop("fixed") else ("settled" if e.pop("settled") else "cap")
+        e["reason"] = end_reason(e)
+        e.pop("fixed"), e.pop("settled")
     return events
+
+
+def end_reason(event: dict) -> str:
+    """How a phase ended: 'fixed' (after its fixed time), 'settled' (at rest) or 'cap' (by its
+    cap, not at rest); from a parsed event or a raw line of events.jsonl."""
+    if "reason" in event:
+        return event["reason"]
+    return "fixed" if event.get("fixed") else ("settled" if event.get("settled") else "cap")
+
+
+ENDED = {"fixed": "after its fixed time", "settled": "at rest", "cap": "by its cap (not at rest)"}
+
+
+def phase_ends(events: list[dict]) -> str:
+    """Each phase and how it ended, in one line (granlab status, the report)."""
+    return ", ".join(f"{e['tag']} {ENDED[end_reason(e)]}" for e in events)
 
 
 def write_history_csv(stage_dir: Path, df: pd.DataFrame) -> None:
@@ -104,3 +121,36 @@ def write_hdf5(path: Path, histories: dict[str, pd.DataFrame], attrs: dict) -> N
 def read_hdf5(path: Path) -> dict[str, pd.DataFrame]:
     with h5py.File(path, "r") as h5:
         return {name: pd.DataFrame({c: grp[c][()] for c in grp}) for name, grp in h5.items()}
+
+
+# the headline results of a chain's summary.json: label, key (or path of keys), scale, unit
+RESULTS = {
+    "lwd": (("fill height after compaction", "fill_height_m", 1e3, "mm"),
+            ("solid fraction after the last lid drop", ("solid_fraction", "after_compaction"), 1.0, ""),
+            ("solid fraction after the bed settled", ("solid_fraction", "after_settling"), 1.0, ""),
+            ("peak deflections", "peak_deflections_um", 1.0, "um"),
+            ("Delta (averaged peaks)", "delta_um", 1.0, "um"), ("E_LWD", "e_lwd_mpa", 1.0, "MPa")),
+    "dcp": (("fill height after compaction", "fill_height_m", 1e3, "mm"),
+            ("solid fraction after the last drop", ("solid_fraction", "after_compaction"), 1.0, ""),
+            ("solid fraction after the bed settled", ("solid_fraction", "after_settling"), 1.0, ""),
+            ("initial penetration", "initial_penetration_mm", 1.0, "mm"),
+            ("penetration per blow", "penetrations_mm", 1.0, "mm"), ("DPI", "dpi_mm", 1.0, "mm/blow")),
+}
+AT_REST = {None: "unknown", True: "yes", False: "no: a phase ended by its cap (granlab status)"}
+
+
+def headline(summary: dict) -> list[tuple[str, str, str]]:
+    """(label, value to 4 significant figures, unit) of each headline result the summary holds, and
+    whether every phase came to rest: the CLI's results table and the report's."""
+    rows = []
+    for label, key, scale, unit in RESULTS[summary["test"]]:
+        value = summary
+        for part in (key,) if isinstance(key, str) else key:
+            value = value.get(part) if isinstance(value, dict) else None
+        if value is None:
+            continue
+        shown = (", ".join(f"{v * scale:.4g}" for v in value) if isinstance(value, list)
+                 else f"{value * scale:.4g}")
+        rows.append((label, shown, unit))
+    rows.append(("every phase came to rest", AT_REST[summary.get("at_rest")], ""))
+    return rows

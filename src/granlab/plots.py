@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .rundir import read_json
+
 
 def pyplot():
     import matplotlib
@@ -70,26 +72,89 @@ RUN_PLOTS = {
 }
 
 
-def phase_starts(df: pd.DataFrame) -> list[float]:
-    change = df["phase"].to_numpy()
-    return [float(df["time_s"].iloc[i]) for i in np.flatnonzero(np.diff(change)) + 1] + [float(df["time_s"].iloc[0])]
+BODY_COLUMNS = ("body_z_m", "body_vz_m_s", "surcharge_z_m", "cone_vz_m_s")
 
 
-def draw_run_plot(spec: RunPlot, df: pd.DataFrame, out: Path) -> Path:
+def phase_label(tag: str, marks: str) -> str:
+    """A phase's name on a plot: its number for the stage's impacts or blows ("impact 3"), its own
+    name for the others ("lid off", "settle")."""
+    number = tag.removeprefix("impact").removeprefix("blow")
+    return f"{marks} {number}" if number.isdigit() else tag.replace("_", " ")
+
+
+def draw_run_plot(spec: RunPlot, df: pd.DataFrame, events: list[dict], out: Path) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     axes = {False: ax, True: ax.twinx() if any(c.right for c in spec.curves) else ax}
     t = df["time_s"].to_numpy()
     for colour, c in zip(("tab:blue", "tab:red", "tab:green"), spec.curves):
-        axes[c.right].plot(t, df[c.column].to_numpy() * c.scale, color=colour, lw=1.0, label=c.label)
+        y = df[c.column].to_numpy() * c.scale
+        if c.column in BODY_COLUMNS:   # a body's columns read 0 while it is off the bed (the lid removed)
+            y = np.where(df[c.column].to_numpy() == 0.0, np.nan, y)
+        axes[c.right].plot(t, y, color=colour, lw=1.0, label=c.label)
         axes[c.right].set_ylabel(c.label, color=colour)
     if spec.marks:
-        for i, t0 in enumerate(sorted(phase_starts(df)), 1):
+        # one mark per start time: an instant phase (the lid's removal) shares it with the next
+        marks: dict[float, list[str]] = {}
+        for e in events:
+            marks.setdefault(e["t_start_s"], []).append(phase_label(e["tag"], spec.marks))
+        for t0, labels in marks.items():
             ax.axvline(t0, color="0.6", lw=0.6, ls=":")
-            ax.annotate(f"{spec.marks} {i}", (t0, 1.0), xycoords=("data", "axes fraction"), fontsize=7,
-                        rotation=90, va="top", ha="right", color="0.4")
+            ax.annotate(", ".join(labels), (t0, 1.0), xycoords=("data", "axes fraction"),
+                        fontsize=7, rotation=90, va="top", ha="right", color="0.4")
     ax.set_xlabel("time (s)")
     ax.set_title(spec.title, fontsize=10)
+    fig.tight_layout()
+    return save_png(fig, out)
+
+
+def draw_load_loops(df: pd.DataFrame, out: Path) -> Path:
+    """LWD: the applied force against the plate's deflection, one loop per pulse (report Fig. 20's
+    pulses, force against deflection rather than both against time)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for phase, pulse in df.groupby("phase"):
+        ax.plot(pulse["deflection_um"], pulse["load_n"], lw=0.9, label=f"impact {phase}")
+    ax.set_xlabel("plate deflection (um)")
+    ax.set_ylabel("applied force (N)")
+    ax.set_title("Load against plate deflection, each impact (the pulses of report Fig. 20)", fontsize=10)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return save_png(fig, out)
+
+
+def draw_peaks(peaks_um: list[float], averaged: int, delta_um: float | None, out: Path) -> Path:
+    """LWD: each impact's peak deflection, the ones averaged into Delta marked (report 4.2.4)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.2))
+    n = np.arange(1, len(peaks_um) + 1)
+    used = n > len(peaks_um) - averaged
+    ax.plot(n[~used], np.asarray(peaks_um)[~used], "o", color="0.6", label="seating impacts")
+    ax.plot(n[used], np.asarray(peaks_um)[used], "o", color="tab:red", label=f"averaged (last {averaged})")
+    if delta_um is not None:
+        ax.axhline(delta_um, color="tab:red", lw=0.8, ls="--", label=f"Delta = {delta_um:.4g} um")
+    ax.set_xticks(n)
+    ax.set_xlabel("impact")
+    ax.set_ylabel("peak deflection (um)")
+    ax.set_title("Peak plate deflection per impact", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return save_png(fig, out)
+
+
+def draw_blows(initial_mm: float, per_blow_mm: list[float], dpi_mm: float | None, out: Path) -> Path:
+    """DCP: the cone's penetration against the blow count (blow 0: its seat under its own weight),
+    the field's DCP curve (report 4.3.4, Table 14)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.2))
+    depth = initial_mm + np.concatenate([[0.0], np.cumsum(per_blow_mm)])
+    ax.plot(np.arange(len(depth)), depth, "o-", color="tab:blue", lw=1.0)
+    ax.set_xticks(np.arange(len(depth)))
+    ax.invert_yaxis()
+    ax.set_xlabel("blows")
+    ax.set_ylabel("penetration (mm)")
+    title = "DCP penetration against blow count" + (f" (DPI {dpi_mm:.3g} mm/blow)" if dpi_mm is not None else "")
+    ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return save_png(fig, out)
 
@@ -104,7 +169,18 @@ def run_plots(rundir: Path, test: str, out_dir: Path | None = None) -> list[Path
     made = []
     for spec in RUN_PLOTS[test]:
         if spec.stage in done:
-            made.append(draw_run_plot(spec, parse_history(rundir / spec.stage, test), out_dir / f"{spec.name}.png"))
+            made.append(draw_run_plot(spec, parse_history(rundir / spec.stage, test), done[spec.stage]["events"],
+                                      out_dir / f"{spec.name}.png"))
+    summary = read_json(rundir / "summary.json") if (rundir / "summary.json").exists() else {}
+    if "lwd-load" in done:
+        made.append(draw_load_loops(parse_history(rundir / "lwd-load", test), out_dir / "load_loops.png"))
+        if summary.get("peak_deflections_um"):
+            averaged = read_json(rundir / "config.json")["data"]["load"]["averaged_impacts"]
+            made.append(draw_peaks(summary["peak_deflections_um"], averaged, summary.get("delta_um"),
+                                   out_dir / "peaks.png"))
+    if "dcp-load" in done and summary.get("penetrations_mm"):
+        made.append(draw_blows(summary.get("initial_penetration_mm", 0.0), summary["penetrations_mm"],
+                               summary.get("dpi_mm"), out_dir / "blows.png"))
     return made
 
 

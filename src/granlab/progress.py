@@ -1,5 +1,6 @@
 """Progress of a running stage: on an interactive terminal one line kept up to date (phase
-reached, simulated time against the stage's most, wall time, time left at most); in a log or CI
+reached, simulated time, the measured wall time per simulated second, and what the phase's and
+the stage's caps leave at that rate); in a log or CI
 one line as each phase ends (how and when it ended). GRANLAB_PROGRESS=0 turns both off, =1
 gives the terminal's line even without a terminal."""
 
@@ -12,6 +13,8 @@ import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
+
+from .outputs import ENDED, end_reason
 
 PLAN = "plan.json"   # written by stages.prepare: the phases a deck will run, with their caps
 
@@ -54,9 +57,14 @@ class Watcher:
         text += f", t = {t:.4g} s"
         wall0, t0 = self.seen
         if t > t0 and done < len(phases):
-            in_phase = t - (events[-1]["t_end_s"] if events else t0)
-            most = max(0.0, phases[done]["max_s"] - in_phase) + sum(p["max_s"] for p in phases[done + 1:])
-            text += f", at most {clock((now - wall0) / (t - t0) * most)} left"
+            # the measured rate times what the caps leave: a phase ends earlier once at rest, so
+            # the phase's own bound is given beside the stage's
+            rate = (now - wall0) / (t - t0)
+            phase_start = events[-1]["t_end_s"] if events else t0
+            phase_left = max(0.0, phases[done]["max_s"] - (t - phase_start))
+            stage_left = phase_left + sum(p["max_s"] for p in phases[done + 1:])
+            text += (f", {clock(rate)} wall per simulated s; this phase at most {clock(rate * phase_left)}"
+                     f" more, the stage at most {clock(rate * stage_left)} (phases end earlier once at rest)")
         return text
 
 
@@ -64,11 +72,7 @@ def phase_lines(name: str, work: Path, seen: int, started: float) -> tuple[list[
     """A line for each phase that ended since the first ``seen`` (events.jsonl), and their count."""
     path = work / "events.jsonl"
     events = [json.loads(x) for x in path.read_text().splitlines() if x.strip()] if path.exists() else []
-    def how(e: dict) -> str:    # as outputs.parse_events names the reasons
-        return ("after its fixed time" if e.get("fixed") else "at rest" if e.get("settled")
-                else "by its cap (not at rest)")
-
-    lines = [f"{name}: {e['tag']} ended {how(e)} at t = {e['t_end_s']:.4g} s "
+    lines = [f"{name}: {e['tag']} ended {ENDED[end_reason(e)]} at t = {e['t_end_s']:.4g} s "
              f"({clock(time.time() - started)} wall)" for e in events[seen:]]
     return lines, max(seen, len(events))
 

@@ -15,6 +15,7 @@ import pandas as pd
 
 from . import __version__, engine, plots
 from .errors import ConfigError
+from .outputs import headline
 from .rundir import atomic_write_text, read_json
 
 STYLE = """body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}
@@ -23,10 +24,10 @@ th{background:#f0f0f0}img{max-width:100%;border:1px solid #ddd;margin:4px 0}.war
 figure{margin:0.8em 0}figcaption{font-size:85%;color:#555}#images{font-size:85%;color:#555}"""
 
 # counts the images that decoded: the browser test reads body[data-images]; a reader sees the line
+# how many of the page's images a browser could show (read by the tests from the page's DOM)
 CHECK_IMAGES = """<script>window.addEventListener('load',function(){var im=document.images,ok=0;
 for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0){ok++;}}
-document.body.setAttribute('data-images',ok+'/'+im.length);
-document.getElementById('images').textContent=ok+' of '+im.length+' images shown';});</script>"""
+document.body.setAttribute('data-images',ok+'/'+im.length);});</script>"""
 
 
 def esc(x) -> str:
@@ -52,7 +53,7 @@ def versions() -> dict:
 
 def page(title: str, body: list[str]) -> str:
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{esc(title)}</title><style>{STYLE}</style>"
-            f"</head><body><h1>{esc(title)}</h1><p id='images'>images not checked (scripts off)</p>"
+            f"</head><body><h1>{esc(title)}</h1>"
             + "\n".join(body) + f"\n{CHECK_IMAGES}</body></html>\n")
 
 
@@ -61,19 +62,32 @@ def warnings_html(stages) -> str:
     return "<ul class='warn'>" + "".join(items) + "</ul>" if items else "<p>none</p>"
 
 
+def results_html(summary: dict) -> str:
+    """The headline results with their units (as `granlab run` prints them)."""
+    if "test" not in summary:
+        return "<p>none yet</p>"
+    return ("<table><tr><th>result</th><th>value</th><th>unit</th></tr>"
+            + "".join(f"<tr><th>{esc(label)}</th><td>{esc(shown)}</td><td>{esc(unit)}</td></tr>"
+                      for label, shown, unit in headline(summary)) + "</table>")
+
+
 def run_page(rundir: Path) -> str:
     from .status import run_status
     from .sweep import flatten
     test, stages, summary = run_status(rundir)
     rec = read_json(rundir / "config.json")
+    def seconds(v: float | None, fmt: str = ".4g") -> str:
+        return "" if v is None else f"{v:{fmt}}"
     rows = "".join(f"<tr><td>{esc(s.name)}</td><td>{esc(s.state)}</td><td>{s.phases_done}</td>"
-                   f"<td>{'' if s.simulated_s is None else f'{s.simulated_s:.4g}'}</td>"
-                   f"<td>{'' if s.wall_s is None else f'{s.wall_s:.0f}'}</td><td>{esc(s.detail)}</td></tr>" for s in stages)
+                   f"<td>{seconds(s.own_s)}</td><td>{seconds(s.simulated_s)}</td><td>{seconds(s.wall_s, '.0f')}</td>"
+                   f"<td>{esc(s.ends)}</td><td>{esc(s.detail)}</td></tr>" for s in stages)
     body = [f"<p>{esc(test.upper())} chain in <code>{esc(rundir.resolve())}</code>, preset {esc(rec.get('preset'))}, "
             f"seed {esc(summary.get('seed', ''))}.</p>",
-            "<h2>Stages</h2><table><tr><th>stage</th><th>state</th><th>impacts / blows</th><th>simulated (s)</th>"
-            f"<th>wall (s)</th><th>detail</th></tr>{rows}</table>",
-            "<h2>Results</h2>" + kv_table(flatten(summary) | {k: v for k, v in summary.items() if isinstance(v, list)}),
+            "<h2>Stages</h2><table><tr><th>stage</th><th>state</th><th>phases</th><th>simulated (s)</th>"
+            f"<th>to t (s)</th><th>wall (s)</th><th>how each phase ended</th><th>detail</th></tr>{rows}</table>",
+            "<h2>Results</h2>" + results_html(summary),
+            "<details><summary>every number of summary.json</summary>"
+            + kv_table(flatten(summary) | {k: v for k, v in summary.items() if isinstance(v, list)}) + "</details>",
             "<h2>Warnings</h2>" + warnings_html(stages), "<h2>Plots</h2>"]
     body += [image(p, p.stem) for p in plots.run_plots(rundir, test)]
     body += [image(rundir / s.name / "snapshot.png", f"{s.name}: cut through the axis, coloured by vertical "

@@ -26,6 +26,28 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
+def check_writable(path: Path) -> None:
+    """Refuse, before anything runs, a run directory that cannot be written (read-only file system,
+    no permission, disk full): a file is created and removed in it, or in its nearest existing
+    parent when it does not exist yet."""
+    from .errors import RunDirError
+    where = path
+    while not where.exists() and where != where.parent:
+        where = where.parent
+    try:
+        fd, probe = tempfile.mkstemp(dir=where, prefix=".granlab-write-test.")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise RunDirError(cannot_write(path, exc)) from None
+
+
+def cannot_write(path: Path, exc: OSError) -> str:
+    """What to tell the user when a run directory cannot be written."""
+    return (f"cannot write in {path}: {exc.strerror or exc}; make it writable (or free disk space), "
+            f"or copy the run elsewhere (cp -a {path} NEW) and give --run NEW")
+
+
 def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
 

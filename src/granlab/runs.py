@@ -6,13 +6,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import __version__, engine, outputs
+from . import __version__, engine, estimate, outputs
 from .progress import say
 from .chains import CHAINS, SUMMARIES
 from .config import ChainConfig, as_dict, load_config, with_overrides
 from .errors import ConfigError
 from .rundir import read_json, write_json
-from .stages import StageResult, complete_with, manifest, run_stage
+from .stages import LATER_DEFAULTS, StageResult, chain_timestep, complete_with, manifest, run_stage
 
 CONFIG_FILE = "config.json"
 
@@ -34,8 +34,15 @@ def resolve_config(rundir: Path, test: str, preset: str | None, files: tuple[Pat
         if preset is not None and preset != rec["preset"]:
             raise ConfigError(f"--preset {preset}: {rundir} was made with preset {rec['preset']}; "
                               "use a new --run directory")
-        return with_overrides(test, rec["data"], files, sets)[0]
+        return with_overrides(test, as_made(rec["data"]), files, sets)[0]
     return load_config(test, preset or "demo", files, sets)[0]
+
+
+def as_made(data: dict) -> dict:
+    """A recorded configuration with the keys added since it was recorded at the value it was made
+    with (LATER_DEFAULTS), not at today's default."""
+    return {section: {**LATER_DEFAULTS.get(section, {}), **keys} if section in LATER_DEFAULTS else keys
+            for section, keys in data.items()}
 
 
 def record_config(rundir: Path, cfg: ChainConfig, preset: str | None) -> None:
@@ -49,6 +56,8 @@ def stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, pres
     # the configuration is recorded once the stage has checked its inputs and its decks render,
     # as its run starts: a refused change leaves the run directory as it was
     result = run_stage(rundir, name, cfg, launch, extend_s, on_start=lambda: record_config(rundir, cfg, preset))
+    if not extend_s:
+        estimate.record_rate(cfg, launch.np, result.manifest)
     write_run_outputs(rundir, cfg)
     return result
 
@@ -57,6 +66,10 @@ def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: engine.Launch,
               progress=say) -> list[StageResult]:
     """Run every stage of a chain, skipping those already complete with the same inputs."""
     results = []
+    todo = [n for n in CHAINS[chain] if not complete_with(rundir, cfg, n)]
+    cost = estimate.before_run(cfg, todo, chain_timestep(cfg).dt_s, launch.np)
+    if cost:
+        progress(cost)
     for name in CHAINS[chain]:
         man = complete_with(rundir, cfg, name)
         if man:

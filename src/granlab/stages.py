@@ -28,8 +28,7 @@ from . import __version__, analysis, engine, outputs, progress, settling, viewin
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import COLUMN_SPLIT, render
-from .errors import InstabilityError, LammpsRunError, StageOrderError
-from .errors import ConfigError
+from .errors import ConfigError, InstabilityError, LammpsRunError, StageOrderError, without_source
 from .mixture import column_height, sample_radii, suspend
 from .moisture import pair_moisture
 from .numerics import GRAVITY, TimestepChoice, choose_timestep, free_fall_speed, free_fall_time
@@ -190,6 +189,14 @@ class Scene:
             raise ConfigError("moisture.model = 'liquid_bridge' with moisture.moisture_gravimetric needs the "
                               "dropped bed (run the drop stage first) or moisture.bridge_volume_m3")
         return self.bed()
+
+    @property
+    def law_used(self) -> str:
+        """The particles' contact law this stage runs, as its stage.json records it (LIGGGHTS
+        translates pair granular into its own Hertz-Mindlin model: liggghts.dialect)."""
+        if self.engine == "liggghts":
+            return "LIGGGHTS pair gran model hertz tangential history"
+        return self.common["pair_style"]
 
     def contact_law(self) -> tuple[str, str]:
         """pair_style and pair_coeff of the particle contacts (DESIGN 1-2): LAMMPS granular for a
@@ -417,7 +424,7 @@ def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
 # ---- manifests ------------------------------------------------------------------------------
 
 # settings that change how a run is kept, not its results: not part of a stage's inputs
-NOT_INPUTS = {"numerics": ("checkpoint_interval_s",)}
+NOT_INPUTS = {"numerics": ("checkpoint_interval_s", "accept_small_scene")}
 
 
 # keys added after runs existed: left out of a stage's inputs at these values, so that older runs
@@ -878,7 +885,8 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
             "engine": engine.engine_version(cfg.numerics.engine),
             "seed": cfg.numerics.seed, "timestep_s": scene.dt, "timestep_source": scene.timestep.source,
             "rayleigh_time_s": scene.timestep.rayleigh_s, "contact_time_s": scene.timestep.contact_time_s,
-            "launch": launch.describe(cfg.numerics.engine), "events": events,
+            "launch": launch.describe(cfg.numerics.engine), "events": events, "contact_law": scene.law_used,
+            "container_walls": cfg.container.walls,
             "wall_time_s": wall + ((own or {}).get("wall_time_s", 0.0) if extend_s else 0.0),
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],
             "resumed_after_phases": done,
@@ -895,7 +903,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
         work.rename(failed)
         if isinstance(exc, InstabilityError):
             raise InstabilityError(f"{exc} (outputs kept in {failed})") from None
-        cause = unstable_cause(exc.error_line)
+        cause = unstable_cause(exc.error_line, scene.dt)
         if cause:
             raise InstabilityError(f"stage {name}: {cause} (the log is in {failed / 'log.lammps'})") from None
         raise LammpsRunError(name, exc.error_line, str(failed / "log.lammps"), engine=exc.engine) from None
@@ -1014,16 +1022,18 @@ def cut_history(path: Path, t_end: float) -> None:
     atomic_write_text(path, "\n".join(keep) + "\n")
 
 
-def unstable_cause(error_line: str) -> str | None:
-    """The DESIGN 5 instabilities LAMMPS stops on: an overlap guard, or particles lost from the box."""
+def unstable_cause(error_line: str, dt: float) -> str | None:
+    """The DESIGN 5 instabilities LAMMPS stops on (an overlap guard, particles lost from the box),
+    with the keys that lower this stage's time step ``dt``."""
+    what = without_source(error_line.split("ERROR:", 1)[-1].strip())
+    remedy = (f"lower the time step: numerics.timestep_s below the {dt:.4g} s this stage used, or a "
+              "smaller numerics.rayleigh_fraction or numerics.max_timestep_s")
     if "unstable:" in error_line:
-        return error_line.split("ERROR:", 1)[-1].strip()
+        return f"{what.removesuffix('; lower the time step')}; {remedy}"
     if "halt condition for fix-id leak" in error_line:
-        return ("particles left the container through its wall or base "
-                f"({error_line.split('ERROR:', 1)[-1].strip()}); lower the time step")
+        return f"particles left the container through its wall or base ({what}); {remedy}"
     if "Lost atoms" in error_line:
-        return (f"particles left the container ({error_line.split('ERROR:', 1)[-1].strip()}); "
-                "lower the time step")
+        return f"particles left the container ({what}); {remedy}"
     return None
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from . import engine
 from .chains import CHAINS
 from .errors import ConfigError
+from .outputs import phase_ends
 from .rundir import read_json, sha256_file
 
 FINAL_RESTART = "final.restart"    # as stages.py names it (status reads run directories only)
@@ -25,10 +26,12 @@ class StageStatus:
     name: str
     state: str                     # complete | running | interrupted | failed | changed | not started
     phases_done: int = 0
-    simulated_s: float | None = None
+    simulated_s: float | None = None   # the time reached
     wall_s: float | None = None
     detail: str = ""
     warnings: list[str] = field(default_factory=list)
+    ends: str = ""                 # each completed phase and how it ended
+    own_s: float | None = None     # a complete stage's own simulated time (its phases' span)
 
 
 def alive(pid: int | None) -> bool:
@@ -85,7 +88,8 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         detail = f"checkpoint at {ck['t_s']:.4g} s" if ck else ""
         if state == "interrupted":
             detail = (detail + "; " if detail else "") + "run the same command again to resume"
-        return StageStatus(name, state, len(events), last_time(work), None, detail, lammps_warnings(work))
+        return StageStatus(name, state, len(events), last_time(work), None, detail, lammps_warnings(work),
+                           phase_ends([json.loads(e) for e in events if e.strip()]))
     failed = rundir / f"{name}.failed"
     if failed.exists() and not man:
         log = failed / "log.lammps"
@@ -101,8 +105,10 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         res = man.get("results", {})
         detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
                            if isinstance(res.get(k), (int, float)))
-        return StageStatus(name, "complete", len(man.get("events", [])), res.get("t_end_s"), man.get("wall_time_s"),
-                           detail, man.get("warnings", []) + lammps_warnings(final))
+        events = man.get("events", [])
+        own = events[-1]["t_end_s"] - events[0]["t_start_s"] if events else None
+        return StageStatus(name, "complete", len(events), res.get("t_end_s"), man.get("wall_time_s"),
+                           detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own)
     return StageStatus(name, "not started")
 
 
@@ -127,10 +133,13 @@ def report(rundir: Path) -> tuple[str, int]:
     test, stages, summary = run_status(rundir)
     lines = [f"{rundir}: {test.upper()} chain"]
     for s in stages:
-        sim = f"{s.simulated_s:.4g} s simulated" if s.simulated_s is not None else ""
+        sim = ("" if s.simulated_s is None else f"at t = {s.simulated_s:.4g} s" if s.own_s is None
+               else f"{s.own_s:.4g} s simulated (to t = {s.simulated_s:.4g} s)")
         wall = f"{s.wall_s:.0f} s wall" if s.wall_s is not None else ""
         parts = [p for p in (f"{s.phases_done} phases" if s.phases_done else "", sim, wall, s.detail) if p]
         lines.append(f"  {s.name:12s} {s.state:12s} {'; '.join(parts)}")
+        if s.ends:
+            lines.append(f"      phases: {s.ends}")
         lines += [f"      {w}" for w in s.warnings]
     keys = ("fill_height_m", "delta_um", "e_lwd_mpa", "initial_penetration_mm", "penetrations_mm", "dpi_mm")
     found = {k: summary[k] for k in keys if k in summary}

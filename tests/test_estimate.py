@@ -1,0 +1,47 @@
+"""Before a long run granlab says what it may cost: the stages' caps as simulated time, as wall
+time at the rate this machine last measured, and the disk of their restarts."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from granlab import estimate
+from granlab.config import load_config
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRANLAB_CACHE", str(tmp_path))
+    return tmp_path
+
+
+def test_the_estimate_is_every_phase_to_its_cap_at_the_measured_rate(cache):
+    cfg, _ = load_config("lwd", "demo")
+    c, p, ld = cfg.compact, cfg.plate, cfg.load
+    caps = cfg.drop.max_time_s + c.max_impacts * c.impact_time_s + c.settle_time_s + p.max_time_s \
+        + ld.max_impacts * ld.impact_time_s
+    (cache / estimate.RATES).write_text(json.dumps(
+        {estimate.rate_key(cfg, 1): {"particle_steps_per_s": 1e6, "stage": "lwd-drop"}}))
+    line = estimate.before_run(cfg, ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"], 2e-6, 1)
+    wall_min = cfg.mixture.count * caps / 2e-6 / 1e6 / 60
+    assert f"at most {caps:.3g} s simulated" in line
+    assert f"at most {wall_min:.0f} min at this machine's last measured rate (1 M particle-steps/s" in line
+    assert "restarts about" in line
+
+
+def test_without_a_measured_rate_the_estimate_says_so(cache):
+    cfg, _ = load_config("lwd", "demo")
+    assert "no rate measured on this machine yet" in estimate.before_run(cfg, ["lwd-drop"], 2e-6, 1)
+
+
+def test_a_completed_stage_records_its_particle_steps_per_second(cache, tiny_run):
+    run, _ = tiny_run
+    man = json.loads((run / "lwd-drop" / "stage.json").read_text())
+    cfg, _ = load_config("lwd", "demo", (), ("mixture.count=450",))
+    estimate.record_rate(cfg, 1, man)
+    events = man["events"]
+    steps = (events[-1]["t_end_s"] - events[0]["t_start_s"]) / man["timestep_s"]
+    rate = json.loads((cache / estimate.RATES).read_text())[estimate.rate_key(cfg, 1)]["particle_steps_per_s"]
+    assert rate == pytest.approx(events[-1]["atoms"] * steps / man["wall_time_s"])
