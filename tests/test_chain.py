@@ -96,6 +96,18 @@ def test_status_of_a_complete_run(tiny_run):
     assert proc.stdout.count(" complete ") == 4 and "delta_um" in proc.stdout and proc.stdout.endswith("complete\n")
 
 
+def test_status_tells_how_each_phase_of_each_stage_ended(tiny_run):
+    rundir, _ = tiny_run
+    out = granlab_cli("status", "--run", str(rundir)).stdout
+    mans = {n: json.loads((rundir / n / "stage.json").read_text()) for n in ("lwd-drop", "lwd-compact")}
+    words = {"settled": "at rest", "cap": "by its cap (not at rest)", "fixed": "after its fixed time"}
+    for man in mans.values():
+        told = ", ".join(f"{e['tag']} {words[e['reason']]}" for e in man["events"])
+        assert f"      phases: {told}\n" in out
+        own = man["events"][-1]["t_end_s"] - man["events"][0]["t_start_s"]
+        assert f"{own:.4g} s simulated (to t = " in out
+
+
 def test_status_of_a_run_whose_restart_was_changed_after_it_completed(tiny_run, tmp_path):
     import shutil
     rundir = tmp_path / "edited"

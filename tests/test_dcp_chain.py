@@ -122,8 +122,9 @@ def test_a_blow_with_a_far_too_large_timestep_is_stopped_as_unstable(tmp_path, t
     copy_to_cone(src, tmp_path)
     cfg2, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=("blows.timestep_s=4e-5",))
     with pytest.warns(UserWarning, match="safe step"):
-        with pytest.raises(InstabilityError, match="unstable|left the container|NaN|energy"):
+        with pytest.raises(InstabilityError, match="unstable|left the container|NaN|energy") as err:
             stage(tmp_path, "dcp-load", cfg2, LAUNCH, None)
+    assert ".cpp" not in str(err.value) and "blows.timestep_s" in str(err.value)
     assert (tmp_path / "dcp-load.failed" / "log.lammps").exists()
     assert not (tmp_path / "dcp-load").exists()
     # granlab status names the failed stage and its error, and says so in its exit code
@@ -178,13 +179,19 @@ def test_dcp_stage_in_an_lwd_run_directory_is_refused(tmp_path):
     assert "holds a LWD chain" in proc.stderr
 
 
-def test_lammps_stops_named_as_instabilities_are_explained():
+def test_lammps_stops_named_as_instabilities_are_explained_with_the_users_keys():
     from granlab.stages import unstable_cause
     halt = "ERROR: Fix halt condition for fix-id leak met on step 1200 with value 1 (src/fix_halt.cpp:1)"
-    assert "left the container" in unstable_cause(halt)
-    assert "overlap" in unstable_cause("ERROR: granlab/guard: unstable: two particles overlap by 0.2")
-    assert "left the container" in unstable_cause("ERROR: Lost atoms: original 240 current 239")
-    assert unstable_cause("ERROR: Unknown command: foo") is None
+    assert "left the container" in unstable_cause(halt, 1e-6)
+    guard = ("ERROR: granlab/guard: unstable: two particles overlap by 0.2 of the smaller radius at step 5 "
+             "(limit 0.1); lower the time step (/x/src/granlab/plugin/fix_granlab_guard.cpp:94)")
+    told = unstable_cause(guard, 1.5e-6)
+    assert "overlap by 0.2" in told and ".cpp" not in told
+    assert told.endswith("lower the time step: numerics.timestep_s below the 1.5e-06 s this stage used, "
+                         "or a smaller numerics.rayleigh_fraction or numerics.max_timestep_s")
+    assert unstable_cause(guard, 4e-5, "blows.timestep_s").endswith("blows.timestep_s below the 4e-05 s this stage used")
+    assert "left the container" in unstable_cause("ERROR: Lost atoms: original 240 current 239", 1e-6)
+    assert unstable_cause("ERROR: Unknown command: foo", 1e-6) is None
 
 
 def test_a_particle_outside_the_container_stops_the_run(tmp_path):

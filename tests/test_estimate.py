@@ -45,3 +45,21 @@ def test_a_completed_stage_records_its_particle_steps_per_second(cache, tiny_run
     steps = (events[-1]["t_end_s"] - events[0]["t_start_s"]) / man["timestep_s"]
     rate = json.loads((cache / estimate.RATES).read_text())[estimate.rate_key(cfg, 1)]["particle_steps_per_s"]
     assert rate == pytest.approx(events[-1]["atoms"] * steps / man["wall_time_s"])
+
+
+def test_the_progress_line_gives_the_measured_rate_and_what_the_caps_leave(tmp_path, monkeypatch):
+    from granlab import progress
+    (tmp_path / progress.PLAN).write_text(json.dumps({"phases": [
+        {"index": 1, "what": "lid drop 1 (report 4.2.2)", "max_s": 0.5},
+        {"index": 2, "what": "bed settles", "max_s": 0.5}]}))
+    history = tmp_path / "history.txt"
+    clock = iter([1000.0, 1100.0])    # wall seconds at the two looks
+    monkeypatch.setattr(progress.time, "time", lambda: next(clock))
+    watch = progress.Watcher("lwd-compact", tmp_path)
+    history.write_text("# phase time_s\n1 0.10\n")
+    watch.line()
+    history.write_text("# phase time_s\n1 0.10\n1 0.20\n")
+    line = watch.line()    # 100 s wall for 0.1 s simulated: 1000 s per simulated second
+    assert "phase 1/2 (lid drop 1), t = 0.2 s, 17 min wall per simulated s" in line
+    # the phase started at 0.10 s (first seen), 0.1 s of its 0.5 s used: 0.4 s left, the stage 0.9 s
+    assert "this phase at most 7 min more, the stage at most 15 min" in line

@@ -192,6 +192,6 @@ register(
     Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("moisture", "surcharge", "cone"), cone_phases,
           bodies_at_end=cone_at_end, inherits_bodies=True, results=cone_results, stage_vars=release_vars),
     Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("moisture", "surcharge", "cone", "blows"), load_phases,
-          bodies_at_end=cone_at_end, inherits_bodies=True, results=load_results, timestep=load_timestep,
+          bodies_at_end=cone_at_end, inherits_bodies=True, results=load_results, timestep=load_timestep, timestep_key="blows.timestep_s",
           pulse=pulse, impact_restart="blow", stage_vars=release_vars),
 )

@@ -58,6 +58,7 @@ class Stage:
     surface_band: Callable[[ChainConfig], float] = lambda cfg: (4.0 * cfg.mixture.max_radius_m
                                                                 + cfg.compaction().lift_m)
     timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # own dt (DCP blows)
+    timestep_key: str = "numerics.timestep_s"                           # the key that sets it
     pulse: Callable[["Scene", str], dict | None] | None = None       # load of an extended impact
     impact_restart: str = "impact"       # restart after impact N: {impact_restart}_N.restart
     stage_vars: Callable[["Scene", dict], list] = lambda scene, parent: []
@@ -903,7 +904,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
         work.rename(failed)
         if isinstance(exc, InstabilityError):
             raise InstabilityError(f"{exc} (outputs kept in {failed})") from None
-        cause = unstable_cause(exc.error_line, scene.dt)
+        cause = unstable_cause(exc.error_line, scene.dt, stage.timestep_key)
         if cause:
             raise InstabilityError(f"stage {name}: {cause} (the log is in {failed / 'log.lammps'})") from None
         raise LammpsRunError(name, exc.error_line, str(failed / "log.lammps"), engine=exc.engine) from None
@@ -1022,12 +1023,12 @@ def cut_history(path: Path, t_end: float) -> None:
     atomic_write_text(path, "\n".join(keep) + "\n")
 
 
-def unstable_cause(error_line: str, dt: float) -> str | None:
+def unstable_cause(error_line: str, dt: float, key: str = "numerics.timestep_s") -> str | None:
     """The DESIGN 5 instabilities LAMMPS stops on (an overlap guard, particles lost from the box),
-    with the keys that lower this stage's time step ``dt``."""
+    with the key that lowers this stage's time step ``dt``."""
     what = without_source(error_line.split("ERROR:", 1)[-1].strip())
-    remedy = (f"lower the time step: numerics.timestep_s below the {dt:.4g} s this stage used, or a "
-              "smaller numerics.rayleigh_fraction or numerics.max_timestep_s")
+    remedy = f"lower the time step: {key} below the {dt:.4g} s this stage used" + (
+        ", or a smaller numerics.rayleigh_fraction or numerics.max_timestep_s" if key.startswith("numerics.") else "")
     if "unstable:" in error_line:
         return f"{what.removesuffix('; lower the time step')}; {remedy}"
     if "halt condition for fix-id leak" in error_line:
