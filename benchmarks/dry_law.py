@@ -48,9 +48,13 @@ def member(parent: Path, work: Path, law: str, stages: tuple[str, ...] = ("lwd-d
 
 
 def run_members(members: list[Path], stage: str, sets: tuple[str, ...], np: int) -> None:
-    """One stage in every member at once, each in its own granlab process (resumes a killed one)."""
+    """One stage in every member at once, each in its own granlab process (resumes a killed one;
+    a member whose stage is complete is left as it is)."""
     procs = []
     for work in members:
+        done = work / stage / "stage.json"
+        if done.exists() and read_json(done).get("status") == "complete":
+            continue
         cmd = [sys.executable, "-m", "granlab", "stage", stage, "--run", str(work), "--np", str(np)]
         for s in sets:
             cmd += ["--set", s]
