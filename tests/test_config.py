@@ -173,3 +173,12 @@ def test_a_plate_whose_rim_leaves_no_room_for_a_particle_is_refused():
 def test_a_small_scene_runs_when_the_user_accepts_it():
     cfg, _ = load_config("lwd", "demo", (), ("mixture.count=120", "numerics.accept_small_scene=true"))
     assert cfg.mixture.count == 120
+
+
+def test_params_shows_a_presets_values_with_units_and_ranges():
+    out = granlab_cli("params", "lwd", "--preset", "demo").stdout.splitlines()
+    assert out[0] == "LWD keys, values of preset 'demo'" and out[1].split()[:4] == ["key", "value", "units", "allowed"]
+    count = next(line for line in out if line.startswith("mixture.count "))
+    assert count.split()[1] == "450" and "[1, 1e+07]" in count          # the demo's, not the paper's 14662
+    radius = next(line for line in out if line.startswith("plate.radius_m "))
+    assert radius.split()[1:3] == ["0.0375", "m"]

@@ -51,3 +51,11 @@ def test_predict_translates_a_material_both_ways():
     assert p.e_lwd_mpa == pytest.approx(2 * 0.1 * 0.2 * (1 - 0.35**2) * 1e6 * 0.79 / p.field)
     d = tr.predict("dcp", 3.72, 7.87)
     assert d.mu == pytest.approx(0.3, abs=0.003) and d.field == pytest.approx(d.model + 5.0)
+
+
+def test_predict_takes_the_moisture_in_percent_as_its_option_says():
+    from conftest import granlab_cli
+    proc = granlab_cli("predict", "--test", "lwd", "--gn", "3.43", "--moisture-pct", "8.58")
+    assert proc.returncode == 0, proc.stderr
+    assert "gravimetric moisture 8.58 %" in proc.stdout
+    assert f"{tr.predict('lwd', 3.43, 8.58).mu:.4g}" in proc.stdout
