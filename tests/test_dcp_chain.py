@@ -212,7 +212,7 @@ def test_a_particle_outside_the_container_stops_the_run(tmp_path):
         (tmp_path / name).write_text(text)
     with pytest.raises(LammpsRunError) as exc:
         engine.run_deck("dcp-drop", tmp_path, "deck.lmp", LAUNCH)
-    assert "left the container" in unstable_cause(exc.value.error_line)
+    assert "left the container" in unstable_cause(exc.value.error_line, 1e-6)
 
 
 def test_blows_run_split_over_two_mpi_ranks(tmp_path, tiny_dcp):
