@@ -24,6 +24,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from granlab.outputs import simulated_s
 from granlab.rundir import read_json, write_json
 
 LAWS = ("granular", "hill")
@@ -72,7 +73,7 @@ def run_members(members: list[Path], stage: str, sets: tuple[str, ...], np: int)
 def results(work: Path, stage: str) -> dict:
     man = read_json(work / stage / "stage.json")
     events = man.get("events", [])
-    simulated = events[-1]["t_end_s"] - events[0]["t_start_s"] if events else None
+    simulated = simulated_s(events) if events else None
     return dict(man["results"], wall_s=man["wall_time_s"], simulated_s=simulated,
                 ends=[f"{e['tag']}: {e.get('reason', '?')}" for e in events])
 

@@ -104,7 +104,7 @@ def test_status_tells_how_each_phase_of_each_stage_ended(tiny_run):
     for man in mans.values():
         told = ", ".join(f"{e['tag']} {words[e['reason']]}" for e in man["events"])
         assert f"      phases: {told}\n" in out
-        own = man["events"][-1]["t_end_s"] - man["events"][0]["t_start_s"]
+        own = sum(e["t_end_s"] - e["t_start_s"] for e in man["events"])    # each phase's own
         assert f"{own:.4g} s simulated (to t = " in out
 
 

@@ -42,7 +42,7 @@ def test_a_completed_stage_records_its_particle_steps_per_second(cache, tiny_run
     cfg, _ = load_config("lwd", "demo", (), ("mixture.count=450",))
     estimate.record_rate(cfg, 1, man)
     events = man["events"]
-    steps = (events[-1]["t_end_s"] - events[0]["t_start_s"]) / man["timestep_s"]
+    steps = sum(e["t_end_s"] - e["t_start_s"] for e in events) / man["timestep_s"]
     rate = json.loads((cache / estimate.RATES).read_text())[estimate.rate_key(cfg, 1)]["particle_steps_per_s"]
     assert rate == pytest.approx(events[-1]["atoms"] * steps / man["wall_time_s"])
 

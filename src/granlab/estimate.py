@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 
 from .config import ChainConfig
+from .outputs import simulated_s
 from .plugin import cache_root
 from .progress import clock
 from .rundir import read_json, write_json
@@ -31,7 +32,7 @@ def record_rate(cfg: ChainConfig, ranks: int, man: dict) -> None:
     wall = man.get("wall_time_s") or 0.0
     if not events or wall <= 0.0 or man.get("resumed_after_phases") or man.get("resumed_at_s"):
         return   # a resumed stage's wall time does not cover its steps
-    steps = (events[-1]["t_end_s"] - events[0]["t_start_s"]) / man["timestep_s"]
+    steps = simulated_s(events) / man["timestep_s"]
     rate = events[-1]["atoms"] * steps / wall
     path = rates_path()
     try:

@@ -94,6 +94,12 @@ def end_reason(event: dict) -> str:
 ENDED = {"fixed": "after its fixed time", "settled": "at rest", "cap": "by its cap (not at rest)"}
 
 
+def simulated_s(events: list[dict]) -> float:
+    """A stage's own simulated time: its phases' durations summed (LIGGGHTS counts each deck's
+    time from 0, so the span from the first start to the last end would not do)."""
+    return sum(e["t_end_s"] - e["t_start_s"] for e in events)
+
+
 def phase_ends(events: list[dict]) -> str:
     """Each phase and how it ended, in one line (granlab status, the report)."""
     return ", ".join(f"{e['tag']} {ENDED[end_reason(e)]}" for e in events)

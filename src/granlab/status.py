@@ -13,7 +13,7 @@ from pathlib import Path
 from . import engine
 from .chains import CHAINS
 from .errors import ConfigError
-from .outputs import phase_ends
+from .outputs import phase_ends, simulated_s
 from .rundir import read_json, sha256_file
 
 FINAL_RESTART = "final.restart"    # as stages.py names it (status reads run directories only)
@@ -106,7 +106,7 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
                            if isinstance(res.get(k), (int, float)))
         events = man.get("events", [])
-        own = events[-1]["t_end_s"] - events[0]["t_start_s"] if events else None
+        own = simulated_s(events) if events else None
         return StageStatus(name, "complete", len(events), res.get("t_end_s"), man.get("wall_time_s"),
                            detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own)
     return StageStatus(name, "not started")
@@ -133,8 +133,10 @@ def report(rundir: Path) -> tuple[str, int]:
     test, stages, summary = run_status(rundir)
     lines = [f"{rundir}: {test.upper()} chain"]
     for s in stages:
+        # (LIGGGHTS counts each deck's time from 0: its time reached is not the chain's)
         sim = ("" if s.simulated_s is None else f"at t = {s.simulated_s:.4g} s" if s.own_s is None
-               else f"{s.own_s:.4g} s simulated (to t = {s.simulated_s:.4g} s)")
+               else f"{s.own_s:.4g} s simulated" + (f" (to t = {s.simulated_s:.4g} s)"
+                                                     if s.simulated_s >= s.own_s - 1e-9 else ""))
         wall = f"{s.wall_s:.0f} s wall" if s.wall_s is not None else ""
         parts = [p for p in (f"{s.phases_done} phases" if s.phases_done else "", sim, wall, s.detail) if p]
         lines.append(f"  {s.name:12s} {s.state:12s} {'; '.join(parts)}")
