@@ -77,7 +77,6 @@ def cmd_run(args) -> int:
     return 0
 
 
-# (label, summary key or key path, scale, unit) of the results a chain's user reads first
 def results_table(summary: dict) -> str:
     """The chain's headline results, one per line with units (--json: the whole summary)."""
     rows = [f"  {label:34s} {shown} {unit}".rstrip() for label, shown, unit in headline(summary)]

@@ -8,7 +8,7 @@ from .config import DcpConfig
 from .contact import effective_modulus
 from .numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
 from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, chain_timestep,
-                     compact_closing, compact_phases, compact_results, drop_phases, drop_results, drop_summary,
+                     compact_closing, compact_phases, compact_results, compaction_most_s, compaction_restarts, drop_phases, drop_results, drop_summary,
                      more_disc_impacts, register,
                      triangle)
 
@@ -188,10 +188,13 @@ register(
     Stage("dcp-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("dcp-compact", "dcp-drop", BASE_SECTIONS + ("moisture", "surcharge"), compact_phases_dcp,
           bodies_at_end=compact_at_end, results=compact_results_dcp, compaction=True,
-          more_phases=more_disc_impacts, closing=compact_closing),
+          more_phases=more_disc_impacts, closing=compact_closing, most_s=compaction_most_s,
+          restarts_kept=compaction_restarts),
     Stage("dcp-cone", "dcp-compact", BASE_SECTIONS + ("moisture", "surcharge", "cone"), cone_phases,
-          bodies_at_end=cone_at_end, inherits_bodies=True, results=cone_results, stage_vars=release_vars),
+          bodies_at_end=cone_at_end, inherits_bodies=True, results=cone_results, stage_vars=release_vars,
+          most_s=lambda cfg: cfg.cone.max_time_s),
     Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("moisture", "surcharge", "cone", "blows"), load_phases,
-          bodies_at_end=cone_at_end, inherits_bodies=True, results=load_results, timestep=load_timestep, timestep_key="blows.timestep_s",
-          pulse=pulse, impact_restart="blow", stage_vars=release_vars),
+          bodies_at_end=cone_at_end, inherits_bodies=True, results=load_results, timestep=load_timestep,
+          timestep_key="blows.timestep_s", pulse=pulse, impact_restart="blow", stage_vars=release_vars,
+          most_s=lambda cfg: cfg.blows.blows * cfg.blows.blow_time_s, restarts_kept=lambda cfg: cfg.blows.blows + 1),
 )

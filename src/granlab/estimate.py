@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .chains import STAGES
 from .config import ChainConfig
 from .outputs import simulated_s
 from .plugin import cache_root
@@ -43,41 +44,14 @@ def record_rate(cfg: ChainConfig, ranks: int, man: dict) -> None:
         pass   # an estimate's record: never a reason for a stage to fail
 
 
-def stage_caps_s(cfg: ChainConfig, name: str) -> float:
-    """The most simulated time a stage may take: every phase to its cap."""
-    if name.endswith("-drop"):
-        return cfg.drop.max_time_s
-    if name.endswith("-compact"):
-        c = cfg.compaction()
-        return c.max_impacts * c.impact_time_s + c.settle_time_s
-    if name == "lwd-plate":
-        return cfg.plate.max_time_s
-    if name == "lwd-load":
-        return cfg.load.max_impacts * cfg.load.impact_time_s
-    if name == "dcp-cone":
-        return cfg.cone.max_time_s
-    return cfg.blows.blows * cfg.blows.blow_time_s   # dcp-load
-
-
-def restarts_per_stage(cfg: ChainConfig, name: str) -> int:
-    """Restart files a stage keeps: one per phase (and its final one), one checkpoint while running."""
-    if name.endswith("-compact"):
-        return cfg.compaction().max_impacts + 3
-    if name == "lwd-load":
-        return cfg.load.max_impacts + 1
-    if name == "dcp-load":
-        return cfg.blows.blows + 1
-    return 2
-
-
 def before_run(cfg: ChainConfig, stages: list[str], dt: float, ranks: int) -> str:
     """One line: what the stages still to run may cost here."""
     if not stages:
         return ""
-    seconds = sum(stage_caps_s(cfg, s) for s in stages)
+    seconds = sum(STAGES[s].most_s(cfg) for s in stages)
     steps = seconds / dt
     n = cfg.mixture.count
-    disk = n * RESTART_BYTES_PER_PARTICLE * sum(restarts_per_stage(cfg, s) for s in stages)
+    disk = n * RESTART_BYTES_PER_PARTICLE * sum(STAGES[s].restarts_kept(cfg) for s in stages)
     path = rates_path()
     try:
         known = read_json(path).get(rate_key(cfg, ranks)) if path.exists() else None

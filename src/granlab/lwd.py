@@ -8,6 +8,7 @@ from . import analysis
 from .config import LwdConfig
 from .numerics import free_fall_time
 from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_closing, compact_phases,
+                     compaction_most_s, compaction_restarts,
                      compact_results, more_disc_impacts,
                      drop_phases, drop_results, drop_summary, register, triangle)
 
@@ -138,12 +139,14 @@ CHAIN = ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"]
 register(
     Stage("lwd-drop", None, BASE_SECTIONS, drop_phases, template="drop.lmp.j2", results=drop_results),
     Stage("lwd-compact", "lwd-drop", BASE_SECTIONS + ("moisture", "compact"), compact_phases, results=compact_results,
-          compaction=True, more_phases=more_disc_impacts, closing=compact_closing),
+          compaction=True, more_phases=more_disc_impacts, closing=compact_closing, most_s=compaction_most_s,
+          restarts_kept=compaction_restarts),
     Stage("lwd-plate", "lwd-compact", BASE_SECTIONS + ("moisture", "compact", "plate"), plate_phases,
           bodies_at_end=plate_at_end, results=plate_results, surface_radius=lambda cfg: cfg.plate.radius_m,
-          surface_band=plate_slab),
+          surface_band=plate_slab, most_s=lambda cfg: cfg.plate.max_time_s),
     Stage("lwd-load", "lwd-plate", BASE_SECTIONS + ("moisture", "compact", "plate", "load"), load_phases,
           bodies_at_end=plate_at_end, inherits_bodies=True, results=load_results,
           surface_radius=lambda cfg: cfg.plate.radius_m, surface_band=plate_slab, pulse=pulse,
-          more_phases=more_impacts),
+          more_phases=more_impacts, most_s=lambda cfg: cfg.load.max_impacts * cfg.load.impact_time_s,
+          restarts_kept=lambda cfg: cfg.load.max_impacts + 1),
 )

@@ -1,8 +1,8 @@
 """Progress of a running stage: on an interactive terminal one line kept up to date (phase
 reached, simulated time, the measured wall time per simulated second, and what the phase's and
-the stage's caps leave at that rate); in a log or CI
-one line as each phase ends (how and when it ended). GRANLAB_PROGRESS=0 turns both off, =1
-gives the terminal's line even without a terminal."""
+the stage's caps leave at that rate); in a log or CI one line as each phase ends (how and when
+it ended). GRANLAB_PROGRESS=0 turns both off, =1 gives the terminal's line even without a
+terminal."""
 
 from __future__ import annotations
 

@@ -21,9 +21,8 @@ from .rundir import atomic_write_text, read_json
 STYLE = """body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}
 table{border-collapse:collapse;font-size:90%;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}
 th{background:#f0f0f0}img{max-width:100%;border:1px solid #ddd;margin:4px 0}.warn{color:#a40}
-figure{margin:0.8em 0}figcaption{font-size:85%;color:#555}#images{font-size:85%;color:#555}"""
+figure{margin:0.8em 0}figcaption{font-size:85%;color:#555}"""
 
-# counts the images that decoded: the browser test reads body[data-images]; a reader sees the line
 # how many of the page's images a browser could show (read by the tests from the page's DOM)
 CHECK_IMAGES = """<script>window.addEventListener('load',function(){var im=document.images,ok=0;
 for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0){ok++;}}

@@ -9,6 +9,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from .errors import RunDirError
+
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write to a temporary file beside ``path``, then rename: readers never see half a file."""
@@ -30,7 +32,6 @@ def check_writable(path: Path) -> None:
     """Refuse, before anything runs, a run directory that cannot be written (read-only file system,
     no permission, disk full): a file is created and removed in it, or in its nearest existing
     parent when it does not exist yet."""
-    from .errors import RunDirError
     where = path
     while not where.exists() and where != where.parent:
         where = where.parent

@@ -66,12 +66,12 @@ def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: engine.Launch,
               progress=say) -> list[StageResult]:
     """Run every stage of a chain, skipping those already complete with the same inputs."""
     results = []
-    todo = [n for n in CHAINS[chain] if not complete_with(rundir, cfg, n)]
-    cost = estimate.before_run(cfg, todo, chain_timestep(cfg).dt_s, launch.np)
+    # a stage's completeness depends on its own manifest only: known before any stage runs
+    done = {name: complete_with(rundir, cfg, name) for name in CHAINS[chain]}
+    cost = estimate.before_run(cfg, [n for n, man in done.items() if not man], chain_timestep(cfg).dt_s, launch.np)
     if cost:
         progress(cost)
-    for name in CHAINS[chain]:
-        man = complete_with(rundir, cfg, name)
+    for name, man in done.items():
         if man:
             progress(f"{name}: complete, skipped")
             results.append(StageResult(name, rundir / name, man, skipped=True))

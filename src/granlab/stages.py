@@ -59,6 +59,10 @@ class Stage:
                                                                 + cfg.compaction().lift_m)
     timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # own dt (DCP blows)
     timestep_key: str = "numerics.timestep_s"                           # the key that sets it
+    # the most simulated time the stage may take (every phase to its cap), and the restart files
+    # it keeps (one per phase and its final one, a checkpoint while it runs): estimate.py
+    most_s: Callable[[ChainConfig], float] = lambda cfg: cfg.drop.max_time_s
+    restarts_kept: Callable[[ChainConfig], int] = lambda cfg: 2
     pulse: Callable[["Scene", str], dict | None] | None = None       # load of an extended impact
     impact_restart: str = "impact"       # restart after impact N: {impact_restart}_N.restart
     stage_vars: Callable[["Scene", dict], list] = lambda scene, parent: []
@@ -365,6 +369,16 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
     phases.append(scene.phase(len(phases) + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
                               ["settled.restart", FINAL_RESTART], terms=settling.BED_AT_REST + (settling.BODY,)))
     return phases
+
+
+def compaction_most_s(cfg: ChainConfig) -> float:
+    """Every disc drop the compaction may run, each to its cap, and the settling to its cap."""
+    c = cfg.compaction()
+    return c.max_impacts * c.impact_time_s + c.settle_time_s
+
+
+def compaction_restarts(cfg: ChainConfig) -> int:
+    return cfg.compaction().max_impacts + 3    # the drops', the lid's removal, the settled bed, final
 
 
 def compact_closing(cfg: ChainConfig) -> int:

@@ -31,7 +31,7 @@ class StageStatus:
     detail: str = ""
     warnings: list[str] = field(default_factory=list)
     ends: str = ""                 # each completed phase and how it ended
-    own_s: float | None = None     # a complete stage's own simulated time (its phases' span)
+    own_s: float | None = None     # a complete stage's own simulated time (its phases' durations)
 
 
 def alive(pid: int | None) -> bool:
