@@ -133,21 +133,32 @@ def test_a_blow_with_a_far_too_large_timestep_is_stopped_as_unstable(tmp_path, t
     assert "dcp-cone     complete" in text
 
 
+def blow_path(rundir) -> tuple[np.ndarray, np.ndarray]:
+    """The cone tip's penetration (mm) against time over the blows, from the run's history."""
+    h = read_hdf5(rundir / "history.h5")["dcp-load"]
+    return h["time_s"].to_numpy(), h["penetration_mm"].to_numpy()
+
+
 def test_one_blow_converges_in_the_timestep(tmp_path, tiny_dcp):
-    """DESIGN 5 / issue 3: the cone's penetration over the first 12 ms of a blow (the pulse and the
-    main push) at dt and dt/2 agree within 3 % (measured: 0.2 % down to dt/8). Later in a blow the
-    tip's path through a few particles is chaotic: dt, dt/2, dt/4, dt/8 then scatter without a
-    trend, so the end-of-blow value of one trajectory is not a dt test (benchmarks/dcp_timestep.py)."""
+    """The cone tip's path over the first 12 ms of a blow (the pulse, the push into the bed and,
+    on the tiny bed, its rebound off a particle) at dt and dt/2 agrees within 3 % of its travel
+    (measured: 1.9 % at dt/2 and 1.2 % at dt/4 of a 3.2 mm travel under granlab/hill).
+    Later in a blow the tip's path through a few particles is chaotic: dt, dt/2, dt/4, dt/8 then
+    scatter without a trend, so the end-of-blow value of one trajectory is not a dt test
+    (benchmarks/dcp_timestep.py)."""
     src, cfg = tiny_dcp
     dt = json.loads((src / "dcp-load" / "stage.json").read_text())["timestep_s"]
-    pen = {}
+    path = {}
     for label, step in (("dt", dt), ("half", dt / 2)):
         copy_to_cone(src, tmp_path / label)
         sets = ("blows.blows=1", "blows.blow_time_s=0.012", "blows.min_time_s=0.012", f"blows.timestep_s={step!r}")
         c, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=sets)
-        pen[label] = stage(tmp_path / label, "dcp-load", c, LAUNCH, None).manifest["results"]["penetrations_mm"][0]
-    assert pen["dt"] > 1.0
-    assert pen["half"] == pytest.approx(pen["dt"], rel=0.03)
+        stage(tmp_path / label, "dcp-load", c, LAUNCH, None)
+        path[label] = blow_path(tmp_path / label)
+    t, pen = path["dt"]
+    travel = pen.max() - pen.min()
+    assert travel > 1.0
+    assert np.abs(np.interp(t, *path["half"]) - pen).max() < 0.03 * travel
 
 
 def test_hammer_blow_reports_its_force_history(tmp_path, tiny_dcp):
@@ -223,4 +234,5 @@ def test_blows_run_split_over_two_mpi_ranks(tmp_path, tiny_dcp):
     man = stage(tmp_path, "dcp-load", cfg, engine.Launch(np=2), None).manifest
     assert man["launch"].startswith("mpiexec -n 2")
     assert man["results"]["impulse_n_s"][0] == pytest.approx(5.25, rel=1e-3)
-    assert man["results"]["penetrations_mm"][0] > 1.0
+    _, pen = blow_path(tmp_path)
+    assert pen.max() - pen[0] > 1.0    # the blow drove the cone into the bed

@@ -6,13 +6,16 @@ import glob
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
 import time
 
-from conftest import TINY, TINY_DCP, run_lammps
+from conftest import DATA, TINY, TINY_DCP, run_lammps
+from granlab.config import load_config
 from granlab.plugin import plugin_path
+from granlab.stages import Scene
 
 
 def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:
@@ -107,3 +110,26 @@ def test_a_drop_killed_past_a_checkpoint_ends_as_the_uninterrupted_drop_on_two_r
     assert man["resumed_at_s"] > 0.0
     assert re.search(r"^neighbor\s+\S+ multi$", (tmp_path / "killed" / "lwd-drop" / "deck.lmp").read_text(), re.M)
     assert final_state(tmp_path / "killed", tmp_path) == final_state(tmp_path / "whole", tmp_path)
+
+
+# a tiny LWD drop made by granlab before granlab/hill became the dry law (commit ad927a2, with
+# tests/data/tiny.toml and a history every 4 ms): config.json of format 1, pair granular
+MADE_BEFORE_HILL_DRY = DATA / "run-made-before-hill-dry"
+
+
+def test_a_run_made_when_auto_meant_pair_granular_goes_on_with_pair_granular(tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(MADE_BEFORE_HILL_DRY, run)
+    subprocess.run([sys.executable, "-m", "granlab", "stage", "lwd-compact", "--run", str(run)],
+                   check=True, capture_output=True)
+    restart = "lwd-drop/final.restart"    # the drop's inputs still match: it was not run again
+    assert (run / restart).read_bytes() == (MADE_BEFORE_HILL_DRY / restart).read_bytes()
+    assert json.loads((run / "lwd-compact" / "stage.json").read_text())["contact_law"] == "granular"
+    assert re.search(r"^pair_style\s+granular$", (run / "lwd-compact" / "deck.lmp").read_text(), re.M)
+
+
+def test_a_new_run_is_dry_under_the_reports_law():
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    assert Scene(cfg).contact_law()[0] == "granlab/hill tangential memo"
+    granular, _ = load_config("lwd", "demo", files=(TINY,), sets=("contact.pair_style=granular",))
+    assert Scene(granular).contact_law()[0] == "granular"

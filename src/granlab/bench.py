@@ -44,7 +44,7 @@ neighbor {c['skin']!r} {c['neighbor_style']}
 comm_modify mode {c['comm_mode']}
 neigh_modify delay 0 every 1 check yes
 pair_style {c['pair_style'] if scene.moisture else 'granular'}
-pair_coeff * * {c['pair_args']}
+pair_coeff * * {c['pair_args'] if scene.moisture else scene.granular_args()}
 fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
 fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
 fix integrate all nve/sphere

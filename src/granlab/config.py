@@ -60,7 +60,9 @@ class ContactSection:
     friction_wall: float = spec(0.3, 0.0, 10.0, units="-", pfc="hlg_fric_bw")
     damping_alpha: float = spec(0.07, 0.0, 2.0, units="-", pfc="hlg_dcon")
     pair_style: str = spec("auto", units="-", choices=("auto", "granular", "hill"),
-                           doc="particle contacts: auto = LAMMPS granular when dry, granlab/hill with moisture")
+                           doc="particle contacts: auto = granlab/hill, the report's law (memo, Appendix D; LIGGGHTS: "
+                               "its Hertz 'gran' model); granular = LAMMPS pair granular when dry "
+                               "(granlab/hill with moisture); hill = granlab/hill")
     tangential_rule: str = spec("memo", units="-", choices=TANGENTIAL_RULES,
                                 doc="granlab's contacts (granlab/hill, the bodies): memo = report App. D eqs. "
                                     "11-12 (PFC3D); incremental = LAMMPS mindlin's order; demp = report 9.5.1 "

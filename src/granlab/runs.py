@@ -34,21 +34,31 @@ def resolve_config(rundir: Path, test: str, preset: str | None, files: tuple[Pat
         if preset is not None and preset != rec["preset"]:
             raise ConfigError(f"--preset {preset}: {rundir} was made with preset {rec['preset']}; "
                               "use a new --run directory")
-        return with_overrides(test, as_made(rec["data"]), files, sets)[0]
+        return with_overrides(test, as_made(rec["data"], rec.get("format", 1)), files, sets)[0]
     return load_config(test, preset or "demo", files, sets)[0]
 
 
-def as_made(data: dict) -> dict:
+# config.json's format: 2 since contact.pair_style 'auto' means granlab/hill dry as well; a
+# format-1 record's 'auto' meant pair granular when dry
+CONFIG_FORMAT = 2
+
+
+def as_made(data: dict, fmt: int = CONFIG_FORMAT) -> dict:
     """A recorded configuration with the keys added since it was recorded at the value it was made
-    with (LATER_DEFAULTS), not at today's default."""
-    return {section: {**LATER_DEFAULTS.get(section, {}), **keys} if section in LATER_DEFAULTS else keys
+    with (LATER_DEFAULTS), not at today's default, and values whose meaning changed since read as
+    they were meant."""
+    made = {section: {**LATER_DEFAULTS.get(section, {}), **keys} if section in LATER_DEFAULTS else keys
             for section, keys in data.items()}
+    if fmt < 2 and made.get("contact", {}).get("pair_style") == "auto":
+        made["contact"] = dict(made["contact"], pair_style="granular")
+    return made
 
 
 def record_config(rundir: Path, cfg: ChainConfig, preset: str | None) -> None:
     path = rundir / CONFIG_FILE
     prev = read_json(path)["preset"] if path.exists() else None
-    write_json(path, {"test": cfg.test, "preset": prev or preset or "demo", "data": as_dict(cfg)})
+    write_json(path, {"test": cfg.test, "preset": prev or preset or "demo", "format": CONFIG_FORMAT,
+                      "data": as_dict(cfg)})
 
 
 def stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch, preset: str | None,

@@ -204,17 +204,27 @@ class Scene:
         return self.common["pair_style"]
 
     def contact_law(self) -> tuple[str, str]:
-        """pair_style and pair_coeff of the particle contacts (DESIGN 1-2): LAMMPS granular for a
-        dry stage unless granlab/hill is asked for; granlab/hill whenever moisture is on."""
+        """pair_style and pair_coeff of the particle contacts (DESIGN 1-2): granlab/hill, the
+        report's law (memo, Appendix D), unless a dry stage asks for LAMMPS granular or runs on
+        LIGGGHTS (which translates pair granular into its Hertz model: liggghts.dialect)."""
         cfg = self.cfg
         p = cfg.particle.material()
-        friction = (self.moisture.friction if self.moisture else None) or cfg.contact.friction_particle
-        if self.moisture is None and cfg.contact.pair_style != "hill":
-            return "granular", lammps_coeffs(p, p, cfg.contact.damping_alpha, friction).pair_args()
+        friction = self.friction_particle()
+        granular = cfg.contact.pair_style == "granular" or (cfg.contact.pair_style == "auto" and self.engine != "lammps")
+        if self.moisture is None and granular:
+            return "granular", self.granular_args()
         style = ("granlab/hill" + (f" moisture {self.moisture.args}" if self.moisture else "")
                  + f" tangential {cfg.contact.tangential_rule}")
         return style, (f"{effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} "
                        f"{cfg.contact.damping_alpha!r} {friction!r}")
+
+    def friction_particle(self) -> float:
+        return (self.moisture.friction if self.moisture else None) or self.cfg.contact.friction_particle
+
+    def granular_args(self) -> str:
+        """pair_coeff of LAMMPS pair granular for the particles (contact.py's mapping of the law)."""
+        p = self.cfg.particle.material()
+        return lammps_coeffs(p, p, self.cfg.contact.damping_alpha, self.friction_particle()).pair_args()
 
     def steps(self, seconds: float) -> int:
         return max(0, math.ceil(seconds / self.dt - 1e-9))
@@ -446,8 +456,10 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s", "accept_small_scene")}
 # stay valid. max_timestep_s: no cap, what older runs did (the demo's; the paper's 1 us cap
 # changes its dt, so older paper stages are rerun); window_s: the default (complete stages settled
 # by the single-check test before it are kept, the later ones settle over the window);
-# container.walls: LAMMPS's walls, what older runs had (the demo's; the paper's are rerun)
-LATER_DEFAULTS = {"contact": {"pair_style": "auto", "tangential_rule": "memo"}, "container": {"walls": "granular"},
+# container.walls: LAMMPS's walls, what older runs had (the demo's; the paper's are rerun);
+# contact.pair_style: pair granular when dry, what 'auto' meant before granlab/hill became the
+# dry law (runs.as_made reads a recorded 'auto' of those runs so)
+LATER_DEFAULTS = {"contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
                   "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net"},
                   "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
 
