@@ -89,7 +89,7 @@ void FixGranlabHillHistory::pack_slots()
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+    for (int jj = 0; jj < near_end(i); jj++) {
       if (!touched(i, jj)) continue;
       const int j = jlist[jj] & NEIGHMASK;
       const double *xi = overlap(i, jj);
@@ -101,6 +101,13 @@ void FixGranlabHillHistory::pack_slots()
   for (const Held &b : held)
     if (b.alive) add(b.i, static_cast<double>(b.partner), none, 1.0);
   dirty = false;
+}
+
+// the pairs that can touch before the next build come first in i's list (the pair style's
+// trim_list): only they have an entry here; the others were not touching at the build either
+int FixGranlabHillHistory::near_end(int i) const
+{
+  return owner ? owner->near_end(i) : list->numneigh[i];
 }
 
 void FixGranlabHillHistory::ensure_packed()
@@ -153,7 +160,7 @@ void FixGranlabHillHistory::post_neighbor()
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     first[i] = naligned;
-    naligned += list->numneigh[i];
+    naligned += near_end(i);
   }
   if (naligned > maxaligned) {
     maxaligned = naligned + naligned / 4 + 16;
@@ -167,7 +174,7 @@ void FixGranlabHillHistory::post_neighbor()
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+    for (int jj = 0; jj < near_end(i); jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       double *xi = overlap(i, jj);
       const int ki = find(i, static_cast<double>(tag[j]));

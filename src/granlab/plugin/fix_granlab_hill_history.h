@@ -68,7 +68,8 @@ class FixGranlabHillHistory : public Fix {
   // the pair style, which trims its list after each build before the overlaps are aligned
   void set_owner(class PairGranlabHill *p) { owner = p; }
   void set_trigger(double distance) { trigger = distance; }
-  // the overlap of the jj-th neighbour of atom i in the pair list (3 doubles) and its touch flag
+  // the overlap of the jj-th neighbour of atom i in the pair list (3 doubles) and its touch flag,
+  // for the pairs that can touch before the next build (jj < near_end(i), the first in i's list)
   double *overlap(int i, int jj) { return &aligned[3 * (first[i] + jj)]; }
   char &touched(int i, int jj) { return touch[first[i] + jj]; }
   // the same by list entry (slot(i, jj)), for contacts gathered into a batch
@@ -91,8 +92,8 @@ class FixGranlabHillHistory : public Fix {
   double **slots;
   double **xbuild;
   double trigger;          // rebuild when a particle moved this far (0: LAMMPS's own check only)
-  double *aligned;         // 3 per list entry
-  char *touch;             // 1 per list entry
+  double *aligned;         // 3 per list entry that can touch
+  char *touch;             // 1 per list entry that can touch
   int *first;              // per atom: index of its first list entry
   bigint naligned, maxaligned;
   int maxfirst;
@@ -100,6 +101,7 @@ class FixGranlabHillHistory : public Fix {
   bool dirty;              // aligned has overlaps the slots do not hold yet
   bool hold;               // keep unlisted bridged pairs ('bridges contact' with a dry list)
   std::vector<uint64_t> listed;    // per owned atom: its slots that found a listed pair
+  int near_end(int i) const;
   void pack_slots();
   void add(int i, double tag, const double *xi, double sign);
   int find(int i, double tag) const;       // slot index of tag in i's slots, -1 if none

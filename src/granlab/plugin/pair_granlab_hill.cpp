@@ -233,6 +233,9 @@ void PairGranlabHill::init_style()
   if (!history) error->all(FLERR, "pair granlab/hill: cannot create its history fix");
   history->set_owner(this);
   history->set_trigger(size_list && reach > 0.0 && !bridge_on_contact ? 0.5 * (neighbor->skin - reach) : 0.0);
+  // rebuilds once a particle has moved half of this (LAMMPS's skin / 2, or the trigger above):
+  // a pair apart by more than touching + contact_skin at a build does not touch before the next
+  contact_skin = size_list && reach > 0.0 && !bridge_on_contact ? neighbor->skin - reach : neighbor->skin;
   // 'bridges contact': the list is the dry one and bridged pairs beyond it are held; their
   // partners must be ghosts up to the reach
   history->hold_unlisted(bridge_on_contact && reach > 0.0);
@@ -375,14 +378,14 @@ double PairGranlabHill::body_moisture_force(double s, double r, double rbody) co
 template <bool MOIST> void PairGranlabHill::sort_pairs(bool update_history)
 {
   const bool bridges = bridge_on_contact;
-  const double *const *const x = atom->x;
-  const double *const radius = atom->radius;
+  const Place *const at = places.data();
   const Reach reach = reach_rule();
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2], ri = radius[i];
+    const double xi = at[i].x, yi = at[i].y, zi = at[i].z, ri = at[i].radius;
     const int *const jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
+    const int jnear = MOIST ? nnear[i] : jnum;    // a dry list holds only pairs that can touch
     touching.make_room(jnum);
     int *const tjj = touching.jj.data(), *const tj = touching.j.data();
     double *const tdx = touching.dx.data(), *const tdy = touching.dy.data(), *const tdz = touching.dz.data();
@@ -393,12 +396,18 @@ template <bool MOIST> void PairGranlabHill::sort_pairs(bool update_history)
     double *const arsq = apart.rsq.data(), *const arad = apart.radsum.data();
     char *const touch = &history->touched(i, 0);
     int ntouching = 0, n = apart.n;
-    for (int jj = 0; jj < jnum; jj++) {
+    for (int jj = 0; jj < jnear; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double radsum = ri + radius[j];
+      const double dx = xi - at[j].x, dy = yi - at[j].y, dz = zi - at[j].z;
+      const double radsum = ri + at[j].radius;
       const double rsq = dx * dx + dy * dy + dz * dz;
       const bool overlapping = rsq < radsum * radsum;
+      // the contact gathers j's velocity and spin and the pair's overlap once i's list is
+      // sorted: their cache lines are asked for now (v, omega: arrays apart from x)
+      if (overlapping) {
+        __builtin_prefetch(&motions[j]);
+        __builtin_prefetch(history->overlap(i, jj));
+      }
       tjj[ntouching] = jj, tj[ntouching] = j, tdx[ntouching] = dx, tdy[ntouching] = dy, tdz[ntouching] = dz, trsq[ntouching] = rsq;
       ntouching += overlapping;
       if (MOIST) {
@@ -410,6 +419,16 @@ template <bool MOIST> void PairGranlabHill::sort_pairs(bool update_history)
       } else if (update_history) {
         touch[jj] = overlapping ? touch[jj] : 0;
       }
+    }
+    // the pairs that cannot touch before the next build: their attraction only (no history)
+    for (int jj = jnear; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = xi - at[j].x, dy = yi - at[j].y, dz = zi - at[j].z;
+      const double radsum = ri + at[j].radius;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double lim = reach.limit(radsum);
+      ai[n] = i, aj[n] = j, ajj[n] = jj, adx[n] = dx, ady[n] = dy, adz[n] = dz, arsq[n] = rsq, arad[n] = radsum;
+      n += rsq < lim * lim;
     }
     apart.n = n;
     for (int k = 0; k < ntouching; k++) {
@@ -427,6 +446,7 @@ void PairGranlabHill::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
   const bool update_history = !update->setupflag;
   apart.n = 0;
+  pack_atoms();
   // a dry stage has no pairs apart to keep: its loop stores nothing for them
   if (moisture == NONE)
     sort_pairs<false>(update_history);
@@ -448,24 +468,42 @@ PairGranlabHill::Reach PairGranlabHill::reach_rule() const
 // touching distance plus reach plus the skin are dropped, since they cannot come within reach
 // before the next build (LAMMPS rebuilds once a particle has moved half the skin). 'bridges
 // contact' trims to the dry distance: a bridged pair beyond it is held by the history fix.
+//
+// Each atom's kept pairs are then split, in their list order: first those within touching plus
+// contact_skin (they may touch before the next build), then the others, which can only attract
+// (sort_pairs gives them no contact and no history). A dry list is all near.
 void PairGranlabHill::trim_list()
 {
-  if (size_list || !list) return;
+  if (!list) return;
+  if (static_cast<int>(nnear.size()) < atom->nmax) nnear.resize(atom->nmax);
   const double *const *const x = atom->x;
   const double *const radius = atom->radius;
+  const bool trim = !size_list;
+  const bool split = moisture != NONE;
   const Reach reach = bridge_on_contact ? Reach{0.0, 0.0} : reach_rule();
   const double skin = neighbor->skin;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     int *const jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    if (!split && !trim) {
+      nnear[i] = jnum;
+      continue;
+    }
+    far_scratch.clear();
     int kept = 0;
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+    for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
       const double radsum = radius[i] + radius[j];
-      const double lim = reach.limit(radsum) + skin;
-      if (dx * dx + dy * dy + dz * dz < lim * lim) jlist[kept++] = jlist[jj];
+      const double lim = reach.limit(radsum) + skin, touch_lim = radsum + contact_skin;
+      if (trim && rsq >= lim * lim) continue;
+      if (split && rsq >= touch_lim * touch_lim) far_scratch.push_back(jlist[jj]);
+      else jlist[kept++] = jlist[jj];
     }
+    nnear[i] = kept;
+    for (const int entry : far_scratch) jlist[kept++] = entry;
     list->numneigh[i] = kept;
   }
 }
@@ -558,18 +596,18 @@ __attribute__((target("avx2,fma"))) void PairGranlabHill::suction_pull_avx2()
 // centre from j's) and rsq as the sort loop found them, the pair's state and coefficients
 inline void PairGranlabHill::add_contact(int i, int j, int jj, double dx, double dy, double dz, double rsq)
 {
-  const double *const *const v = atom->v, *const *const omega = atom->omega;
-  const double *const radius = atom->radius, *const rmass = atom->rmass;
+  const Motion &mi = motions[i], &mj = motions[j];
+  const double ri = places[i].radius, rj = places[j].radius;
   granlab::ContactBatch &b = *batch;
   const int k = b.n++;
   const int s = history->slot(i, jj);
-  const int itype = atom->type[i], jtype = atom->type[j];
+  const int itype = mi.type, jtype = mj.type;
   b.i[k] = i, b.j[k] = j, b.slot[k] = s;
   b.dx[k] = dx, b.dy[k] = dy, b.dz[k] = dz, b.rsq[k] = rsq;
-  b.ri[k] = radius[i], b.rj[k] = radius[j], b.mi[k] = rmass[i], b.mj[k] = rmass[j];
-  b.dvx[k] = v[i][0] - v[j][0], b.dvy[k] = v[i][1] - v[j][1], b.dvz[k] = v[i][2] - v[j][2];
-  b.wix[k] = omega[i][0], b.wiy[k] = omega[i][1], b.wiz[k] = omega[i][2];
-  b.wjx[k] = omega[j][0], b.wjy[k] = omega[j][1], b.wjz[k] = omega[j][2];
+  b.ri[k] = ri, b.rj[k] = rj, b.mi[k] = mi.mass, b.mj[k] = mj.mass;
+  b.dvx[k] = mi.vx - mj.vx, b.dvy[k] = mi.vy - mj.vy, b.dvz[k] = mi.vz - mj.vz;
+  b.wix[k] = mi.wx, b.wiy[k] = mi.wy, b.wiz[k] = mi.wz;
+  b.wjx[k] = mj.wx, b.wjy[k] = mj.wy, b.wjz[k] = mj.wz;
   const double *stored = history->overlap_at(s);
   b.xi0[k] = stored[0], b.xi1[k] = stored[1], b.xi2[k] = stored[2];
   b.touched[k] = history->touched_at(s) ? 1.0 : 0.0;
@@ -577,7 +615,23 @@ inline void PairGranlabHill::add_contact(int i, int j, int jj, double dx, double
   b.e[k] = c[0], b.g[k] = c[1], b.alpha[k] = c[2], b.shear[k] = c[3], b.mu[k] = c[4];
   // the moisture at contact: every form gives its value at zero gap for any overlap (memo eq. 10),
   // so the overlap itself (a square root) is not needed here
-  b.fm[k] = moisture ? moisture_force(-1.0, radius[i], radius[j]) : 0.0;
+  b.fm[k] = moisture ? moisture_force(-1.0, ri, rj) : 0.0;
+}
+
+void PairGranlabHill::pack_atoms()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (static_cast<int>(places.size()) < nall) {
+    places.resize(atom->nmax > nall ? atom->nmax : nall);
+    motions.resize(places.size());
+  }
+  const double *const *const x = atom->x, *const *const v = atom->v, *const *const omega = atom->omega;
+  const double *const radius = atom->radius, *const rmass = atom->rmass;
+  const int *const type = atom->type;
+  for (int i = 0; i < nall; i++) {
+    places[i] = {x[i][0], x[i][1], x[i][2], radius[i]};
+    motions[i] = {v[i][0], v[i][1], v[i][2], omega[i][0], omega[i][1], omega[i][2], rmass[i], type[i]};
+  }
 }
 
 // the batch's contact law, then its forces and torques on the atoms in the order gathered, the

@@ -47,8 +47,11 @@ class PairGranlabHill : public Pair {
   double moisture_force(double s, double ri, double rj) const;
   // largest full surface gap at which a pair of radii up to ri, rj still attracts
   double moisture_reach(double ri, double rj) const;
-  // drop the listed pairs that cannot come within reach before the next build
+  // after each list build: drop the listed pairs that cannot come within reach before the next
+  // build, and put first in each atom's list those that can touch before it (near_end)
   void trim_list();
+  // atom i's listed pairs [0, near_end(i)) can touch before the next build; the rest only attract
+  int near_end(int i) const { return nnear[i]; }
 
   // the same moisture between a particle of radius r and a rigid body (fix granlab/body 'moisture
   // pair'): rbody is the body's radius of curvature there, 0 for a face (memo eq. 17: a wall)
@@ -73,6 +76,9 @@ class PairGranlabHill : public Pair {
   double maxrad;
   std::vector<double> typerad;          // largest radius per atom type
   bool size_list;                       // one atom type: size-based neighbour list
+  double contact_skin;                  // a pair farther apart than touching + this at a build cannot touch before the next
+  std::vector<int> nnear;               // per atom: its listed pairs that can touch come first, this many
+  std::vector<int> far_scratch;         // trim_list's buffer
   class FixGranlabHillHistory *history;
   void allocate();
   double bridge_force(double s, double r) const;
@@ -82,6 +88,18 @@ class PairGranlabHill : public Pair {
     double limit(double radsum) const { return radsum + share * radsum + fixed; }
   };
   Reach reach_rule() const;
+  // each owned and ghost atom's data for this step packed in one record, so that a listed
+  // partner costs one cache line in the sort (position, radius) and one in the gather (the rest)
+  struct alignas(32) Place {
+    double x, y, z, radius;
+  };
+  struct alignas(64) Motion {
+    double vx, vy, vz, wx, wy, wz, mass;
+    int type;
+  };
+  std::vector<Place> places;
+  std::vector<Motion> motions;
+  void pack_atoms();
   template <bool MOIST> void sort_pairs(bool update_history);
   void add_contact(int i, int j, int jj, double dx, double dy, double dz, double rsq);
   void flush_contacts(bool update_history);
