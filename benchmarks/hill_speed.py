@@ -110,6 +110,10 @@ def main() -> None:
     ap.add_argument("--restart", type=Path, default=Path("runs/paper/lwd-compact/final.restart"))
     ap.add_argument("--moist-restart", type=Path, default=None,
                     help="the final restart of a compaction with the suction at 250 kPa (moisture on from the compaction)")
+    ap.add_argument("--suction-bed", type=int, default=0, metavar="STEPS",
+                    help="without --moist-restart: make 'its own bed' by switching the suction on over "
+                         "--restart's bed for this many steps (30000 on the seated paper bed: 30 ms, the "
+                         "kinetic energy from 33 J down to 6 mJ)")
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--test", default="lwd")
     ap.add_argument("--steps", type=int, default=2000)
@@ -127,11 +131,19 @@ def main() -> None:
     keep = tempfile.TemporaryDirectory()
     bed = typed_bed(a.restart.resolve(), base.mixture.radii_m, Path(keep.name))
     variants = [(name, change, bed) for name, change in VARIANTS.items()]
-    if a.moist_restart:
+    suction = VARIANTS["hill suction 250 kPa"]
+    moist_restart = a.moist_restart.resolve() if a.moist_restart else None
+    if not moist_restart and a.suction_bed:
+        settle = Path(keep.name) / "settle"
+        settle.mkdir()
+        moist_restart = settle / "suction.restart"
+        bare_lammps(settle, deck(variant_scene(base, a.test, suction, a.neighbor), bed, a.suction_bed)
+                    + f"write_restart {moist_restart}\n")
+    if moist_restart:
         own = Path(keep.name) / "moist"
         own.mkdir()
-        variants.append(("hill suction 250 kPa, its own bed", VARIANTS["hill suction 250 kPa"],
-                         typed_bed(a.moist_restart.resolve(), base.mixture.radii_m, own)))
+        variants.append(("hill suction 250 kPa, its own bed", suction,
+                         typed_bed(moist_restart, base.mixture.radii_m, own)))
     decks = {}
     for name, change, bed_file in variants:
         if a.only and name != "granular (dry)" and not any(w in name for w in a.only):
@@ -139,13 +151,8 @@ def main() -> None:
         if a.neighbor == "multi" and change.get("moisture", {}).get("bridges") == "contact":
             print(f"{name}: skipped (held bridges need comm mode single, not the per-type ghosts of multi)")
             continue
-        data = as_dict(base)
-        for section, keys in {**WALLS, **change}.items():
-            data[section] = dict(data[section], **keys)
-        cfg, _ = with_overrides(a.test, data)
-        scene = Scene(cfg, moist=True)
-        if a.neighbor:
-            scene.common.update(neighbor_style=a.neighbor, comm_mode="multi" if a.neighbor == "multi" else "single")
+        scene = variant_scene(base, a.test, change, a.neighbor)
+        cfg = scene.cfg
         decks[name] = deck(scene, bed_file, a.steps)
         # (an earlier build may lack what a variant needs: that variant then runs on this one only)
         if scene.common["pair_style"].startswith("granlab/hill") or cfg.container.walls == "hill":
@@ -171,6 +178,18 @@ def main() -> None:
               f"{atoms * a.steps / loop:9.0f} particle-steps/s  neighbours/atom "
               f"{counts['neighbours']:5.1f}  contacts/atom {counts['contacts']:4.2f}  "
               f"builds/1000 steps {1000 * counts['builds'] / a.steps:5.1f}", flush=True)
+
+
+def variant_scene(base, test: str, change: dict, neighbor: str | None) -> Scene:
+    """The paper scene with a variant's sections changed (and LAMMPS's walls unless it says)."""
+    data = as_dict(base)
+    for section, keys in {**WALLS, **change}.items():
+        data[section] = dict(data[section], **keys)
+    cfg, _ = with_overrides(test, data)
+    scene = Scene(cfg, moist=True)
+    if neighbor:
+        scene.common.update(neighbor_style=neighbor, comm_mode="multi" if neighbor == "multi" else "single")
+    return scene
 
 
 def run_deck(text: str) -> tuple[float, float, dict]:
