@@ -34,7 +34,9 @@ BARE_FILE = "paper_chain_bare.json"    # bare LAMMPS's windows, kept per stage a
 def stage_row(name: str, man: dict, particles: int, dt: float) -> dict:
     sim = outputs.simulated_s(man["events"])
     wall = man["wall_time_s"]
-    return {"stage": name, "phases": len(man["events"]), "ends": outputs.phase_ends(man["events"]),
+    ends = ", ".join(f"{e['tag']} {e['t_end_s'] - e['t_start_s']:.3f} s {outputs.ENDED[outputs.end_reason(e)]}"
+                     for e in man["events"])
+    return {"stage": name, "phases": len(man["events"]), "ends": ends,
             "sim_s": sim, "wall_s": wall, "wall_per_sim_s": wall / sim if sim else float("nan"),
             "particle_steps_per_s": particles * sim / dt / wall if wall else float("nan")}
 
@@ -100,7 +102,7 @@ def main() -> None:
           f"{', '.join(f'{x:.2f}' for x in load_after)}; this call {this_call:.0f} s (stages already "
           f"complete are not rerun)")
     print(f"{'stage':<12} {'sim s':>7} {'wall s':>8} {'wall/sim-s':>11} {'p-steps/s':>10} "
-          f"{'bare wall/sim-s':>16} {'bare p-steps/s':>15}  phases")
+          f"{'bare wall/sim-s':>16} {'bare p-steps/s':>15}  phases (simulated time, how each ended)")
     for r in rows:
         print(f"{r['stage']:<12} {r['sim_s']:>7.4f} {r['wall_s']:>8.0f} {r['wall_per_sim_s']:>11.0f} "
               f"{r['particle_steps_per_s']:>10.3g} {r['bare_wall_per_sim_s']:>16.0f} "
