@@ -70,12 +70,17 @@ def test_surface_tension_scales_with_the_square_of_the_size_ratio():
     assert moisture.scaled_surface_tension(10e-3, 1e-3) == pytest.approx(7.56)
 
 
+def lattice(r: float, gap: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Radii and centres of n^3 equal spheres on a cubic lattice, neighbours ``gap`` apart."""
+    sites = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) * (2 * r + gap)
+    return np.full(len(sites), r), sites
+
+
 def test_model_one_shares_the_water_equally_among_the_near_pairs():
     # a cubic lattice of equal spheres 0.4 mm apart: every lattice bond holds a bridge once the
     # rupture distance exceeds the gap, and the iteration settles on V = water / bonds
     r, gap, n = 5e-3, 4e-4, 6
-    sites = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) * (2 * r + gap)
-    radii = np.full(len(sites), r)
+    radii, sites = lattice(r, gap, n)
     gaps = moisture.bed_pair_gaps(radii, sites, 2 * r)
     bonds = 3 * n * n * (n - 1)
     assert np.count_nonzero(np.isclose(gaps, gap)) == bonds
@@ -86,13 +91,32 @@ def test_model_one_shares_the_water_equally_among_the_near_pairs():
     assert b.fmax_n == pytest.approx(moisture.bridge_force(0.0, r, r, b.volume_m3, 0.0, 7.56))
 
 
+def test_model_one_counted_at_both_ends_gives_each_bridge_half_the_water():
+    # moisture.bridge_count = "ends": each particle's near pairs summed (every bridge twice); on
+    # the lattice every bond still holds a bridge, each of water / (2 bonds)
+    from granlab.config import MoistureSection
+    r, gap, n = 5e-3, 4e-4, 6
+    radii, sites = lattice(r, gap, n)
+    gaps = moisture.bed_pair_gaps(radii, sites, 2 * r)
+    bonds = 3 * n * n * (n - 1)
+    pairs, ends = (moisture.model_one(0.05, radii, gaps, 7.56, count=c) for c in ("pairs", "ends"))
+    assert ends.bridges == pairs.bridges == bonds
+    assert ends.volume_m3 == pytest.approx(pairs.volume_m3 / 2)
+    assert ends.scr_m == pytest.approx(pairs.scr_m / 2 ** (1 / 3))
+    section = MoistureSection(model="liquid_bridge", moisture_gravimetric=0.05, bridge_law="toroidal",
+                              bridge_count="ends")
+    form = moisture.pair_moisture(section, radii, lambda: (radii, sites))
+    assert float(form.args.split()[1]) == pytest.approx(ends.volume_m3)
+    with pytest.raises(ValueError, match="bridge count"):
+        moisture.model_one(0.05, radii, gaps, 7.56, count="bonds")
+
+
 def test_model_one_water_is_the_moisture_times_the_mass_of_the_particles_as_given():
     # report 5.1: w_g is the water's mass over the solids' mass; a lighter stone holds less water
     # at the same w_g (particle.density_kg_m3, not a fixed 2650 kg/m3)
     from granlab.config import MoistureSection
     r, gap, n = 5e-3, 4e-4, 6
-    sites = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) * (2 * r + gap)
-    radii = np.full(len(sites), r)
+    radii, sites = lattice(r, gap, n)
     section = MoistureSection(model="liquid_bridge", moisture_gravimetric=0.05, bridge_law="toroidal")
     volume = {}
     for rho in (2650.0, 1325.0):

@@ -111,6 +111,10 @@ class MoistureSection:
     bridge_law: str = spec("exponential", units="-", choices=("exponential", "toroidal"),
                            doc="Model I in the pair style: the PFC macros' exponential form with the bridge's "
                                "Fmax and Scr (fast), or the toroidal bridge itself (about 100 x slower)")
+    bridge_count: str = spec("pairs", units="-", choices=("pairs", "ends"),
+                             doc="Model I: what shares the water: pairs = each near pair once; ends = each "
+                                 "particle's near pairs summed, every bridge counted twice (reproduces the "
+                                 "report's 8 % example, App. C: Scr 1.06 mm, Fmax 0.225 N; docs/validation.md)")
     bridges: str = spec("reach", units="-", choices=("reach", "contact"),
                         doc="reach: every pair within the moisture reach attracts (DEMP-3D, the report's "
                             "models); contact: a pair once it has touched, until rupture (PFC3D, report 9.5.1)")

@@ -118,6 +118,10 @@ def scaled_surface_tension(r_dem_m: float, r_prototype_m: float, gamma: float = 
     return (r_dem_m / r_prototype_m) ** 2 * gamma
 
 
+# how many shares of the water each near pair takes (model_one's count)
+BRIDGE_ENDS = {"pairs": 1, "ends": 2}
+
+
 @dataclass(frozen=True)
 class BridgeModel:
     volume_m3: float      # volume of one bridge
@@ -128,21 +132,27 @@ class BridgeModel:
 
 
 def model_one(moisture_gravimetric: float, radii_m: np.ndarray, pair_gaps_m: np.ndarray, gamma_n_m: float,
-              solid_density_kg_m3: float = 2650.0, theta: float = 0.0, iterations: int = 100) -> BridgeModel:
+              solid_density_kg_m3: float = 2650.0, theta: float = 0.0, iterations: int = 100,
+              count: str = "pairs") -> BridgeModel:
     """Bridge volume and rupture distance from the moisture and the bed's near-pair gaps (report 5.1).
 
     The water (w_g times the solids' mass) is shared equally by the pairs whose surface gap is
     below the rupture distance 2 Scr; V = (2 Scr)^3; iterate until the count of bridges and the
     volume agree. ``pair_gaps_m`` are the full surface gaps of the bed's pairs (negative: overlap).
+    ``count = "ends"`` divides the water by each particle's near pairs summed over the particles
+    (every bridge twice): the report's 8 % example (App. C, Figs. 106, 127: Scr 1.0647 mm) follows
+    from that count, not from the pairs' (docs/validation.md).
     """
     if not 0.0 < moisture_gravimetric < 1.0:
         raise ValueError(f"gravimetric moisture {moisture_gravimetric} must be a fraction in (0, 1)")
+    if count not in BRIDGE_ENDS:
+        raise ValueError(f"bridge count {count!r}: choose one of {', '.join(BRIDGE_ENDS)}")
     radii = np.asarray(radii_m, dtype=float)
     gaps = np.sort(np.asarray(pair_gaps_m, dtype=float))
     water = moisture_gravimetric * solid_density_kg_m3 * float(np.sum(4.0 / 3.0 * np.pi * radii**3)) / RHO_WATER_KG_M3
     n = max(1, int(np.searchsorted(gaps, 0.0, side="right")))  # start from the touching pairs
     for _ in range(iterations):
-        volume = water / n
+        volume = water / (BRIDGE_ENDS[count] * n)
         scr = 0.5 * volume ** (1.0 / 3.0)
         n_new = max(1, int(np.searchsorted(gaps, 2.0 * scr, side="left")))
         if n_new == n:
@@ -303,9 +313,11 @@ def moisture_form(m, radii_m: np.ndarray, bed=None, solid_density_kg_m3: float =
         radii, position = bed()
         gaps = bed_pair_gaps(radii, position, 2.0 * rmax)
         b = model_one(m.moisture_gravimetric, radii, gaps, m.surface_tension_n_m, solid_density_kg_m3,
-                      theta=m.contact_angle_rad)
+                      theta=m.contact_angle_rad, count=m.bridge_count)
         volume = b.volume_m3
-        how = (f"Model I: w_g {m.moisture_gravimetric:.4g} shared by {b.bridges} near pairs of the dropped bed")
+        shares = "" if m.bridge_count == "pairs" else f" counted at both ends ({2 * b.bridges} shares)"
+        how = (f"Model I: w_g {m.moisture_gravimetric:.4g} shared by {b.bridges} near pairs of the dropped "
+               f"bed{shares}")
     reach = rupture_gap(volume, m.contact_angle_rad)
     if m.bridge_law == "exponential":
         # as the report's PFC macros: Fmax of the bridge at contact for the volume-averaged

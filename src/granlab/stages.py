@@ -458,9 +458,11 @@ NOT_INPUTS = {"numerics": ("checkpoint_interval_s", "accept_small_scene")}
 # by the single-check test before it are kept, the later ones settle over the window);
 # container.walls: LAMMPS's walls, what older runs had (the demo's; the paper's are rerun);
 # contact.pair_style: pair granular when dry, what 'auto' meant before granlab/hill became the
-# dry law (runs.as_made reads a recorded 'auto' of those runs so)
+# dry law (runs.as_made reads a recorded 'auto' of those runs so); moisture.bridge_count: each
+# near pair once, as Model I shared the water before the option
 LATER_DEFAULTS = {"contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
-                  "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net"},
+                  "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net",
+                               "bridge_count": "pairs"},
                   "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
 
 
