@@ -53,7 +53,8 @@ def test_a_member_that_is_complete_is_not_run_again(tiny_sweep):
 
 
 @pytest.mark.parametrize("text,message", [
-    ('test = "lwd"\n', r"\[grid\] is missing"),
+    ('test = "lwd"\n', r"no members"),
+    ('test = "lwd"\n[[members]]\n"tau_kpa" = 27.5\n', 'as "section.key"'),
     ('test = "abc"\n[grid]\n"moisture.tau_kpa" = [1.0]\n', 'give test = "lwd" or "dcp"'),
     ('test = "lwd"\ncolour = 1\n[grid]\n"moisture.tau_kpa" = [1.0]\n', "unknown key"),
     ('test = "lwd"\n[grid]\n"moisture.tau_kpa" = 27.5\n', "non-empty list"),
@@ -70,10 +71,32 @@ def test_a_bad_sweep_file_is_refused_before_anything_runs(tmp_path, text, messag
     assert proc.returncode == 2 and not (tmp_path / "out").exists()
 
 
+def test_listed_members_each_take_every_grid_point_and_share_a_drop_where_they_can(tmp_path):
+    path = tmp_path / "listed.toml"
+    path.write_text('test = "lwd"\npreset = "paper"\n[set]\n"moisture.model" = "hybrid"\n'
+                    '[grid]\n"numerics.seed" = [1, 2]\n'
+                    '[[members]]\n"moisture.tau_kpa" = 27.5\n"moisture.friction_fines" = 0.4\n'
+                    '[[members]]\n"moisture.tau_kpa" = 250.0\n"moisture.friction_fines" = 0.2\n')
+    spec = sw.load_sweep(path)
+    mems = sw.members(spec)
+    assert [(m.cfg.moisture.tau_kpa, m.cfg.moisture.friction_fines, m.cfg.numerics.seed) for m in mems] == \
+        [(27.5, 0.4, 1), (27.5, 0.4, 2), (250.0, 0.2, 1), (250.0, 0.2, 2)]
+    assert len({m.drop_key for m in mems}) == 2     # one dry drop per seed
+    assert spec.varied == ["moisture.tau_kpa", "moisture.friction_fines", "numerics.seed"]
+
+
 def test_the_built_in_table_5_sweeps_have_twelve_members_and_one_drop():
     for test in ("lwd", "dcp"):
         mems = sw.members(sw.load_sweep(sw.resolve_sweep_file(f"table5-{test}")))
         assert len(mems) == 12 and len({m.drop_key for m in mems}) == 1
+
+
+def test_the_built_in_table_13_and_fig_57_sweeps_list_their_members():
+    t13 = sw.members(sw.load_sweep(sw.resolve_sweep_file("table13-lwd")))
+    assert [(m.cfg.moisture.fmax_n, m.cfg.moisture.scr_m) for m in t13] == [(0.225111633, 1.064675e-3),
+                                                                          (0.2382, 0.9062e-3)]
+    f57 = sw.members(sw.load_sweep(sw.resolve_sweep_file("fig57-lwd")))
+    assert len(f57) == 7 and len({m.drop_key for m in f57}) == 3 and len({m.drop_key for m in t13}) == 1
 
 
 def test_a_built_in_sweep_is_found_beside_its_own_output_directory(tmp_path, monkeypatch):

@@ -247,7 +247,7 @@ def cmd_sweep(args) -> int:
     out = args.out or Path(path.name.removesuffix(".toml").removesuffix(".sweep"))
     table = sw.SweepRun(spec, out, jobs=args.jobs, np=args.np).run()
     col = sw.OBSERVABLE[spec.test]
-    shown = [c for c in ("member", *spec.grid, "mu", "tau_kpa", col, "e_lwd_mpa") if c in table]
+    shown = [c for c in ("member", *spec.varied, "mu", "tau_kpa", col, "e_lwd_mpa") if c in table]
     print(table[shown].to_string(index=False))
     print(f"wrote {out / 'results.csv'} and {out / 'results.h5'}")
     if args.fit:

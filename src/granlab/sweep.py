@@ -12,6 +12,10 @@ A sweep file (TOML) says what to vary:
     [grid]                             # every combination is one member
     "moisture.tau_kpa" = [27.5, 250.0]
     "moisture.friction_fines" = [0.2, 0.4]
+    [[members]]                        # or (also) members listed one by one: each listed member
+    "moisture.tau_kpa" = 250.0         # takes every grid combination
+    [[members]]
+    "moisture.tau_kpa" = 27.5
 
 Layout of the sweep directory: sweep.json (the members), drops/KEY/ (one dry drop per distinct
 drop input), members/NAME/ (a run directory each, with member.toml = its overrides and
@@ -46,7 +50,7 @@ from .progress import say
 from .rundir import atomic_write_text, read_json, write_json
 from .stages import complete_with, manifest, stage_inputs
 
-SWEEP_KEYS = {"test", "preset", "config", "set", "grid"}
+SWEEP_KEYS = {"test", "preset", "config", "set", "grid", "members"}
 OBSERVABLE = {"lwd": "delta_um", "dcp": "dpi_mm"}
 MAX_MEMBERS = 1000
 
@@ -59,6 +63,12 @@ class SweepSpec:
     common: dict[str, Any]             # dotted key -> value, every member
     grid: dict[str, tuple]             # dotted key -> its values
     source: Path
+    listed: tuple[dict[str, Any], ...] = ({},)   # [[members]]: dotted key -> value, one per member
+
+    @property
+    def varied(self) -> list[str]:
+        """The keys that differ between members: the listed members' keys, then the grid's."""
+        return list(dict.fromkeys([k for m in self.listed for k in m] + list(self.grid)))
 
 
 @dataclass(frozen=True)
@@ -99,20 +109,24 @@ def load_sweep(path: Path) -> SweepSpec:
         raise ConfigError(f"{path}: test = {test!r}; give test = \"lwd\" or \"dcp\"")
     if preset not in PRESETS:
         raise ConfigError(f"{path}: preset = {preset!r}; choose one of {', '.join(PRESETS)}")
-    grid = data.get("grid", {})
-    if not isinstance(grid, dict) or not grid:
-        raise ConfigError(f"{path}: [grid] is missing or empty; give at least one \"section.key\" = [values]")
+    grid, listed = data.get("grid", {}), data.get("members", [{}])
+    if not isinstance(grid, dict) or not isinstance(listed, list) or not all(isinstance(m, dict) for m in listed):
+        raise ConfigError(f"{path}: [grid] must be a table of \"section.key\" = [values] and [[members]] "
+                          f"tables of \"section.key\" = value")
+    if not grid and listed == [{}]:
+        raise ConfigError(f"{path}: no members: give a [grid] of \"section.key\" = [values] or [[members]] tables")
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             raise ConfigError(f"{path}: grid key {key!r} must be a non-empty list of values")
     common = data.get("set", {})
     if not isinstance(common, dict):
         raise ConfigError(f"{path}: [set] must be a table of \"section.key\" = value")
-    for key in list(grid) + list(common):
+    for key in list(grid) + list(common) + [k for m in listed for k in m]:
         if len(key.split(".")) < 2:
             raise ConfigError(f"{path}: key {key!r}: write it as \"section.key\", e.g. \"moisture.tau_kpa\"")
     files = tuple((path.parent / f).resolve() for f in data.get("config", []))
-    return SweepSpec(test, preset, files, dict(common), {k: tuple(v) for k, v in grid.items()}, path.resolve())
+    return SweepSpec(test, preset, files, dict(common), {k: tuple(v) for k, v in grid.items()}, path.resolve(),
+                     tuple(dict(m) for m in listed))
 
 
 def nested(dotted: dict[str, Any]) -> dict:
@@ -131,14 +145,16 @@ def member_name(index: int, values: dict[str, Any]) -> str:
 
 
 def members(spec: SweepSpec) -> list[Member]:
-    """Every grid point as a validated configuration (bad values are refused here, before any run)."""
-    count = int(np.prod([len(v) for v in spec.grid.values()]))
+    """Every grid point of every listed member as a validated configuration (bad values are
+    refused here, before any run)."""
+    count = int(np.prod([len(v) for v in spec.grid.values()])) * len(spec.listed)
     if count > MAX_MEMBERS:
-        raise ConfigError(f"{spec.source}: the grid has {count} members; at most {MAX_MEMBERS}")
+        raise ConfigError(f"{spec.source}: the sweep has {count} members; at most {MAX_MEMBERS}")
     _, base = load_config(spec.test, spec.preset, spec.files)
     out = []
-    for i, combo in enumerate(itertools.product(*spec.grid.values())):
-        values = dict(zip(spec.grid, combo))
+    points = itertools.product(spec.listed, itertools.product(*spec.grid.values()))
+    for i, (listed, combo) in enumerate(points):
+        values = {**listed, **dict(zip(spec.grid, combo))}
         overrides = nested({**spec.common, **values})
         try:
             cfg, _ = with_overrides(spec.test, merge(base, overrides))
@@ -285,6 +301,7 @@ class SweepRun:
         self.out.mkdir(parents=True, exist_ok=True)
         write_json(self.out / "sweep.json", {"source": str(self.spec.source), "test": self.spec.test,
                                              "preset": self.spec.preset, "grid": self.spec.grid,
+                                             "listed": list(self.spec.listed),
                                              "set": self.spec.common, "files": [str(f) for f in self.spec.files],
                                              "members": {m.name: m.values for m in mems}})
         todo, busy = [], []
