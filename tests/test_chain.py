@@ -56,7 +56,24 @@ def test_histories_in_csv_and_hdf5_agree(tiny_run):
     load = h5["lwd-load"]
     assert load["load_n"].max() == pytest.approx(392.7, rel=0.05)
     assert math.isclose(load["deflection_um"].max(), max(json.loads((rundir / "summary.json").read_text())
-                                                         ["peak_deflections_um"]), rel_tol=1e-9)
+                                                         ["max_deflections_um"]), rel_tol=1e-9)
+
+
+def test_the_peak_deflection_is_the_largest_during_loading(tiny_run):
+    """Report eq. 6: Delta averages "the peak deflection during loading": each impact's peak is
+    the largest deflection from its start until its load has gone (rise + fall), whatever the
+    bed does under the resting plate afterwards."""
+    rundir, cfg = tiny_run
+    load = read_hdf5(rundir / "history.h5")["lwd-load"]
+    s = json.loads((rundir / "summary.json").read_text())
+    man = json.loads((rundir / "lwd-load" / "stage.json").read_text())
+    pulse = cfg.load.rise_time_s + cfg.load.fall_time_s
+    assert s["peak_window_s"] == pulse
+    for e, peak, largest in zip(man["events"], s["peak_deflections_um"], s["max_deflections_um"]):
+        rows = load[load["phase"] == e["phase"]]
+        loaded = rows[rows["load_n"] > 0.0]
+        assert peak == pytest.approx(rows[rows["time_s"] <= e["t_start_s"] + pulse + 1e-12]["deflection_um"].max())
+        assert peak >= loaded["deflection_um"].max() and largest >= peak
 
 
 def test_every_phase_records_what_ended_it(tiny_run):

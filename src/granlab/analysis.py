@@ -9,11 +9,24 @@ import pandas as pd
 
 
 def peak_deflections_um(history: pd.DataFrame, phases: list[int]) -> list[float]:
-    """Per impact, the largest plate deflection below its position at the start of that impact."""
+    """Per impact phase, the largest plate deflection below its position at the start of that
+    phase, at any time in it (pulse and settling after it)."""
     out = []
     for p in phases:
         d = history.loc[history["phase"] == p, "deflection_um"]
         out.append(float(d.max()) if len(d) else math.nan)
+    return out
+
+
+def pulse_peak_deflections_um(history: pd.DataFrame, events: list[dict], pulse_s: float) -> list[float]:
+    """Per impact, the largest plate deflection while its load acts (report eq. 6: "the peak
+    deflection during loading"; Fig. 12: 20 ms up, 20 ms down): from the impact's start to
+    pulse_s after it. What the bed does under the resting plate afterwards (it can go on
+    settling) is not part of the peak."""
+    out = []
+    for e in events:
+        rows = history[(history["phase"] == e["phase"]) & (history["time_s"] <= e["t_start_s"] + pulse_s * (1 + 1e-9))]
+        out.append(float(rows["deflection_um"].max()) if len(rows) else math.nan)
     return out
 
 

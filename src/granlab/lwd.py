@@ -85,7 +85,7 @@ def more_impacts(cfg: LwdConfig, events: list[dict], history) -> int:
         return c.impacts - done
     if done >= c.max_impacts:
         return 0
-    peaks = analysis.peak_deflections_um(history, list(range(1, done + 1)))
+    peaks = analysis.pulse_peak_deflections_um(history, events, c.rise_time_s + c.fall_time_s)
     return 0 if analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance) else 1
 
 
@@ -94,9 +94,11 @@ def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
 
 
 def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
-    """Peak deflection per impact, Delta and E_LWD (report 4.2.4, eq. 6)."""
+    """Peak deflection per impact during its load, Delta and E_LWD (report 4.2.4, eq. 6); the
+    largest deflection of each impact phase, settling after the pulse included, beside them."""
     c = cfg.load
-    peaks = analysis.peak_deflections_um(history, [e["phase"] for e in events])
+    pulse_s = c.rise_time_s + c.fall_time_s
+    peaks = analysis.pulse_peak_deflections_um(history, events, pulse_s)
     delta = analysis.delta_um(peaks, c.averaged_impacts)
     e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
                                c.plate_rigidity_factor)
@@ -109,7 +111,8 @@ def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
     work = ({"load_work_j": [analysis.phase_change(history, e["phase"], "load_work_j") for e in events]}
             if cfg.numerics.engine == "lammps" else {})
     return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
-                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady, **work)
+                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady, peak_window_s=pulse_s,
+                max_deflections_um=analysis.peak_deflections_um(history, [e["phase"] for e in events]), **work)
 
 
 def summary(res: dict, cfg: LwdConfig) -> dict:
@@ -128,7 +131,9 @@ def summary(res: dict, cfg: LwdConfig) -> dict:
     if "lwd-load" in res:
         for k in ("peak_deflections_um", "delta_um", "e_lwd_mpa"):
             out[k] = res["lwd-load"][k]
-        for k in ("impacts", "steady"):    # manifests from before the steadiness rule lack them
+        # manifests from before the steadiness rule lack impacts and steady; those from before
+        # the peak during loading lack the last two (their peaks are over the whole impact phase)
+        for k in ("impacts", "steady", "peak_window_s", "max_deflections_um"):
             if k in res["lwd-load"]:
                 out[k] = res["lwd-load"][k]
         out["plate_stress_mpa"] = cfg.plate_stress_pa / 1e6
