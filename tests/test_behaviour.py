@@ -92,7 +92,7 @@ def digest(obj) -> str:
 
 def rendered(test: str, preset: str, moisture: str, engine: str) -> dict[str, str]:
     """name -> hash of the rendered files and the inputs of every stage and deck of one scene
-    (or of the error that refuses it: a refusal is behaviour too)."""
+    (or of the kind of error that refuses it: a refusal is behaviour too, its wording is not)."""
     stages.suspended_particles = suspended_once
     try:
         return _rendered(test, preset, moisture, engine)
@@ -104,7 +104,7 @@ def _rendered(test: str, preset: str, moisture: str, engine: str) -> dict[str, s
     try:
         cfg = config(test, preset, moisture, engine)
     except GranlabError as e:
-        return {"config": digest(f"refused: {e}")}
+        return {"config": digest(f"refused: {type(e).__name__}")}
     out = {}
     for name in CHAINS[test]:
         stage = STAGES[name]
@@ -135,7 +135,7 @@ def deck_files(stage, scene, kw: dict) -> dict | str:
                 continue
             raise
         except (GranlabError, KeyError, IndexError) as e:   # no such deck for this stage
-            return f"refused: {type(e).__name__}: {e}"
+            return f"refused: {type(e).__name__}"
         return {name: text.replace(str(plugin_path()), "PLUGIN_PATH") for name, text in files.items()}
     return "no phase writes checkpoints"
 
