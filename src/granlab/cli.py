@@ -69,9 +69,13 @@ def cmd_stage(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from . import runs
+    from . import replicas, runs
     cfg = _cfg(args, args.chain)
-    runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset)
+    reps = replicas.Replicas(args.replicas, args.replica_mode, args.replicas_from, args.replica_amplitude_m)
+    if reps.count > 1:
+        replicas.run_replicas(args.run, cfg, reps, _launch(args), args.preset)
+    else:
+        runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset)
     summary = runs.summary(args.run, cfg)
     print(json.dumps(summary, indent=2, default=float) if args.json else results_table(summary))
     return 0
@@ -316,6 +320,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("chain", nargs="?", default="lwd", choices=sorted(CHAINS))
     _config_args(p)
     p.add_argument("--json", action="store_true", help="print the whole summary.json, not the results table")
+    p.add_argument("--replicas", type=int, default=1, metavar="N",
+                   help="N copies of the run (itself and N - 1 more): mean and s.d. of every result")
+    p.add_argument("--replica-mode", choices=("disturb", "seeds"), default="disturb",
+                   help="disturb: the bed of --replicas-from with every particle moved by up to "
+                        "--replica-amplitude-m (the chaos floor); seeds: whole chains on the next seeds")
+    p.add_argument("--replicas-from", default="", metavar="STAGE",
+                   help="the stage whose starting bed is disturbed (default: the chain's load stage)")
+    p.add_argument("--replica-amplitude-m", type=float, default=1e-9, metavar="M",
+                   help="largest move of a particle in each direction, m (default 1e-9)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("render", help="print a stage's deck without running it")

@@ -232,6 +232,23 @@ class NumericsSection:
                                             "so a killed run resumes inside it; 0 = off")
 
 
+# the stages a replica can start from (their starting bed disturbed): every stage after a drop
+REPLICA_STAGES = ("lwd-compact", "lwd-plate", "lwd-load", "dcp-compact", "dcp-cone", "dcp-load")
+
+
+@dataclass(frozen=True)
+class ReplicaSection:
+    """A disturbed copy of a run (granlab run --replicas): every particle of the bed a stage starts
+    from moved by up to amplitude_m in each direction, so that the spread of the copies' results
+    measures the chaos floor (sensitivity to round-off) of that stage and the ones after it."""
+
+    stage: str = spec("none", units="-", choices=("none",) + REPLICA_STAGES,
+                      doc="the stage whose starting bed is disturbed; none = the run itself")
+    amplitude_m: float = spec(1e-9, 0.0, 1e-3, open_low=True, units="m",
+                              doc="largest move of a particle in each direction (uniform)")
+    seed: int = spec(1, 1, 2**30, units="-", doc="random seed of the moves")
+
+
 @dataclass(frozen=True)
 class SettleSection:
     """The report's settling criterion (4.2.1, 4.2.3; DESIGN 3)."""
@@ -382,6 +399,7 @@ class ChainConfig:
     drop: DropSection = field(default_factory=DropSection)
     moisture: MoistureSection = field(default_factory=MoistureSection)
     output: OutputSection = field(default_factory=OutputSection)
+    replica: ReplicaSection = field(default_factory=ReplicaSection)
 
     def check(self) -> None:
         """Checks that involve more than one key."""
@@ -405,6 +423,9 @@ class ChainConfig:
                               f"{column:.3g} m tall in a {rc} m radius container; lower the count or "
                               "widen the container")
 
+        if self.replica.stage != "none" and not self.replica.stage.startswith(f"{self.test}-"):
+            raise ConfigError(f"replica.stage = {self.replica.stage!r} is not a stage of the {self.test.upper()} "
+                              f"chain; choose one of {', '.join(s for s in REPLICA_STAGES if s.startswith(self.test))}")
         if self.numerics.engine == "liggghts":
             self.check_liggghts()
 
@@ -444,6 +465,10 @@ class ChainConfig:
             raise ConfigError(f"contact.tangential_rule = '{self.contact.tangential_rule}' applies to granlab's "
                               "own contacts; LIGGGHTS uses its own 'tangential history' rule for every contact: "
                               "leave the key at 'memo' or use numerics.engine = 'lammps'")
+        if self.replica.stage != "none":
+            raise ConfigError("replica.stage: disturbed replicas move the atoms with LAMMPS's atom-style "
+                              "variables, which the LIGGGHTS dialect does not carry; use numerics.engine = "
+                              "'lammps' (or --replica-mode seeds)")
 
     def compaction(self) -> "Compaction":
         raise NotImplementedError

@@ -157,6 +157,9 @@ def headline(summary: dict) -> list[tuple[str, str, str]]:
             continue
         shown = (", ".join(f"{v * scale:.4g}" for v in value) if isinstance(value, list)
                  else f"{value * scale:.4g}")
+        spread = summary.get("replicas", {}).get("results", {}).get(key if isinstance(key, str) else ".".join(key))
+        if spread:    # granlab run --replicas: the mean and s.d. over the replicas beside the run's own
+            shown += f" (replicas: {spread['mean'] * scale:.4g} +- {spread['sd'] * scale:.2g}, n {spread['n']})"
         rows.append((label, shown, unit))
     rows.append(("every phase came to rest", AT_REST[summary.get("at_rest")], ""))
     return rows

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -85,3 +86,23 @@ def diff_keys(a: dict, b: dict, where: str = "") -> list[str]:
         elif va != vb:
             out.append(f"{key} ({va!r} -> {vb!r})")
     return out
+
+
+def link_stage(src_run: Path, dst_run: Path, name: str) -> None:
+    """Hard-link a complete stage of one run directory into another (a copy where links are not
+    possible): members of a sweep share a dry drop, replicas the stages before their disturbance.
+    A stage the destination already has is left as it is."""
+    if (dst_run / name / "stage.json").exists():
+        return
+    tmp = dst_run / f".{name}.link"
+    shutil.rmtree(tmp, ignore_errors=True)
+
+    def link(a, b):
+        try:
+            os.link(a, b)
+        except OSError:
+            shutil.copy2(a, b)
+    dst_run.mkdir(parents=True, exist_ok=True)
+    shutil.copytree(src_run / name, tmp, copy_function=link)
+    os.replace(tmp, dst_run / name)
+

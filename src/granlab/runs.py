@@ -15,6 +15,7 @@ from .rundir import read_json, write_json
 from .stages import LATER_DEFAULTS, StageResult, chain_timestep, complete_with, manifest, run_stage
 
 CONFIG_FILE = "config.json"
+REPLICAS_FILE = "replicas.json"   # granlab run --replicas: the replicas' results, mean and s.d. (replicas.py)
 
 
 def resolve_config(rundir: Path, test: str, preset: str | None, files: tuple[Path, ...],
@@ -114,6 +115,8 @@ def summary(rundir: Path, cfg: ChainConfig) -> dict:
     flags = [m["results"].get("at_rest") for m in mans.values()]
     out["at_rest"] = None if None in flags else all(flags)
     out.update(SUMMARIES[cfg.test]({n: m["results"] for n, m in mans.items()}, cfg))
+    if (rundir / REPLICAS_FILE).exists():
+        out["replicas"] = read_json(rundir / REPLICAS_FILE)
     return out
 
 

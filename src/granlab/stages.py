@@ -469,6 +469,8 @@ LATER_DEFAULTS = {"contact": {"pair_style": "granular", "tangential_rule": "memo
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
     full = as_dict(cfg)
     sections = [k for k in stage.sections if k != "moisture" or stage.moist(cfg)]
+    if cfg.replica.stage == stage.name:     # a replica's disturbed stage (the ones before are the run's)
+        sections.append("replica")
     return {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())
                 and LATER_DEFAULTS.get(k, {}).get(key, object()) != v}
             for k in sections}
@@ -586,6 +588,9 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
         ctx["phases"] = ctx["phases"][resume:]
         if checkpoint:
             ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
+    # a replica's stage starts from its parent's bed with every particle moved (config.ReplicaSection);
+    # its own restarts already hold the moved bed
+    ctx["disturbance"] = (disturbance(cfg.replica) if cfg.replica.stage == stage.name and not restarted else None)
     ctx.update(engine_context(scene, fresh_drop, ctx["zcap"]))
     if scene.engine == "liggghts":
         from . import liggghts
@@ -595,6 +600,13 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     deck = render(stage.template if not restarted else "chained.lmp.j2", ctx)
     files[DECK] = deck if scene.engine == "lammps" else liggghts.dialect(deck)
     return files
+
+
+def disturbance(r) -> dict:
+    """The deck's moves of a replica's starting bed: each coordinate by amplitude_m times a
+    uniform deviate in [-1, 1], its own seed per direction (LAMMPS's atom-style random(); the
+    moves depend on the ranks' split of the atoms, not only on the seed)."""
+    return {"amplitude": r.amplitude_m, "moves": [(c, 3 * r.seed + k) for k, c in enumerate("xyz")]}
 
 
 def first_deck(stage: Stage, cfg: ChainConfig) -> int:

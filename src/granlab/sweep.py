@@ -28,7 +28,6 @@ import hashlib
 import itertools
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -47,7 +46,7 @@ from .config import PRESETS, ChainConfig, load_config, merge, read_toml, stage_f
 from .errors import ConfigError, GranlabError
 from .moisture import suction_of
 from .progress import say
-from .rundir import atomic_write_text, read_json, write_json
+from .rundir import atomic_write_text, link_stage, read_json, write_json
 from .stages import complete_with, manifest, stage_inputs
 
 SWEEP_KEYS = {"test", "preset", "config", "set", "grid", "members"}
@@ -197,22 +196,6 @@ def running_elsewhere(rundir: Path) -> int | None:
     return None
 
 
-def share_drop(src_run: Path, dst_run: Path, drop: str) -> None:
-    """Hard-link the shared drop into a member (a copy where links are not possible)."""
-    if manifest(dst_run / drop):
-        return
-    tmp = dst_run / f".{drop}.link"
-    shutil.rmtree(tmp, ignore_errors=True)
-
-    def link(a, b):
-        try:
-            os.link(a, b)
-        except OSError:
-            shutil.copy2(a, b)
-    shutil.copytree(src_run / drop, tmp, copy_function=link)
-    os.replace(tmp, dst_run / drop)
-
-
 def finished(futures):
     """Futures as they finish; waits in short slices so that Ctrl-C / kill reach the main thread
     (a wait without a timeout is not interrupted by signals on Linux)."""
@@ -324,7 +307,7 @@ class SweepRun:
                 for m in todo:
                     rundir = self.out / "members" / m.name
                     self.prepare(m, rundir)
-                    share_drop(shared[m.drop_key], rundir, CHAINS[self.spec.test][0])
+                    link_stage(shared[m.drop_key], rundir, CHAINS[self.spec.test][0])
                     futs[pool.submit(workers.run, self.member_args(["run", self.spec.test], rundir, m),
                                      rundir / "sweep.log")] = m
                 for done, fut in enumerate(finished(futs), 1):

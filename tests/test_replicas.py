@@ -1,0 +1,93 @@
+"""granlab run --replicas: copies of one seated bed disturbed by 1e-9 m (the chaos floor), or other
+seeds, with the mean and s.d. of every result."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from granlab import replicas
+from granlab.config import load_config
+from granlab.errors import ConfigError
+from granlab.chains import STAGES
+from granlab.stages import Scene, prepare
+from conftest import TINY, granlab_cli
+
+
+@pytest.fixture(scope="module")
+def replicated(tiny_run, tmp_path_factory):
+    """The tiny LWD run and 2 more copies of its seated bed, each moved by up to 1e-9 m."""
+    rundir = tmp_path_factory.mktemp("replicas") / "run"
+    shutil.copytree(tiny_run[0], rundir)
+    proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "3", "--json")
+    assert proc.returncode == 0, proc.stderr
+    return rundir, json.loads(proc.stdout)
+
+
+def test_replicas_share_the_stages_before_the_disturbed_one(replicated):
+    rundir, _ = replicated
+    for k in (2, 3):
+        rep = rundir / "replicas" / f"r{k:02d}"
+        for name in ("lwd-drop", "lwd-compact", "lwd-plate"):
+            assert (rep / name / "final.restart").stat().st_ino == (rundir / name / "final.restart").stat().st_ino
+        man = json.loads((rep / "lwd-load" / "stage.json").read_text())
+        assert man["inputs"]["replica"] == {"stage": "lwd-load", "amplitude_m": 1e-9, "seed": k}
+        deck = (rep / "lwd-load" / "deck.lmp").read_text()
+        assert "set             group all z v_moved_z" in deck and f"random(0,1,{3 * k + 2})" in deck
+
+
+def test_the_summary_holds_each_results_mean_and_sd_over_the_replicas(replicated):
+    rundir, summary = replicated
+    spread = summary["replicas"]["results"]["delta_um"]
+    own = [json.loads((d / "summary.json").read_text())["delta_um"]
+           for d in (rundir, rundir / "replicas" / "r02", rundir / "replicas" / "r03")]
+    assert summary["replicas"]["count"] == 3 and spread["values"] == own and spread["n"] == 3
+    assert spread["mean"] == pytest.approx(np.mean(own)) and spread["sd"] == pytest.approx(np.std(own, ddof=1))
+    # a 1e-9 m move of every particle changes the peaks (the chaos floor is not zero) ...
+    assert len(set(own)) == 3
+    # ... and the stages before the disturbance are the run's own: their results have no spread
+    assert summary["replicas"]["results"]["fill_height_m"]["sd"] == 0.0
+
+
+def test_a_replica_that_is_complete_is_not_run_again(replicated):
+    rundir, summary = replicated
+    proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "3", "--json")
+    assert proc.returncode == 0 and proc.stderr.count("lwd-load: complete, skipped") == 3
+    assert json.loads(proc.stdout)["replicas"] == summary["replicas"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--replicas-from", "lwd-drop"], "after its drop"),
+    (["--replicas", "0"], "at least 1"),
+    (["--replica-amplitude-m", "-1e-9"], "replica.amplitude_m"),
+    (["--replicas-from", "dcp-load"], "after its drop"),
+])
+def test_bad_replicas_are_refused_before_anything_runs(tmp_path, args, message):
+    proc = granlab_cli("run", "lwd", "--run", str(tmp_path / "r"), "--config", str(TINY), "--replicas", "2", *args)
+    assert proc.returncode == 2 and message in proc.stderr and not (tmp_path / "r").exists()
+
+
+def test_a_replica_stage_of_the_other_chain_or_on_liggghts_is_refused():
+    with pytest.raises(ConfigError, match="not a stage of the LWD chain"):
+        load_config("lwd", "demo", files=(TINY,), sets=("replica.stage=dcp-load",))
+    with pytest.raises(ConfigError, match="LIGGGHTS"):
+        load_config("lwd", "demo", files=(TINY,), sets=("replica.stage=lwd-load", "numerics.engine=liggghts"))
+
+
+def test_only_the_disturbed_stages_fresh_deck_moves_the_particles():
+    cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("replica.stage=lwd-load", "replica.seed=2"))
+    parent = {"results": {"surface_m": 0.05, "plate_z_m": 0.051}}
+    fresh = prepare(STAGES["lwd-load"], Scene(cfg), parent)["deck.lmp"]
+    resumed = prepare(STAGES["lwd-load"], Scene(cfg), parent, resume=1)["deck.lmp"]
+    plate = prepare(STAGES["lwd-plate"], Scene(cfg), parent)["deck.lmp"]
+    assert fresh.count("v_moved_") == 3 and "v_moved_" not in resumed and "v_moved_" not in plate
+
+
+def test_replicas_on_seeds_take_the_next_seeds():
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    reps = replicas.Replicas(3, "seeds").check("lwd")
+    assert [reps.config(cfg, k).numerics.seed for k in (1, 2, 3)] == [cfg.numerics.seed + i for i in range(3)]
+    assert reps.config(cfg, 2).replica.stage == "none"
