@@ -113,7 +113,7 @@ def cmd_params(args) -> int:
 
 
 def params_table(rows: list[dict]) -> str:
-    """The README's parameter table (Markdown)."""
+    """The parameter table of docs/parameters.md (Markdown)."""
     def default(v) -> str:
         return ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else (f"{v:g}" if isinstance(v, float) else str(v))
     lines = ["| key | default | units | allowed | PFC macro (Appendix C) |", "|---|---|---|---|---|"]
@@ -408,7 +408,7 @@ def parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("params", help="list every configuration key with its default, units and PFC name")
     p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
-    p.add_argument("--markdown", action="store_true", help="as the README's Markdown table (the defaults)")
+    p.add_argument("--markdown", action="store_true", help="as docs/parameters.md's Markdown table (the defaults)")
     p.add_argument("--preset", choices=["paper", "demo"], default="paper", help="show this preset's values")
     p.set_defaults(func=cmd_params)
     return ap

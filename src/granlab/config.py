@@ -550,7 +550,7 @@ class DcpConfig(ChainConfig):
         if self.numerics.engine == "liggghts":
             raise ConfigError("numerics.engine = 'liggghts' runs the LWD chain only: the DCP on LIGGGHTS (the "
                               "surcharge and the cone-rod as two mesh bodies at once) does not hold up on the "
-                              "demo scene (LIGGGHTS 3.8 loses the surcharge mesh's elements, README), and the "
+                              "demo scene (LIGGGHTS 3.8 loses the surcharge mesh's elements, docs/cross-checks.md), and the "
                               "falling hammer (blows.model = 'hammer') has no LIGGGHTS counterpart; use "
                               "numerics.engine = 'lammps' for the DCP")
         b = self.blows
@@ -725,7 +725,7 @@ def as_dict(cfg: Any) -> dict:
 
 
 def describe(cls: type, where: str = "") -> list[dict]:
-    """Rows of (key, default, units, range, PFC name) for the README table and `granlab params`."""
+    """Rows of (key, default, units, range, PFC name) for docs/parameters.md and `granlab params`."""
     rows = []
     for f in fields(cls):
         key = f"{where}.{f.name}" if where else f.name
