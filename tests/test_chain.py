@@ -34,7 +34,7 @@ def test_chain_writes_the_summary_fields(tiny_run):
     assert s["fill_height_m"] > 0
     assert len(s["peak_deflections_um"]) == cfg.load.impacts == s["impacts"]
     assert isinstance(s["steady"], bool)
-    assert all(p > 0 for p in s["peak_deflections_um"])
+    assert len(s["max_deflections_um"]) == s["impacts"] and all(m > 0 for m in s["max_deflections_um"])
     assert s["delta_um"] == pytest.approx(sum(s["peak_deflections_um"][-2:]) / 2)
     # report eq. 6 with this plate and stress
     expected = 2 * cfg.plate.radius_m * 0.2 * (1 - 0.35**2) * 1e6 * 0.79 / s["delta_um"]
@@ -306,7 +306,10 @@ def test_loading_goes_on_until_the_peak_deflection_is_steady(tiny_run, tmp_path,
     out = res.manifest["results"]
     assert out["impacts"] == impacts == len(out["peak_deflections_um"])
     assert out["steady"] is (tolerance > 0)
-    assert all(p > 0 for p in out["peak_deflections_um"])
+    # each pulse drives the plate down, though on the tiny bed a pulse can start with the plate
+    # still rising from the one before (its phase ended by the cap) and peak below its start
+    assert all(m >= p for m, p in zip(out["max_deflections_um"], out["peak_deflections_um"]))
+    assert all(m > 0 for m in out["max_deflections_um"])
     assert out["delta_um"] == pytest.approx(np.mean(out["peak_deflections_um"][-2:]))
     events = res.manifest["events"]
     assert [e["phase"] for e in events] == list(range(1, impacts + 1))

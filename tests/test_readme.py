@@ -13,3 +13,11 @@ PARAMETERS = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
 @pytest.mark.parametrize("cls", [LwdConfig, DcpConfig])
 def test_the_parameters_page_lists_every_parameter_with_its_default_and_range(cls):
     assert params_table(describe(cls)) in PARAMETERS.read_text()
+
+
+def test_every_file_the_readme_names_is_in_the_repository():
+    import re
+    root = PARAMETERS.parents[1]
+    named = set(re.findall(r"`((?:docs|stages|benchmarks|src|tests|templates)/[\w./-]+\.\w+)`",
+                           (root / "README.md").read_text()))
+    assert named and not sorted(p for p in named if not (root / p).exists())

@@ -62,7 +62,7 @@ def test_a_replica_that_is_complete_is_not_run_again(replicated):
 @pytest.mark.parametrize("args, message", [
     (["--replicas-from", "lwd-drop"], "after its drop"),
     (["--replicas", "0"], "at least 1"),
-    (["--replica-amplitude-m", "-1e-9"], "replica.amplitude_m"),
+    (["--replica-amplitude-m=0"], "replica.amplitude_m"),
     (["--replicas-from", "dcp-load"], "after its drop"),
 ])
 def test_bad_replicas_are_refused_before_anything_runs(tmp_path, args, message):

@@ -71,7 +71,8 @@ def cmd_stage(args) -> int:
 def cmd_run(args) -> int:
     from . import replicas, runs
     cfg = _cfg(args, args.chain)
-    reps = replicas.Replicas(args.replicas, args.replica_mode, args.replicas_from, args.replica_amplitude_m)
+    reps = replicas.Replicas(args.replicas, args.replica_mode, args.replicas_from,
+                             args.replica_amplitude_m).check(args.chain)
     if reps.count > 1:
         replicas.run_replicas(args.run, cfg, reps, _launch(args), args.preset)
     else:
