@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import hill_speed
-from granlab.config import as_dict, load_config, with_overrides
+from granlab.config import load_config
 from granlab.stages import Scene
 
 MOISTURE = {"dry": {"contact": {"pair_style": "hill"}}, "suction": {"moisture": {"model": "hybrid", "tau_kpa": 250.0}}}
@@ -46,10 +46,7 @@ def main() -> None:
     ap.add_argument("--preset", default="paper")
     a = ap.parse_args()
     base, _ = load_config("lwd", a.preset)
-    data = as_dict(base)
-    for section, keys in MOISTURE[a.moisture].items():
-        data[section] = dict(data[section], **keys)
-    scene = Scene(with_overrides("lwd", data)[0], moist=True)
+    scene = hill_speed.variant_scene(base, "lwd", MOISTURE[a.moisture], None, walls=False)
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         bed = hill_speed.typed_bed(a.restart.resolve(), base.mixture.radii_m, root)

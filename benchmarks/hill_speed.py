@@ -180,10 +180,11 @@ def main() -> None:
               f"builds/1000 steps {1000 * counts['builds'] / a.steps:5.1f}", flush=True)
 
 
-def variant_scene(base, test: str, change: dict, neighbor: str | None) -> Scene:
-    """The paper scene with a variant's sections changed (and LAMMPS's walls unless it says)."""
+def variant_scene(base, test: str, change: dict, neighbor: str | None, walls: bool = True) -> Scene:
+    """The paper scene with a variant's sections changed (and LAMMPS's walls unless it says, or
+    with walls=False the scene's own)."""
     data = as_dict(base)
-    for section, keys in {**WALLS, **change}.items():
+    for section, keys in {**(WALLS if walls else {}), **change}.items():
         data[section] = dict(data[section], **keys)
     cfg, _ = with_overrides(test, data)
     scene = Scene(cfg, moist=True)
