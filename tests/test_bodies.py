@@ -151,3 +151,36 @@ def test_a_run_setup_does_not_advance_the_bodys_tangential_history(tmp_path, plu
         assert abs(tangential[0]) > 1e-2    # friction acts on the sliding layer
         change[label] = abs(tangential[1] / tangential[0] - 1.0)
     assert change["plate"] < 1.5 * change["wall"] + 1e-9
+
+
+def test_a_particle_resting_on_a_body_alone_is_not_in_flight(tmp_path, plugin):
+    """The settling test leaves out particles in flight (DESIGN 5): f_guard marks the ones at rest
+    on something, a body included. A stone on the plate's top face (the paper LWD bed heaves
+    over the sinking plate) touches no other particle and rests all the same; one in the air
+    does not."""
+    pp = lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()
+    deck = f"""
+units si
+atom_style sphere
+boundary f f f
+newton off
+comm_modify vel yes
+region box block -0.06 0.06 -0.06 0.06 -0.01 0.1
+create_box 1 box
+create_atoms 1 single 0.0 0.0 0.01499 units box
+create_atoms 1 single 0.02 0.0 0.08 units box
+set type 1 diameter 0.01
+set type 1 density 2650
+pair_style granular
+pair_coeff 1 1 {pp}
+fix integrate all nve/sphere
+plugin load {plugin}
+fix plate all granlab/body disc 0.04 0.01 mass 1.0 z 0.0 hertz {EEFF} {GEFF} 0.07 0.3 gravity 9.81 fixed yes
+fix guard all granlab/guard 1 0.5
+timestep 1e-7
+run 2
+write_dump all custom touching.dump id f_guard modify sort id
+"""
+    run_lammps(deck, tmp_path).close()
+    rows = np.loadtxt(tmp_path / "touching.dump", skiprows=9)
+    assert rows[:, 1].tolist() == [1.0, 0.0]

@@ -52,6 +52,14 @@ def test_the_summary_holds_each_results_mean_and_sd_over_the_replicas(replicated
     assert summary["replicas"]["results"]["fill_height_m"]["sd"] == 0.0
 
 
+def test_status_shows_each_replica_and_the_spread(replicated):
+    rundir, _ = replicated
+    proc = granlab_cli("status", "--run", str(rundir))
+    assert proc.returncode == 0, proc.stdout
+    assert "replica r02: lwd-drop complete" in proc.stdout and "replica r03:" in proc.stdout
+    assert "over the replicas: " in proc.stdout and "delta_um" in proc.stdout
+
+
 def test_a_replica_that_is_complete_is_not_run_again(replicated):
     rundir, summary = replicated
     proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "3", "--json")

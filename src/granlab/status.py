@@ -152,6 +152,19 @@ def report(rundir: Path) -> tuple[str, int]:
         label = ("results (they do not stand: " + ", ".join(changed) + " changed after completing)" if changed
                  else f"results from before {again[0]} was started again" if again else "results")
         lines.append(f"  {label}: " + json.dumps(found, default=float))
-    code = exit_code(stages)
+    copies = replica_status(rundir, test)
+    for name, states in copies:
+        lines.append(f"  replica {name}: " + ", ".join(f"{s.name} {s.state}" for s in states))
+    spread = summary.get("replicas", {}).get("results", {})
+    shown = {k: f"{spread[k]['mean']:.4g} +- {spread[k]['sd']:.2g} (n {spread[k]['n']})" for k in keys if k in spread}
+    if shown:
+        lines.append("  over the replicas: " + ", ".join(f"{k} {v}" for k, v in shown.items()))
+    code = exit_code(stages + [s for _, states in copies for s in states])
     lines.append({COMPLETE: "complete", INCOMPLETE: "incomplete", FAILED: "failed"}[code])
     return "\n".join(lines), code
+
+
+def replica_status(rundir: Path, test: str) -> list[tuple[str, list[StageStatus]]]:
+    """Each replica of the run (granlab run --replicas: DIR/replicas/rKK) and its stages' status."""
+    return [(d.name, [stage_status(d, n) for n in CHAINS[test]])
+            for d in sorted((rundir / "replicas").glob("r*")) if d.is_dir()]

@@ -46,6 +46,8 @@ class FixGranlabBody : public Fix {
   int size_restart(int) override;
   int maxsize_restart() override;
   double memory_usage() override;
+  // local atom i touched the body (or holds a bridge to it) at the last step
+  bool touches(int i) const { return hist && hist[i][3] > 0.0; }
 
  private:
   static constexpr int NHIST = 4;    // xi_x, xi_y, xi_z, in-contact flag

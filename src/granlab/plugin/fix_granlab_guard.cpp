@@ -3,11 +3,13 @@
    fix ID all granlab/guard N limit */
 
 #include "fix_granlab_guard.h"
+#include "fix_granlab_body.h"
 
 #include "atom.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "pair.h"
 #include "update.h"
@@ -87,6 +89,14 @@ void FixGranlabGuard::check()
       const double frac = (rsum - sqrt(r2)) / (radius[i] < radius[j] ? radius[i] : radius[j]);
       if (frac > worst) worst = frac;
     }
+  }
+  // a particle resting on a body alone (on the plate's top face, the lid, the container's own
+  // wall and base under granlab/body) is at rest on something too: not a splash in flight
+  for (Fix *fix : modify->get_fix_by_style("^granlab/body$")) {
+    const auto *body = dynamic_cast<FixGranlabBody *>(fix);
+    if (!body) continue;
+    for (int i = 0; i < nlocal; i++)
+      if (body->touches(i)) touching[i] = 1.0;
   }
   MPI_Allreduce(&worst, &last, 1, MPI_DOUBLE, MPI_MAX, world);
   if (last > peak) peak = last;

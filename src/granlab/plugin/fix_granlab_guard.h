@@ -4,8 +4,10 @@
    (no extra neighbour build) and stops the run with an error naming the step
    when it exceeds the limit. Its vector: 1 the value at the last check,
    2 the largest value since the fix was defined. Per atom: 1 when the
-   particle touched another particle at the last check, so that a bed
-   surface can leave out particles in flight (DESIGN 5: splashes). */
+   particle touched another particle or a granlab/body (plate, lid, surcharge,
+   cone-rod, the container's own wall) at the last check, so that a bed
+   surface and the settling test can leave out particles in flight (DESIGN 5:
+   splashes) and only those: a stone resting on the plate's top is at rest. */
 
 #ifndef GRANLAB_FIX_GUARD_H
 #define GRANLAB_FIX_GUARD_H
