@@ -39,6 +39,7 @@ MOISTURE = {
     "hybrid": ("moisture.tau_kpa=250", "moisture.friction_fines=0.3"),
 }
 assert set(MOISTURE) == set(MOISTURE_MODELS)
+VARIANTS = {"": (), "hammer": ("blows.model=hammer",)}
 
 # the state a stage starts from, as its parent's (or its own) stage.json states it
 PARENT = {"results": {"surface_m": 0.05, "plate_z_m": 0.051, "surcharge_z_m": 0.052, "cone_tip_z_m": 0.04,
@@ -61,10 +62,11 @@ def lattice_bed(radius: float, n: int = 8) -> tuple[np.ndarray, np.ndarray]:
     return np.full(len(pos), radius), pos
 
 
-def config(test: str, preset: str, moisture: str, engine: str):
+def config(test: str, preset: str, moisture: str, engine: str, variant: str = ""):
     base = "demo" if preset == "tiny" else preset
     files = (TINY[test],) if preset == "tiny" else ()
     sets = ((f"moisture.model={moisture}",) + MOISTURE[moisture]) if moisture != "none" else ()
+    sets += VARIANTS[variant]
     cfg, _ = load_config(test, base, files=files, sets=sets)
     if engine != "lammps":
         cfg = dataclasses.replace(cfg, numerics=dataclasses.replace(cfg.numerics, engine=engine))
@@ -90,19 +92,19 @@ def digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=repr).encode()).hexdigest()[:16]
 
 
-def rendered(test: str, preset: str, moisture: str, engine: str) -> dict[str, str]:
+def rendered(test: str, preset: str, moisture: str, engine: str, variant: str = "") -> dict[str, str]:
     """name -> hash of the rendered files and the inputs of every stage and deck of one scene
     (or of the kind of error that refuses it: a refusal is behaviour too, its wording is not)."""
     stages.suspended_particles = suspended_once
     try:
-        return _rendered(test, preset, moisture, engine)
+        return _rendered(test, preset, moisture, engine, variant)
     finally:
         stages.suspended_particles = SUSPENDED_PARTICLES
 
 
-def _rendered(test: str, preset: str, moisture: str, engine: str) -> dict[str, str]:
+def _rendered(test: str, preset: str, moisture: str, engine: str, variant: str) -> dict[str, str]:
     try:
-        cfg = config(test, preset, moisture, engine)
+        cfg = config(test, preset, moisture, engine, variant)
     except GranlabError as e:
         return {"config": digest(f"refused: {type(e).__name__}")}
     out = {}
@@ -142,6 +144,8 @@ def deck_files(stage, scene, kw: dict) -> dict | str:
 
 SCENES = [(t, p, m, e) for t in ("lwd", "dcp") for p in ("paper", "demo", "tiny") for m in MOISTURE
           for e in ("lammps", "liggghts")]
+# other choices that change decks: the DCP's falling hammer (Appendix B)
+SCENES += [("dcp", p, m, "lammps", "hammer") for p in ("paper", "demo", "tiny") for m in ("none", "hybrid")]
 
 
 def all_hashes() -> dict[str, dict[str, str]]:

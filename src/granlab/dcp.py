@@ -12,14 +12,14 @@ from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, cha
                      more_disc_impacts, register,
                      triangle)
 
-SURCHARGE_ROLES = {"surcharge_z": 1, "surcharge_vz": 2}
-CONE_ROLES = {"cone_z": 1, "cone_vz": 2, "cone_force": 3, "load_work": 10}
+SURCHARGE_ROLES = {"surcharge_z": "z", "surcharge_vz": "vz"}
+CONE_ROLES = {"cone_z": "z", "cone_vz": "vz", "cone_force": "force", "load_work": "load_work"}
 ENERGY_TOLERANCE_J = 0.5  # energy growth beyond the load's work that marks a blow unstable
 
 
 def penetration(scene: Scene) -> tuple[str, str]:
     """The tip's depth below its release point (mm)."""
-    return ("penetration_mm", f"(v_zrelease-{scene.body_ref('cone', 1)})*1000.0")
+    return ("penetration_mm", f"(v_zrelease-{scene.body_ref('cone', 'z')})*1000.0")
 
 
 def surcharge(scene: Scene, z: str) -> dict:
@@ -55,8 +55,8 @@ def cone_phases(scene: Scene, parent: dict) -> list[dict]:
     c = scene.cfg.cone
     p = scene.phase(1, "cone", "cone-rod released at the base of the surcharge, sinks and settles "
                     "(report 4.3.3)", c.min_time_s, c.max_time_s, [FINAL_RESTART])
-    p["body_on"] = cone(scene, f"$({scene.body_ref('surcharge', 1)})")
-    p["defines"] = [("zrelease", f"$({scene.body_ref('cone', 1)}:%.12g)"), penetration(scene)]
+    p["body_on"] = cone(scene, f"$({scene.body_ref('surcharge', 'z')})")
+    p["defines"] = [("zrelease", f"$({scene.body_ref('cone', 'z')}:%.12g)"), penetration(scene)]
     return [p]
 
 
@@ -117,7 +117,8 @@ def load_phases(scene: Scene, parent: dict) -> list[dict]:
         # then integrates the piecewise-linear load exactly
         p["fine"] = {"steps": scene.steps(window) + 2, "every": 1}
         if b.model == "hammer":
-            p["hammer"] = {"id": "cone", "args": f"{b.hammer_mass_kg!r} {b.hammer_face_radius_m!r} "
+            p["hammer"] = {"id": "cone", "load": scene.body_ref("cone", "load"),
+                           "args": f"{b.hammer_mass_kg!r} {b.hammer_face_radius_m!r} "
                            f"{effective_modulus(steel, steel)!r} {cfg.contact.damping_alpha!r} "
                            f"{hammer_speed(cfg)!r}"}
         else:

@@ -13,7 +13,7 @@ from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, com
                      drop_phases, drop_results, drop_summary, register, triangle)
 
 
-PLATE_ROLES = {"load_work": 10}    # the load's work on the plate (J): the LWD's energy check
+PLATE_ROLES = {"load_work": "load_work"}    # the load's work on the plate (J): the LWD's energy check
 
 
 def plate(scene: Scene, z: str) -> dict:

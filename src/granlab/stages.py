@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, engine, outputs, progress, settling, viewing
+from . import __version__, analysis, body_outputs, engine, outputs, progress, settling, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import COLUMN_SPLIT, render
@@ -251,7 +251,7 @@ class Scene:
     def window(self, terms: tuple[str, ...], bodies: list[str]) -> settling.Window:
         s = self.cfg.settle
         return settling.window(self.window_checks, self.check_steps * self.dt, terms,
-                               [self.body_ref(b, 1) for b in bodies],
+                               [self.body_ref(b, "z") for b in bodies],
                                settling.Thresholds(s.height_rate_m_s, s.velocity_rate_m_s2, s.body_speed_m_s))
 
     def material(self, which: str) -> Material:
@@ -261,28 +261,29 @@ class Scene:
     def engine(self) -> str:
         return self.cfg.numerics.engine
 
-    def body_ref(self, ident: str, k: int) -> str:
-        """The deck's name of a body's quantity k (fix granlab/body's vector: 1 z, 2 vz, 3 contact
-        force, 13 kinetic and 14 potential energy); on LIGGGHTS the body macro's variable."""
+    def body_ref(self, ident: str, quantity: str) -> str:
+        """The deck's name of a body's quantity (body_outputs.BODY_VECTOR: z, vz, force, ...); on
+        LIGGGHTS the body macro's variable of the same index."""
+        k = body_outputs.index(quantity)
         return f"f_{ident}[{k}]" if self.engine == "lammps" else f"v_{ident}_{k}"
 
     def body(self, ident: str, shape: str, mass: float, z: str, vz: float, *, material: str = "wall",
-             load: bool = False, sets_zref: bool = True, roles: dict[str, int] | None = None,
+             load: bool = False, sets_zref: bool = True, roles: dict[str, str] | None = None,
              floor: float | None = None, placement: str = "") -> dict:
         """A rigid body against the particles: memo eq. 15 moduli, wall friction (C.3, C.4).
 
         ``shape`` is the fix's shape arguments; ``roles`` names the deck variables the body
-        drives (name -> its fix vector index). The most recently defined body drives body_*.
+        drives (name -> its quantity in body_outputs.BODY_VECTOR). The most recently defined body drives body_*.
         ``placement`` tells apart the placements of a body placed again (the lid's impacts; on
         LIGGGHTS its mesh's fix ID, which a restart holding the same ID would put back in place).
         """
         args = (f"{shape} mass {mass!r} vz {vz!r} gravity {GRAVITY!r} {self.contact_args(material)}"
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
-        variables = [("body_z", self.body_ref(ident, 1)), ("body_vz", self.body_ref(ident, 2)),
-                     ("body_force", self.body_ref(ident, 3))]
-        variables += [(name, self.body_ref(ident, i)) for name, i in (roles or {}).items()]
+        variables = [("body_z", self.body_ref(ident, "z")), ("body_vz", self.body_ref(ident, "vz")),
+                     ("body_force", self.body_ref(ident, "force"))]
+        variables += [(name, self.body_ref(ident, q)) for name, q in (roles or {}).items()]
         if sets_zref:
-            variables.append(("zref", self.body_ref(ident, 1)))
+            variables.append(("zref", self.body_ref(ident, "z")))
         out = {"id": ident, "args": args, "z": z, "vz": vz, "vars": variables}
         if self.engine == "liggghts":
             out["mesh"] = self.mesh(ident, shape, mass, load, placement, material)
@@ -307,7 +308,7 @@ class Scene:
     def particle_types(self) -> int:
         return self.atom_types or len(self.cfg.mixture.radii_m)
 
-    def disc(self, comp: Compaction, z: str, roles: dict[str, int] | None = None, placement: str = "") -> dict:
+    def disc(self, comp: Compaction, z: str, roles: dict[str, str] | None = None, placement: str = "") -> dict:
         """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder."""
         shape = f"disc {self.cfg.container.radius_m!r} {comp.thickness_m!r}"
         return self.body(comp.name, shape, comp.mass_kg, z, -comp.initial_speed_m_s, material=comp.material,
@@ -316,9 +317,9 @@ class Scene:
 
 def body_sums(scene: Scene, active: list[str]) -> dict[str, str]:
     """Deck expressions summed over the bodies present in a phase (the energy audit)."""
-    def total(k: int) -> str:
-        return "+".join(scene.body_ref(b, k) for b in active) or "0"
-    return {"body_ke": total(13), "body_pe": total(14)}
+    def total(quantity: str) -> str:
+        return "+".join(scene.body_ref(b, quantity) for b in active) or "0"
+    return {"body_ke": total("kinetic_energy"), "body_pe": total("potential_energy")}
 
 
 def mark_active_bodies(scene: Scene, phases: list[dict], persistent: list[dict]) -> None:
@@ -342,7 +343,7 @@ def drop_phases(scene: Scene, parent: dict) -> list[dict]:
                         c.max_time_s, [FINAL_RESTART], terms=settling.BED_AT_REST)]
 
 
-def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = None) -> list[dict]:
+def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = None) -> list[dict]:
     """Drops of the compaction disc from its lift height (report 4.2.2, 4.3.2): every drop the
     stage may run (max_impacts; it runs at least `impacts`, then one more at a time while the
     solid fraction grows, more_disc_impacts); then the LWD lid is lifted off, the DCP surcharge
@@ -353,9 +354,9 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, int] | None = No
     # the disc needs to fall the lift height and rebound before settling can be judged
     min_time = 2.0 * free_fall_time(c.lift_m) + 2.0 * check
     phases = []
-    rider_top = f"{scene.body_ref(c.name, 1)}+{c.thickness_m!r}"  # the disc's top face
+    rider_top = f"{scene.body_ref(c.name, 'z')}+{c.thickness_m!r}"  # the disc's top face
     for i in range(1, c.max_impacts + 1):
-        start = "c_surface" if i == 1 else scene.body_ref(c.name, 1)
+        start = "c_surface" if i == 1 else scene.body_ref(c.name, "z")
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
                         c.impact_time_s, [f"impact_{i}.restart"])
         p["body_on"] = scene.disc(c, f"$({start}+{c.lift_m!r})", roles, placement=f"impact{i}")

@@ -627,22 +627,23 @@ void FixGranlabBody::post_force(int)
 // 14 their potential energy m g z
 double FixGranlabBody::compute_vector(int n)
 {
+  // the names are granlab.body_outputs.BODY_VECTOR's (one case per name, in order)
   if (n == 2 || n == 3 || n == 4 || n == 6 || n == 7 || n == 8) reduce();
   switch (n) {
-    case 0: return zbody;
-    case 1: return vzbody;
-    case 2: return fbody[2];
-    case 3: return fbody[0];
-    case 4: return fbody[1];
-    case 5: return fload;
-    case 6: return ncontact;
-    case 7: return maxoverlap;
-    case 8: return maxfraction;
-    case 9: return work;
-    case 10: return hammer_on ? hgap : 0.0;
-    case 11: return hammer_on ? hvz : 0.0;
-    case 12: return 0.5 * mass * vzbody * vzbody + (hammer_on ? 0.5 * hmass * hvz * hvz : 0.0);
-    case 13: return gravity * (mass * zbody + (hammer_on ? hmass * (zbody + hgap) : 0.0));
+    case 0: return zbody;    // z
+    case 1: return vzbody;    // vz
+    case 2: return fbody[2];    // force
+    case 3: return fbody[0];    // force_x
+    case 4: return fbody[1];    // force_y
+    case 5: return fload;    // load
+    case 6: return ncontact;    // contacts
+    case 7: return maxoverlap;    // max_overlap
+    case 8: return maxfraction;    // max_overlap_fraction
+    case 9: return work;    // load_work
+    case 10: return hammer_on ? hgap : 0.0;    // hammer_gap
+    case 11: return hammer_on ? hvz : 0.0;    // hammer_vz
+    case 12: return 0.5 * mass * vzbody * vzbody + (hammer_on ? 0.5 * hmass * hvz * hvz : 0.0);    // kinetic_energy
+    case 13: return gravity * (mass * zbody + (hammer_on ? hmass * (zbody + hgap) : 0.0));    // potential_energy
   }
   return 0.0;
 }
