@@ -187,11 +187,11 @@ write_dump all custom touching.dump id f_guard modify sort id
 
 
 def test_the_body_fix_vector_is_named_once_as_the_cpp_returns_it():
-    """The decks read fix granlab/body's vector by name (granlab.body_outputs); the C++ names each
+    """The decks read fix granlab/body's vector by name (granlab.bodies); the C++ names each
     case of compute_vector in a comment: the two lists are the same, in the same order."""
     import re
     from pathlib import Path
-    from granlab.body_outputs import BODY_VECTOR, index
+    from granlab.bodies import BODY_VECTOR, index
     cpp = (Path(__file__).parents[1] / "src/granlab/plugin/fix_granlab_body.cpp").read_text()
     body = cpp[cpp.index("double FixGranlabBody::compute_vector(int n)"):]
     cases = re.findall(r"case (\d+): return [^;]*;\s*// (\w+)", body[:body.index("\n}\n")])

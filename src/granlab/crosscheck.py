@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import engine
+from . import bodies, engine
 from . import moisture as moist
 from .config import ChainConfig
 from .errors import ConfigError
@@ -633,9 +633,9 @@ class LoadedBody:
         return self.rise_s + self.fall_s + self.after_s
 
     @property
-    def shape(self) -> str:
-        """fix granlab/body's shape arguments (the cone on the cylinder's axis)."""
-        return " ".join([self.kind, *map(repr, self.dims)])
+    def shape(self) -> bodies.Shape:
+        """The body's shape (the cone on the cylinder's axis)."""
+        return bodies.Disc(*self.dims) if self.kind == "disc" else bodies.Cone(*self.dims)
 
     def force(self, t: float) -> float:
         """The applied (downward) force at time t (report 4.2.4, 4.3.4)."""

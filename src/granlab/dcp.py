@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 
-from . import analysis
+from . import analysis, bodies
 from .config import DcpConfig
 from .contact import effective_modulus
 from .numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
@@ -31,8 +31,7 @@ def cone(scene: Scene, z: str) -> dict:
     bodies only meet particles). It is the most recent body, so it drives body_*; reaching the
     container base stops the run (the floor)."""
     c = scene.cfg.cone
-    shape = (f"cone {c.rod_radius_m!r} {c.apex_angle_deg!r} {c.tip_radius_m!r} "
-             f"axis {c.axis_x_m!r} {c.axis_y_m!r}")
+    shape = bodies.Cone(c.rod_radius_m, c.apex_angle_deg, c.tip_radius_m, (c.axis_x_m, c.axis_y_m))
     return scene.body("cone", shape, c.mass_kg, z, 0.0, load=True, sets_zref=False, roles=CONE_ROLES,
                       floor=0.0)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import warnings
 
-from . import analysis
+from . import analysis, bodies
 from .config import LwdConfig
 from .numerics import free_fall_time
 from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_closing, compact_phases,
@@ -19,7 +19,7 @@ PLATE_ROLES = {"load_work": "load_work"}    # the load's work on the plate (J): 
 def plate(scene: Scene, z: str) -> dict:
     """The LWD plate (report 4.2.3); on LIGGGHTS (a mesh body) the load's work is not kept."""
     c = scene.cfg.plate
-    return scene.body("plate", f"disc {c.radius_m!r} {c.thickness_m!r}", c.mass_kg, z, 0.0, load=True,
+    return scene.body("plate", bodies.Disc(c.radius_m, c.thickness_m), c.mass_kg, z, 0.0, load=True,
                       roles=PLATE_ROLES if scene.engine == "lammps" else None)
 
 

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, body_outputs, engine, outputs, progress, settling, viewing
+from . import __version__, analysis, bodies, engine, outputs, progress, settling, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import COLUMN_SPLIT, render
@@ -262,47 +262,43 @@ class Scene:
         return self.cfg.numerics.engine
 
     def body_ref(self, ident: str, quantity: str) -> str:
-        """The deck's name of a body's quantity (body_outputs.BODY_VECTOR: z, vz, force, ...); on
+        """The deck's name of a body's quantity (bodies.BODY_VECTOR: z, vz, force, ...); on
         LIGGGHTS the body macro's variable of the same index."""
-        k = body_outputs.index(quantity)
+        k = bodies.index(quantity)
         return f"f_{ident}[{k}]" if self.engine == "lammps" else f"v_{ident}_{k}"
 
-    def body(self, ident: str, shape: str, mass: float, z: str, vz: float, *, material: str = "wall",
+    def body(self, ident: str, shape: bodies.Shape, mass: float, z: str, vz: float, *, material: str = "wall",
              load: bool = False, sets_zref: bool = True, roles: dict[str, str] | None = None,
              floor: float | None = None, placement: str = "") -> dict:
         """A rigid body against the particles: memo eq. 15 moduli, wall friction (C.3, C.4).
 
-        ``shape`` is the fix's shape arguments; ``roles`` names the deck variables the body
-        drives (name -> its quantity in body_outputs.BODY_VECTOR). The most recently defined body drives body_*.
+        ``shape`` is its shape (bodies.Disc, bodies.Cone); ``roles`` names the deck variables the body
+        drives (name -> its quantity in bodies.BODY_VECTOR). The most recently defined body drives body_*.
         ``placement`` tells apart the placements of a body placed again (the lid's impacts; on
         LIGGGHTS its mesh's fix ID, which a restart holding the same ID would put back in place).
         """
-        args = (f"{shape} mass {mass!r} vz {vz!r} gravity {GRAVITY!r} {self.contact_args(material)}"
+        args = (f"{shape.args} mass {mass!r} vz {vz!r} gravity {GRAVITY!r} {self.contact_args(material)}"
                 + (" load v_load" if load else "") + (f" floor {floor!r}" if floor is not None else ""))
         variables = [("body_z", self.body_ref(ident, "z")), ("body_vz", self.body_ref(ident, "vz")),
                      ("body_force", self.body_ref(ident, "force"))]
         variables += [(name, self.body_ref(ident, q)) for name, q in (roles or {}).items()]
         if sets_zref:
             variables.append(("zref", self.body_ref(ident, "z")))
-        out = {"id": ident, "args": args, "z": z, "vz": vz, "vars": variables}
+        out = {"id": ident, "shape": shape, "args": args, "z": z, "vz": vz, "vars": variables}
         if self.engine == "liggghts":
             out["mesh"] = self.mesh(ident, shape, mass, load, placement, material)
         return out
 
-    def mesh(self, ident: str, shape: str, mass: float, load: bool, placement: str, material: str):
+    def mesh(self, ident: str, shape: bodies.Shape, mass: float, load: bool, placement: str, material: str):
         """The body as a LIGGGHTS mesh and tracker atom (liggghts.MeshBody): the shape's own
-        numbers ('disc R H', 'cone Rrod apex Rtip axis X Y'); the cone's rod reaches half the
-        suspended column above its tip (above the surcharge for the whole test, inside the box)."""
+        numbers; the cone's rod reaches half the suspended column above its tip (above the
+        surcharge for the whole test, inside the box)."""
         from .liggghts import MeshBody, tracker_id
-        words = shape.split()
-        axis = tuple(map(float, words[words.index("axis") + 1:][:2])) if "axis" in words else (0.0, 0.0)
-        dims = tuple(map(float, words[1:3 if words[0] == "disc" else 4]))
-        if words[0] == "cone":
-            dims += (0.5 * suspended_column(self.cfg),)
+        dims = shape.dims + ((0.5 * suspended_column(self.cfg),) if shape.kind == "cone" else ())
         # its atom type carries its material: the steel's, or the particles' (the DCP surcharge)
         steel = self.particle_types + 1
-        return MeshBody(ident, words[0], dims, mass, tracker_id(self.cfg), 1 if material == "particle" else steel,
-                        GRAVITY, f"{ident}_{placement}" if placement else ident, loaded=load, axis=axis)
+        return MeshBody(ident, shape.kind, dims, mass, tracker_id(self.cfg), 1 if material == "particle" else steel,
+                        GRAVITY, f"{ident}_{placement}" if placement else ident, loaded=load, axis=shape.axis)
 
     @property
     def particle_types(self) -> int:
@@ -310,7 +306,7 @@ class Scene:
 
     def disc(self, comp: Compaction, z: str, roles: dict[str, str] | None = None, placement: str = "") -> dict:
         """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder."""
-        shape = f"disc {self.cfg.container.radius_m!r} {comp.thickness_m!r}"
+        shape = bodies.Disc(self.cfg.container.radius_m, comp.thickness_m)
         return self.body(comp.name, shape, comp.mass_kg, z, -comp.initial_speed_m_s, material=comp.material,
                          roles=roles, placement=placement)
 
@@ -696,10 +692,10 @@ def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
 def plan(phases: list[dict], persistent: list[dict], dt: float) -> str:
     """plan.json: the phases a deck runs (caps, bodies present) and the bodies' shapes, for the
     progress line and the body meshes of the viewer output."""
-    bodies = persistent + [p["body_on"] for p in phases if p["body_on"]]
+    present = persistent + [p["body_on"] for p in phases if p["body_on"]]
     return json.dumps({"phases": [{"index": p["index"], "what": p["what"], "max_s": p["max_steps"] * dt,
                                    "bodies": p["bodies"]} for p in phases],
-                       "shapes": {b["id"]: b["args"].split(" mass ")[0] for b in bodies}})
+                       "shapes": {b["id"]: b["shape"].args for b in present}})
 
 
 def checkpointable(p: dict) -> bool:

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import bodies
 from .rundir import atomic_write_text
 
 SEGMENTS = 48           # facets around the axis
@@ -56,13 +57,12 @@ def container_profile(radius: float, height: float) -> list[tuple[float, float]]
     return [(0.0, 0.0), (radius, 0.0), (radius, height)]
 
 
-def body_mesh(shape: str, z: float):
-    """Mesh of a fix granlab/body shape string ('disc R H' or 'cone Rrod apex Rtip axis x y')."""
-    words = shape.split()
-    axis = (float(words[words.index("axis") + 1]), float(words[words.index("axis") + 2])) if "axis" in words else (0.0, 0.0)
-    if words[0] == "disc":
-        return revolve(disc_profile(float(words[1]), float(words[2]), z), axis)
-    return revolve(cone_profile(float(words[1]), float(words[2]), float(words[3]), z), axis)
+def body_mesh(args: str, z: float):
+    """Mesh of a body from its fix granlab/body shape arguments (plan.json: 'disc R H' or
+    'cone Rrod apex Rtip axis x y')."""
+    shape = bodies.shape_from_args(args)
+    profile = disc_profile if shape.kind == "disc" else cone_profile
+    return revolve(profile(*shape.dims, z), shape.axis)
 
 
 def vtk_text(meshes: list[tuple[str, np.ndarray, np.ndarray]]) -> str:

@@ -627,7 +627,7 @@ void FixGranlabBody::post_force(int)
 // 14 their potential energy m g z
 double FixGranlabBody::compute_vector(int n)
 {
-  // the names are granlab.body_outputs.BODY_VECTOR's (one case per name, in order)
+  // the names are granlab.bodies.BODY_VECTOR's (one case per name, in order)
   if (n == 2 || n == 3 || n == 4 || n == 6 || n == 7 || n == 8) reduce();
   switch (n) {
     case 0: return zbody;    // z
