@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import hill_speed
+from granlab import dumps
 from granlab.config import load_config
 from granlab.stages import Scene
 
@@ -34,7 +35,7 @@ def forces(scene: Scene, bed: Path, plugin: Path | None, steps: int, workdir: Pa
     for k in range(1, steps + 1):
         deck += "run 1 pre no post no\n" + dump.format(f"f{k}.dump")
     hill_speed.bare_lammps(workdir, deck)
-    return [np.loadtxt(workdir / f"f{k}.dump", skiprows=9) for k in range(steps + 1)]
+    return [dumps.last_frame(workdir / f"f{k}.dump").rows for k in range(steps + 1)]
 
 
 def main() -> None:

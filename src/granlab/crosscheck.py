@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bodies, engine
+from . import bodies, dumps, engine
 from . import moisture as moist
 from .config import ChainConfig
 from .errors import ConfigError
@@ -106,11 +106,6 @@ def bed_laws(cfg: ChainConfig) -> tuple[Law, Law]:
     c = cfg.contact
     return (kernel_law(cfg, cfg.particle.material(), c.damping_alpha, c.friction_particle),
             kernel_law(cfg, cfg.wall.material(), c.damping_alpha, c.friction_wall))
-
-
-def last_frame(dump: Path) -> np.ndarray:
-    """The atoms of a dump's last frame, as rows of its columns."""
-    return np.loadtxt(dump.read_text().rsplit("ITEM: ATOMS", 1)[1].splitlines()[1:], ndmin=2)
 
 
 def initial_state(scene: Impact):
@@ -204,10 +199,11 @@ def run_liggghts(cfg: ChainConfig, scene: Impact, dt: float, workdir: Path) -> T
     started = time.perf_counter()
     liggghts.run_deck(scene.name(), workdir, "impact.lig")
     wall = time.perf_counter() - started
-    final = last_frame(workdir / "final.dump")
-    final = final[np.argsort(final[:, 0])]
+    final = dumps.last_frame(workdir / "final.dump")
+    order = np.argsort(final.column("id"))
+    v, w = final.columns_of("vx", "vy", "vz")[order], final.columns_of("omegax", "omegay", "omegaz")[order]
     overlap = np.loadtxt(workdir / "overlap.txt", comments="#", ndmin=1)
-    return Trace(overlap, final_velocity(scene, final[:, 1:4]), final[-1, 4:7], wall)
+    return Trace(overlap, final_velocity(scene, v), w[-1], wall)
 
 
 def observables(cfg: ChainConfig, scene: Impact, trace: Trace, dt: float) -> dict[str, float]:
@@ -428,8 +424,8 @@ class BedState:
 
 def bed_state(cfg: ChainConfig, final_dump: Path, wall_s: float) -> BedState:
     """The same measures for every engine, from its final dump (id radius x y z vx vy vz)."""
-    a = last_frame(final_dump)
-    r, z, v = a[:, 1], a[:, 4], a[:, 5:8]
+    a = dumps.last_frame(final_dump)
+    r, z, v = a.column("radius"), a.column("z"), a.columns_of("vx", "vy", "vz")
     top = float(np.max(z + r))
     sf = float(np.sum(4.0 / 3.0 * math.pi * r**3) / (math.pi * cfg.container.radius_m**2 * top))
     return BedState(float(np.mean(z)), top, sf, float(np.max(np.linalg.norm(v, axis=1))), wall_s)

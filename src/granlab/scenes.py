@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import engine
+from . import dumps, engine
 from .contact import (Material, effective_modulus, effective_shear_modulus, lammps_coeffs, sphere_mass)
 from .errors import ConfigError
 from .kernel.dem import TANGENTIAL_RULES, Bed, Kernel, Law
@@ -422,9 +422,8 @@ run {scene.steps}
 
 def read_dump(path: Path, spheres: int) -> np.ndarray:
     """A 'dump custom' of every step as (frames, spheres, columns after the id)."""
-    frames = [block.split("ITEM:", 1)[0].split("\n", 1)[1] for block in path.read_text().split("ITEM: ATOMS")[1:]]
-    a = np.array([ln.split() for fr in frames for ln in fr.splitlines() if ln.strip()], dtype=float)
-    return a.reshape(-1, spheres, a.shape[1])[:, :, 1:]
+    a = np.array([f.rows[:, 1:] for f in dumps.frames(path)])
+    return a.reshape(-1, spheres, a.shape[-1])
 
 
 def trace_from_dump(scene: TwoBodyScene, name: str, path: Path, wall_s: float) -> Trace:

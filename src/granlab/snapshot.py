@@ -8,11 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
+from . import dumps
+
 
 def read_dump(path: Path) -> dict[int, tuple[float, float, float, float]]:
     """id -> (radius, x, y, z) of a granlab bed.dump."""
-    rows = np.loadtxt(path, skiprows=9, ndmin=2)
-    return {int(r[0]): (r[1], r[2], r[3], r[4]) for r in rows}
+    bed = dumps.last_frame(path)
+    return {int(i): tuple(row) for i, row in zip(bed.column("id"), bed.columns_of("radius", "x", "y", "z"))}
 
 
 def read_data_positions(path: Path) -> dict[int, float]:

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, bodies, engine, outputs, progress, settling, viewing
+from . import __version__, analysis, bodies, dumps, engine, outputs, progress, settling, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import COLUMN_SPLIT, render
@@ -804,8 +804,8 @@ def read_bed(path: Path) -> tuple[np.ndarray, np.ndarray]:
             (Path(tmp) / DECK).write_text(deck)
             engine.run_deck("bed", Path(tmp), DECK, engine.Launch(np=2))
             return read_bed(Path(tmp) / BED_DUMP)
-    rows = np.loadtxt(path, skiprows=9, ndmin=2)
-    return rows[:, 1], rows[:, 2:5]
+    bed = dumps.last_frame(path)
+    return bed.column("radius"), bed.columns_of("x", "y", "z")
 
 
 def size_class(radius: np.ndarray, nominal: tuple[float, ...]) -> np.ndarray:

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from . import bodies
+from . import bodies, dumps
 from .rundir import atomic_write_text
 
 SEGMENTS = 48           # facets around the axis
@@ -86,11 +85,7 @@ def vtk_text(meshes: list[tuple[str, np.ndarray, np.ndarray]]) -> str:
 
 def dump_frames(path: Path) -> list[tuple[int, float, float]]:
     """(step, time, box top) of each frame of a LAMMPS dump (written with dump_modify time yes)."""
-    frames, text = [], path.read_text()
-    for m in re.finditer(r"ITEM: TIME\n(\S+)\nITEM: TIMESTEP\n(\d+)\n.*?ITEM: BOX BOUNDS[^\n]*\n[^\n]*\n[^\n]*\n\S+ (\S+)",
-                         text, re.S):
-        frames.append((int(m.group(2)), float(m.group(1)), float(m.group(3))))
-    return frames
+    return [(f.timestep, f.time, f.box[2][1]) for f in dumps.frames(path)]
 
 
 def history_column(test: str, body_id: str) -> str:
