@@ -7,7 +7,7 @@ from . import analysis, bodies
 from .config import DcpConfig
 from .contact import effective_modulus
 from .numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
-from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Scene, Stage, chain_timestep,
+from .stages import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Phase, Scene, Stage, chain_timestep,
                      compact_closing, compact_phases, compact_results, compaction_most_s, compaction_restarts, drop_phases, drop_results, drop_summary,
                      more_disc_impacts, register,
                      triangle)
@@ -36,7 +36,7 @@ def cone(scene: Scene, z: str) -> dict:
                       floor=0.0)
 
 
-def compact_phases_dcp(scene: Scene, parent: dict) -> list[dict]:
+def compact_phases_dcp(scene: Scene, parent: dict) -> list[Phase]:
     return compact_phases(scene, parent, SURCHARGE_ROLES)
 
 
@@ -50,12 +50,12 @@ def cone_at_end(scene: Scene, man: dict) -> list[dict]:
     return [surcharge(scene, repr(r["surcharge_z_m"])), cone(scene, repr(r["cone_tip_z_m"]))]
 
 
-def cone_phases(scene: Scene, parent: dict) -> list[dict]:
+def cone_phases(scene: Scene, parent: dict) -> list[Phase]:
     c = scene.cfg.cone
     p = scene.phase(1, "cone", "cone-rod released at the base of the surcharge, sinks and settles "
                     "(report 4.3.3)", c.min_time_s, c.max_time_s, [FINAL_RESTART])
-    p["body_on"] = cone(scene, f"$({scene.body_ref('surcharge', 'z')})")
-    p["defines"] = [("zrelease", f"$({scene.body_ref('cone', 'z')}:%.12g)"), penetration(scene)]
+    p.body_on = cone(scene, f"$({scene.body_ref('surcharge', 'z')})")
+    p.defines = [("zrelease", f"$({scene.body_ref('cone', 'z')}:%.12g)"), penetration(scene)]
     return [p]
 
 
@@ -102,7 +102,7 @@ def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> dict | None:
     return triangle(b.peak_force_n, b.rise_time_s, b.fall_time_s, t0, z0)
 
 
-def load_phases(scene: Scene, parent: dict) -> list[dict]:
+def load_phases(scene: Scene, parent: dict) -> list[Phase]:
     cfg = scene.cfg
     b = cfg.blows
     steel = cfg.wall.material()
@@ -114,14 +114,14 @@ def load_phases(scene: Scene, parent: dict) -> list[dict]:
                         b.blow_time_s, restarts)
         # every step of the pulse (and two beyond) is recorded: the trapezoid rule on the history
         # then integrates the piecewise-linear load exactly
-        p["fine"] = {"steps": scene.steps(window) + 2, "every": 1}
+        p.fine = {"steps": scene.steps(window) + 2, "every": 1}
         if b.model == "hammer":
-            p["hammer"] = {"id": "cone", "load": scene.body_ref("cone", "load"),
+            p.hammer = {"id": "cone", "load": scene.body_ref("cone", "load"),
                            "args": f"{b.hammer_mass_kg!r} {b.hammer_face_radius_m!r} "
                            f"{effective_modulus(steel, steel)!r} {cfg.contact.damping_alpha!r} "
                            f"{hammer_speed(cfg)!r}"}
         else:
-            p["load"] = pulse(scene, "$(time:%.12g)")
+            p.load = pulse(scene, "$(time:%.12g)")
         phases.append(p)
     return phases
 

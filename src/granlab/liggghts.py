@@ -284,16 +284,16 @@ def place_meshes(phases: list[dict], persistent: list[dict]) -> dict[str, str]:
         last = persistent[-1]
         last["mesh"] = dataclasses.replace(last["mesh"], walls=tuple(current.values()),
                                            fresh=tuple(m.fix for m in current.values()))
-    files = {b["mesh"].stl: b["mesh"].stl_text() for b in persistent + [p["body_on"] for p in phases if p["body_on"]]}
+    files = {b["mesh"].stl: b["mesh"].stl_text() for b in persistent + [p.body_on for p in phases if p.body_on]}
     for p in phases:
-        b = p["body_on"]
+        b = p.body_on
         if b:
             had, old = bool(current), current.get(b["id"])
             current[b["id"]] = b["mesh"]
             b["mesh"] = dataclasses.replace(b["mesh"], replaces=old.fix if old else None, unwall=had,
                                             walls=tuple(current.values()), fresh=(b["mesh"].fix,))
             current[b["id"]] = b["mesh"]
-        if p["body_off"]:
-            current.pop(p["body_off"]["id"], None)
-            p["walls_after_off"] = tuple(current.values())
+        if p.body_off:
+            current.pop(p.body_off["id"], None)
+            p.walls_after_off = tuple(current.values())
     return files

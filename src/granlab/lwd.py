@@ -7,7 +7,7 @@ import warnings
 from . import analysis, bodies
 from .config import LwdConfig
 from .numerics import free_fall_time
-from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Scene, Stage, compact_closing, compact_phases,
+from .stages import (BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Phase, Scene, Stage, compact_closing, compact_phases,
                      compaction_most_s, compaction_restarts,
                      compact_results, more_disc_impacts,
                      drop_phases, drop_results, drop_summary, register, triangle)
@@ -23,13 +23,13 @@ def plate(scene: Scene, z: str) -> dict:
                       roles=PLATE_ROLES if scene.engine == "lammps" else None)
 
 
-def plate_phases(scene: Scene, parent: dict) -> list[dict]:
+def plate_phases(scene: Scene, parent: dict) -> list[Phase]:
     c = scene.cfg.plate
     wedge_warning(scene.cfg)
     check = scene.check_steps * scene.dt
     p = scene.phase(1, "plate", "plate released from rest on the surface (report 4.2.3)",
                     2.0 * free_fall_time(c.release_gap_m) + 2.0 * check, c.max_time_s, [FINAL_RESTART])
-    p["body_on"] = plate(scene, f"$(c_surface+{c.release_gap_m!r})")
+    p.body_on = plate(scene, f"$(c_surface+{c.release_gap_m!r})")
     return [p]
 
 
@@ -64,7 +64,7 @@ def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> dict:
                 vars=[("deflection_um", "(v_z0-v_body_z)*1.0e6")])
 
 
-def load_phases(scene: Scene, parent: dict) -> list[dict]:
+def load_phases(scene: Scene, parent: dict) -> list[Phase]:
     """Every pulse the stage may run (load.max_impacts); it runs load.impacts of them, then one
     more at a time until the peaks are steady (more_impacts)."""
     c = scene.cfg.load
@@ -72,7 +72,7 @@ def load_phases(scene: Scene, parent: dict) -> list[dict]:
     for i in range(1, c.max_impacts + 1):
         p = scene.phase(i, f"impact{i}", f"LWD load pulse {i} (report 4.2.4)", c.rise_time_s + c.fall_time_s,
                         c.impact_time_s, [f"impact_{i}.restart"])
-        p["load"] = pulse(scene, "$(time:%.12g)")
+        p.load = pulse(scene, "$(time:%.12g)")
         phases.append(p)
     return phases
 

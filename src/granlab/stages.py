@@ -18,6 +18,7 @@ import shutil
 import tempfile
 import time
 import warnings
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -47,7 +48,7 @@ class Stage:
     name: str
     parent: str | None
     sections: tuple[str, ...]            # configuration sections the stage's result depends on
-    phases: Callable[["Scene", dict], list[dict]]
+    phases: Callable[["Scene", dict], list["Phase"]]
     bodies_at_end: Callable[["Scene", dict], list[dict]] = lambda scene, parent: []
     template: str = "chained.lmp.j2"
     inherits_bodies: bool = False        # the parent's bodies carry on (same fix IDs, restored state)
@@ -107,6 +108,39 @@ def chain_timestep(cfg: ChainConfig) -> TimestepChoice:
     n = cfg.numerics
     return choose_timestep(cfg.mixture.min_radius_m, cfg.particle.material(), cfg.wall.material(),
                            impact_speed, n.rayleigh_fraction, n.steps_per_contact, n.timestep_s, n.max_timestep_s)
+
+
+@dataclass
+class Phase:
+    """One phase of a stage's deck (a drop, an impact, a blow, a placement, a settling): what the
+    deck runs, when it ends, what it places or removes and what it writes."""
+
+    index: int
+    tag: str
+    what: str
+    fixed: bool                          # runs its full cap (no settling test)
+    min_steps: int
+    max_steps: int
+    max_checks: int                      # settling checks between min_steps and max_steps
+    restarts: list[str]                  # what it writes at its end
+    terms: tuple[str, ...] = settling.BODY_AT_REST
+    body_on: dict | None = None          # the body it places (Scene.body)
+    body_off: dict | None = None         # the body it takes off
+    walls_after_off: tuple = ()          # LIGGGHTS: the meshes left once body_off is gone
+    load: dict | None = None             # a triangular load on the newest body
+    hammer: dict | None = None           # the DCP's falling hammer
+    fine: dict | None = None             # history every step for a while (a blow's pulse)
+    defines: list = field(default_factory=list)   # variables evaluated once at its start
+    checkpoint: dict | None = None       # restarts every so often inside it
+    t_start: str | None = None           # a resumed phase's start time and body height
+    z_start: str | None = None
+    riders: dict | None = None           # what rests on a disc's top face (lid drops)
+    carried_off: dict | None = None      # what leaves with the lid
+    opening_run: bool = True             # a setup before its first step
+    window: object = None                # its settling window (settling.Window)
+    window_state: dict | None = None     # a resumed window's values
+    sums: dict = field(default_factory=dict)     # the bodies' energies summed (the audit)
+    bodies: list = field(default_factory=list)   # ids of the bodies present
 
 
 @dataclass
@@ -230,18 +264,14 @@ class Scene:
         return max(0, math.ceil(seconds / self.dt - 1e-9))
 
     def phase(self, index: int, tag: str, what: str, min_time: float, cap: float, restarts: list[str],
-              terms: tuple[str, ...] = settling.BODY_AT_REST, **extra) -> dict:
+              terms: tuple[str, ...] = settling.BODY_AT_REST, fixed: bool | None = None) -> "Phase":
         """A settling phase: at least min_time, at most cap; in between it ends once the report's
         conditions ``terms`` hold over the settling window (settling.py)."""
         min_time = min(min_time, cap)
         check = self.check_steps * self.dt
-        return {"index": index, "tag": tag, "what": what, "fixed": self.cfg.settle.fixed_durations,
-                "min_steps": self.steps(min_time), "max_steps": self.steps(cap),
-                "max_checks": max(0, math.ceil((cap - min_time) / check - 1e-9)), "restarts": restarts,
-                "body_on": None, "body_off": None, "walls_after_off": (), "load": None, "hammer": None, "fine": None,
-                "defines": [], "checkpoint": None, "t_start": None, "z_start": None, "riders": None,
-                "carried_off": None, "opening_run": True, "terms": terms, "window": None, "window_state": None,
-                **extra}
+        return Phase(index, tag, what, self.cfg.settle.fixed_durations if fixed is None else fixed,
+                     self.steps(min_time), self.steps(cap), max(0, math.ceil((cap - min_time) / check - 1e-9)),
+                     restarts, terms=terms)
 
     @property
     def window_checks(self) -> int:
@@ -318,28 +348,28 @@ def body_sums(scene: Scene, active: list[str]) -> dict[str, str]:
     return {"body_ke": total("kinetic_energy"), "body_pe": total("potential_energy")}
 
 
-def mark_active_bodies(scene: Scene, phases: list[dict], persistent: list[dict]) -> None:
+def mark_active_bodies(scene: Scene, phases: list[Phase], persistent: list[dict]) -> None:
     """Each phase learns which bodies are present while it runs."""
     active = [b["id"] for b in persistent]
     for p in phases:
-        if p["body_on"] and p["body_on"]["id"] not in active:
-            active.append(p["body_on"]["id"])
-        p["sums"] = body_sums(scene, active)
-        p["bodies"] = list(active)
-        p["window"] = scene.window(p["terms"], active)
-        if p["body_off"]:
-            active.remove(p["body_off"]["id"])
+        if p.body_on and p.body_on["id"] not in active:
+            active.append(p.body_on["id"])
+        p.sums = body_sums(scene, active)
+        p.bodies = list(active)
+        p.window = scene.window(p.terms, active)
+        if p.body_off:
+            active.remove(p.body_off["id"])
 
 
 # ---- the stages every chain shares: dry drop and compaction by a disc ------------------------
 
-def drop_phases(scene: Scene, parent: dict) -> list[dict]:
+def drop_phases(scene: Scene, parent: dict) -> list[Phase]:
     c = scene.cfg.drop
     return [scene.phase(1, "drop", "dry particles fall and settle (report 4.2.1, 4.3.1)", c.min_time_s,
                         c.max_time_s, [FINAL_RESTART], terms=settling.BED_AT_REST)]
 
 
-def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = None) -> list[dict]:
+def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = None) -> list[Phase]:
     """Drops of the compaction disc from its lift height (report 4.2.2, 4.3.2): every drop the
     stage may run (max_impacts; it runs at least `impacts`, then one more at a time while the
     solid fraction grows, more_disc_impacts); then the LWD lid is lifted off, the DCP surcharge
@@ -355,20 +385,20 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = No
         start = "c_surface" if i == 1 else scene.body_ref(c.name, "z")
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
                         c.impact_time_s, [f"impact_{i}.restart"])
-        p["body_on"] = scene.disc(c, f"$({start}+{c.lift_m!r})", roles, placement=f"impact{i}")
+        p.body_on = scene.disc(c, f"$({start}+{c.lift_m!r})", roles, placement=f"impact{i}")
         if i > 1:
             # particles that came to rest on the disc's top face (splashes) rise with it: lifted
             # through them, the disc would enclose them (the paper DCP bed, impact 5)
-            p["riders"] = {"top": rider_top, "lift": c.lift_m}
+            p.riders = {"top": rider_top, "lift": c.lift_m}
         phases.append(p)
     n = c.max_impacts
     if not c.stays:
         # the lid lifted off the bed; what rests on its top face leaves with it (left behind, a
         # stone on the surface would seat the plate on itself)
         off = scene.phase(n + 1, "lid_off", f"{c.name} lifted off the bed", 0.0, 0.0, ["lid_off.restart"])
-        off["fixed"] = True    # no time passes: the removal itself
-        off["body_off"] = phases[-1]["body_on"]
-        off["carried_off"] = {"top": rider_top, "lift": None}
+        off.fixed = True    # no time passes: the removal itself
+        off.body_off = phases[-1].body_on
+        off.carried_off = {"top": rider_top, "lift": None}
         phases.append(off)
     what = f"{c.name} left on the bed, bed settles" if c.stays else "bed settles"
     # the bed settles as after the drop (report 4.2.2: "allow the system to settle once again"),
@@ -581,7 +611,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     if resume or checkpoint:
         done = ctx["phases"][:resume]
         ctx["persistent_bodies"] = bodies_after(done, ctx["persistent_bodies"])
-        ctx["parent_restart"] = checkpoint["restart"] if checkpoint else done[-1]["restarts"][0]
+        ctx["parent_restart"] = checkpoint["restart"] if checkpoint else done[-1].restarts[0]
         ctx["phases"] = ctx["phases"][resume:]
         if checkpoint:
             ctx["phases"][0] = resumed_phase(ctx["phases"][0], checkpoint, scene)
@@ -612,7 +642,7 @@ def first_deck(stage: Stage, cfg: ChainConfig) -> int:
     return stage.more_phases(cfg, [], None) if stage.more_phases else 10**6
 
 
-def closed_after(phases: list[dict], n: int, closing: int) -> list[dict]:
+def closed_after(phases: list[Phase], n: int, closing: int) -> list[Phase]:
     """The first n phases, then the closing ones (the last ``closing`` of the list) numbered on.
     A closing phase that takes a body off takes the placement the first n made last (the lid of
     the last impact run, not of the last one the stage could have run: on LIGGGHTS each
@@ -622,22 +652,23 @@ def closed_after(phases: list[dict], n: int, closing: int) -> list[dict]:
     def placed_last(body: dict | None) -> dict | None:
         if body is None:
             return None
-        return next((p["body_on"] for p in reversed(head) if p["body_on"] and p["body_on"]["id"] == body["id"]),
+        return next((p.body_on for p in reversed(head) if p.body_on and p.body_on["id"] == body["id"]),
                     body)
 
-    return head + [dict(p, index=n + 1 + k, body_off=placed_last(p["body_off"])) for k, p in enumerate(tail)]
+    return head + [dataclasses.replace(p, index=n + 1 + k, body_off=placed_last(p.body_off))
+                   for k, p in enumerate(tail)]
 
 
-def phases_run(stage: Stage, cfg: ChainConfig, phases: list[dict], events: list[dict]) -> list[dict]:
+def phases_run(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list[dict]) -> list[Phase]:
     """The phase list the completed events belong to: closed after the decided phases once a
     closing phase has run."""
     closing = stage.closing(cfg)
-    tags = {p["tag"] for p in phases[len(phases) - closing:]} if closing else set()
+    tags = {p.tag for p in phases[len(phases) - closing:]} if closing else set()
     decided = next((k for k, e in enumerate(events) if e["tag"] in tags), None)
     return phases if decided is None else closed_after(phases, decided, closing)
 
 
-def next_deck(stage: Stage, cfg: ChainConfig, phases: list[dict], events: list[dict], history) -> tuple[int, int | None]:
+def next_deck(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list[dict], history) -> tuple[int, int | None]:
     """For a stage that decides as it goes: how many phases it has run when the next deck ends,
     and, once it closes, after how many decided phases (Stage.more_phases, Stage.closing)."""
     closing = stage.closing(cfg)
@@ -651,12 +682,12 @@ def next_deck(stage: Stage, cfg: ChainConfig, phases: list[dict], events: list[d
     return len(events) + closing, len(events)
 
 
-def ending_at(phases: list[dict], upto: int) -> list[dict]:
+def ending_at(phases: list[Phase], upto: int) -> list[Phase]:
     """The phases up to ``upto``; the last one run writes the stage's final restart."""
     phases = phases[:upto]
     last = phases[-1]
-    if FINAL_RESTART not in last["restarts"]:
-        phases[-1] = dict(last, restarts=last["restarts"] + [FINAL_RESTART])
+    if FINAL_RESTART not in last.restarts:
+        phases[-1] = dataclasses.replace(last, restarts=last.restarts + [FINAL_RESTART])
     return phases
 
 
@@ -689,35 +720,35 @@ def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
             "check_pre": "pre no ", "processors": COLUMN_SPLIT}
 
 
-def plan(phases: list[dict], persistent: list[dict], dt: float) -> str:
+def plan(phases: list[Phase], persistent: list[dict], dt: float) -> str:
     """plan.json: the phases a deck runs (caps, bodies present) and the bodies' shapes, for the
     progress line and the body meshes of the viewer output."""
-    present = persistent + [p["body_on"] for p in phases if p["body_on"]]
-    return json.dumps({"phases": [{"index": p["index"], "what": p["what"], "max_s": p["max_steps"] * dt,
-                                   "bodies": p["bodies"]} for p in phases],
+    present = persistent + [p.body_on for p in phases if p.body_on]
+    return json.dumps({"phases": [{"index": p.index, "what": p.what, "max_s": p.max_steps * dt,
+                                   "bodies": p.bodies} for p in phases],
                        "shapes": {b["id"]: b["shape"].args for b in present}})
 
 
-def checkpointable(p: dict) -> bool:
+def checkpointable(p: Phase) -> bool:
     """A settling phase whose state is all in a restart: no body placed, no load, nothing evaluated
     once at its start (the drop, the settling after compaction)."""
-    return not (p["fixed"] or p["body_on"] or p["body_off"] or p["load"] or p["hammer"] or p["fine"]
-                or p["defines"])
+    return not (p.fixed or p.body_on or p.body_off or p.load or p.hammer or p.fine
+                or p.defines)
 
 
-def mark_checkpoints(phases: list[dict], scene: Scene) -> None:
+def mark_checkpoints(phases: list[Phase], scene: Scene) -> None:
     every = scene.cfg.numerics.checkpoint_interval_s
     for p in phases:
         if every > 0 and checkpointable(p):
-            p["checkpoint"] = {"every": max(1, round(every / (scene.check_steps * scene.dt))), "previous": None}
+            p.checkpoint = {"every": max(1, round(every / (scene.check_steps * scene.dt))), "previous": None}
 
 
-def resumed_phase(p: dict, ck: dict, scene: Scene) -> dict:
+def resumed_phase(p: Phase, ck: dict, scene: Scene) -> Phase:
     """Phase p continued from its checkpoint: what is left of its minimum time and of its checks;
     it keeps its start time and body height for its event."""
-    left = max(0, p["min_steps"] - scene.steps(ck["t_s"] - ck["t_start_s"]))
-    return dict(p, min_steps=left, max_checks=max(0, p["max_checks"] - ck["checks"]),
-                checkpoint=dict(p["checkpoint"], previous=ck["restart"]),
+    left = max(0, p.min_steps - scene.steps(ck["t_s"] - ck["t_start_s"]))
+    return dataclasses.replace(p, min_steps=left, max_checks=max(0, p.max_checks - ck["checks"]),
+                checkpoint=dict(p.checkpoint, previous=ck["restart"]),
                 t_start=repr(ck["t_start_s"]), z_start=repr(ck["body_z_start_m"]),
                 # the settling window goes on as it was (a checkpoint written before the window
                 # was kept starts a new one)
@@ -729,14 +760,14 @@ def resumed_phase(p: dict, ck: dict, scene: Scene) -> dict:
                 opening_run=left > 0)
 
 
-def bodies_after(phases: list[dict], persistent: list[dict]) -> list[dict]:
+def bodies_after(phases: list[Phase], persistent: list[dict]) -> list[dict]:
     """The bodies present after these phases (each as last defined): they carry on from a restart."""
     active = {b["id"]: b for b in persistent}
     for p in phases:
-        if p["body_on"]:
-            active[p["body_on"]["id"]] = p["body_on"]
-        if p["body_off"]:
-            active.pop(p["body_off"]["id"], None)
+        if p.body_on:
+            active[p.body_on["id"]] = p.body_on
+        if p.body_off:
+            active.pop(p.body_off["id"], None)
     # their state (z, vz, history) comes from the restart; z here is only a placeholder
     return [dict(b, z="0.0") for b in active.values()]
 
@@ -754,7 +785,7 @@ def mixture_radii(cfg: ChainConfig) -> tuple[np.ndarray, np.random.Generator]:
     return sample_radii(rng, m.counts(), m.radii_m, m.polydispersity), rng
 
 
-def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> dict:
+def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> Phase:
     """Continue the stage's last phase for ``seconds`` (PFC: restore; cycle N; save)."""
     last = own["events"][-1]
     p = scene.phase(last["phase"], "extend", f"extension of {last['tag']} by {seconds} s", seconds, seconds,
@@ -762,8 +793,8 @@ def extension_phase(stage: Stage, scene: Scene, own: dict, seconds: float) -> di
     if stage.pulse is not None:
         # the impact goes on: its load keeps its start time (zero after the pulse), its restart
         # is rewritten
-        p["restarts"] = [f"{stage.impact_restart}_{last['phase']}.restart", FINAL_RESTART]
-        p["load"] = stage.pulse(scene, repr(last["t_start_s"]), repr(last["body_z_start_m"]))
+        p.restarts = [f"{stage.impact_restart}_{last['phase']}.restart", FINAL_RESTART]
+        p.load = stage.pulse(scene, repr(last["t_start_s"]), repr(last["body_z_start_m"]))
     return p
 
 
@@ -972,7 +1003,7 @@ def run_decks(stage: Stage, scene: Scene, parent: dict, work: Path, launch: engi
             if not ran:
                 # killed after its last phase's restart: that is the final state (a final
                 # restart there may be an earlier deck's)
-                last = phases_run(stage, cfg, phases, events)[done - 1]["restarts"][0]
+                last = phases_run(stage, cfg, phases, events)[done - 1].restarts[0]
                 tmp = work / (FINAL_RESTART + ".tmp")
                 shutil.copyfile(work / last, tmp)
                 tmp.replace(work / FINAL_RESTART)
@@ -1031,13 +1062,13 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
         done = 0
         for phase, _ in zip(run, parsed):
             # a phase that evaluates variables once (the cone's release height) is not resumed past
-            if phase["defines"] or not (work / phase["restarts"][0]).exists():
+            if phase.defines or not (work / phase.restarts[0]).exists():
                 break
             done += 1
         ck = read_json(work / "checkpoint.json") if (work / "checkpoint.json").exists() else None
         if ck:
             ck["restart"] = f"checkpoint_{ck['step']}.restart"  # as the deck names it
-        if not (ck and done < len(run) and ck["phase"] == run[done]["index"] and ck["tag"] == run[done]["tag"]
+        if not (ck and done < len(run) and ck["phase"] == run[done].index and ck["tag"] == run[done].tag
                 and (work / ck["restart"]).exists()):
             ck = None
         if done == 0 and ck is None:
@@ -1045,7 +1076,7 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
         t_end = ck["t_s"] if ck else json.loads(events[done - 1])["t_end_s"]
         atomic_write_text(work / "events.jsonl", "".join(e + "\n" for e in events[:done]))
         cut_history(work / "history.txt", t_end)
-        restart = work / (ck["restart"] if ck else run[done - 1]["restarts"][0])
+        restart = work / (ck["restart"] if ck else run[done - 1].restarts[0])
         spent = rec.get("wall_before_s", 0.0) + max(0.0, restart.stat().st_mtime - rec.get("started", 0.0))
         return ResumePoint(work, done, spent, ck)
     return None
