@@ -1,4 +1,4 @@
-"""Time-step study of the DCP blows (issue 3, DESIGN 5): the same prepared bed, loaded at dt,
+"""Time-step study of the DCP blows (DESIGN 5): the same prepared bed, loaded at dt,
 dt/2, dt/4 ... (dt = the blow time step granlab chooses).
 
 Copies dcp-drop, dcp-compact and dcp-cone of a run directory (for example the demo:

@@ -1,4 +1,4 @@
-"""Cost per step of pair granlab/hill against pair granular on a compacted bed (issue 4).
+"""Cost per step of pair granlab/hill against pair granular on a compacted bed.
 
 Reads a stage's final restart (default: the paper LWD bed after compaction, 14662 Class 5
 particles; one atom type per size class, as granlab's drops write them) and runs the same steps

@@ -1,4 +1,4 @@
-"""Dry pair granlab/hill against pair granular on the demo LWD bed (issue 4), on the same states.
+"""Dry pair granlab/hill against pair granular on the demo LWD bed, on the same states.
 
 A chain is chaotic: two runs that differ only in rounding (1 and 2 MPI ranks) end with different
 beds. So each law is compared on the same starting state, beside that rounding floor:

@@ -1,4 +1,4 @@
-"""Moisture on the demo LWD scene (issue 4): Model III trends (report Figs. 57/58) against the
+"""Moisture on the demo LWD scene: Model III trends (report Figs. 57/58) against the
 seed-to-seed scatter (the dry law comparison is benchmarks/hill_vs_granular.py).
 
 Each seed gets one dry drop, shared by its members (copied into each member's run directory,

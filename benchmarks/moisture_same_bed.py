@@ -1,4 +1,4 @@
-"""Model III on one bed (issue 4): the same dry-compacted demo LWD bed with its placed plate is
+"""Model III on one bed: the same dry-compacted demo LWD bed with its placed plate is
 loaded with the suction switched on for the load stage only, for several tau, with the memo's
 Coulomb limit (net normal force) and with friction blind to the moisture ('coulomb elastic').
 Separates what the moisture does to the contacts under the plate from what it does to the

@@ -1,4 +1,4 @@
-"""Model III, suction swapped after the compaction (issue 4, report Fig. 57): a moist LWD run's
+"""Model III, suction swapped after the compaction (report Fig. 57): a moist LWD run's
 compacted bed gets its plate and its load at another tau. Separates the suction a bed was made
 with from the suction it is tested at. Prints, per member run, the peaks and Delta at the new tau
 beside the member's own.

@@ -1,4 +1,4 @@
-"""2-rank speed-up on a paper bed (issue 7): bare LAMMPS (pair granular, fixed walls, gravity,
+"""2-rank speed-up on a paper bed: bare LAMMPS (pair granular, fixed walls, gravity,
 granlab's x-y decomposition and neighbour lists -- per atom type on a bed of several size
 classes -- or with --split bed the bed cut along its height at equal counts) continues a
 restart of the bed for N steps on 1 and on 2 MPI ranks, the two alternating, repeated; prints

@@ -1,4 +1,4 @@
-"""The bad-input corpus (issue 7): every bad stage file in tests/data/bad and every bad command
+"""The bad-input corpus: every bad stage file in tests/data/bad and every bad command
 line below is refused before LAMMPS starts, with a message naming the key or the mistake and
 what is allowed, and an exit code from the documented set (README, granlab.cli)."""
 

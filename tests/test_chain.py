@@ -1,4 +1,4 @@
-"""The LWD chain on a tiny scene: stages, restart chaining, outputs (issue 2, items 4, 7, 9)."""
+"""The LWD chain on a tiny scene: stages, restart chaining, outputs."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Stage files and overrides are validated before anything runs (issue 2, item 3)."""
+"""Stage files and overrides are validated before anything runs."""
 
 from __future__ import annotations
 

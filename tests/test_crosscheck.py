@@ -119,7 +119,7 @@ def test_one_cone_blow_on_a_small_bed_sinks_alike_on_lammps_and_the_kernel(tmp_p
     a, b = states["lammps"], states["kernel-lammps-rules"]
     assert a.peak_sink_um > 500.0
     assert b.peak_sink_um == pytest.approx(a.peak_sink_um, rel=0.02)
-    if with_liggghts:   # issue 8: the cone-rod as a LIGGGHTS mesh body: +0.31 % here, +269 % on the demo bed
+    if with_liggghts:   # the cone-rod as a LIGGGHTS mesh body: +0.31 % here, +269 % on the demo bed
         assert states["liggghts"].peak_sink_um == pytest.approx(a.peak_sink_um, rel=0.02)
     assert "cone-rod, one blow" in cc.loaded_table(states, cone)
     assert dataclasses.replace(cone, after_s=0.0).seconds == pytest.approx(1e-4)

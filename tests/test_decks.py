@@ -51,7 +51,7 @@ def test_rendered_liggghts_deck_matches_golden(name):
 @pytest.mark.parametrize("name", ["lwd-drop", "lwd-compact", "lwd-plate", "lwd-load"])
 def test_liggghts_decks_use_only_what_liggghts_3_8_reads(name):
     """No granlab plugin, no immediate-variable formats, no triple quotes, no 'radius' in
-    atom-style variables, no 'run pre no' (issue 8; liggghts.dialect, base.lig.j2)."""
+    atom-style variables, no 'run pre no' (liggghts.dialect, base.lig.j2)."""
     import re
     files = prepare(STAGES[name], Scene(liggghts_config()), PARENT)
     deck = "\n".join(ln for ln in files["deck.lmp"].splitlines() if not ln.startswith("#"))

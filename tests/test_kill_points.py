@@ -1,4 +1,4 @@
-"""Nothing lost (issue 7): a whole chain killed with kill -9 at several points (during a LAMMPS
+"""Nothing lost: a whole chain killed with kill -9 at several points (during a LAMMPS
 step of the drop, between lid impacts, while granlab writes a stage's outputs, inside a load
 pulse) and started again with the same command each time ends complete, every phase run once,
 with the results of an uninterrupted run to the last bit: a resumed deck sets up once after

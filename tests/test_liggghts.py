@@ -1,4 +1,4 @@
-"""LIGGGHTS-PUBLIC as the third voice of the cross-checks (issue 8): the damping mapping derived
+"""LIGGGHTS-PUBLIC as the third voice of the cross-checks: the damping mapping derived
 from its Hertz law, and the two-body scenes against the kernel."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Viewer output (issue 7): the particle dump read by an independent reader (ASE), the bodies'
+"""Viewer output: the particle dump read by an independent reader (ASE), the bodies'
 meshes (meshio reads the legacy VTK that ParaView and OVITO open) where the bodies are."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""`granlab bench` (issue 5): speed against error on the demo chains. Members are whole chains
+"""`granlab bench`: speed against error on the demo chains. Members are whole chains
 at the default time step and finer ones (fractions of it), at the demo particle count and a
 larger one (the same cylinder, a taller bed), on 1 and 2 MPI ranks; the error of Delta (LWD) or
 DPI (DCP) is taken against the finest time step at the same count and ranks. Bare LAMMPS (pair

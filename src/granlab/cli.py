@@ -266,7 +266,7 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    """Speed against error on the demo chains (issue 5): dt, particle count, MPI ranks, bare LAMMPS."""
+    """Speed against error on the demo chains: dt, particle count, MPI ranks, bare LAMMPS."""
     from . import bench
     if any(f <= 0 for f in args.dt_factors) or any(n < 1 for n in args.ranks) or args.jobs < 1:
         raise ConfigError("--dt-factors must be > 0, --ranks and --jobs at least 1")

@@ -71,7 +71,7 @@ class ContactSection:
 
 @dataclass(frozen=True)
 class OutputSection:
-    """What a run writes besides its histories (issue 7); not a stage input."""
+    """What a run writes besides its histories; not a stage input."""
 
     dump_interval_s: float = spec(0.0, 0.0, 100.0, units="s",
                                   doc="particle dump (id type radius x v f) this often; 0 = none")
@@ -452,7 +452,7 @@ class ChainConfig:
                               f"{d:.3g} m: a particle jams between them; lower {key} or widen the container, {anyway}")
 
     def check_liggghts(self) -> None:
-        """What granlab's LAMMPS path does and LIGGGHTS-PUBLIC cannot (issue 8): refused here,
+        """What granlab's LAMMPS path does and LIGGGHTS-PUBLIC cannot: refused here,
         before anything runs, not approximated."""
         if self.moisture.model != "none":
             raise ConfigError(f"moisture.model = '{self.moisture.model}' needs granlab's pair granlab/hill, "

@@ -1,4 +1,4 @@
-"""Cross-checks (DESIGN 6, issue 5): the same two-body scenes on LAMMPS and on the reference
+"""Cross-checks (DESIGN 6): the same two-body scenes on LAMMPS and on the reference
 kernel at several time steps, against the analytic values where they exist.
 
 Each scene is described once from the chain configuration (materials, damping, friction) and
@@ -29,7 +29,7 @@ from .kernel.twobody import head_on_pair
 from .numerics import hertz_contact_time, hertz_max_overlap
 
 TIMESTEPS_S = (2e-6, 1e-6, 5e-7, 2.5e-7)
-RADIUS_M = 0.005          # 10 mm granite spheres (issue 5)
+RADIUS_M = 0.005          # 10 mm granite spheres
 
 
 @dataclass(frozen=True)
@@ -242,7 +242,7 @@ SCENES = (Impact("pair", 1.0, alpha=0.0), Impact("pair", 0.1, alpha=0.0), Impact
           Impact("wall", 1.0, 20.0), Impact("wall", 1.0, 45.0), Impact("wall", 1.0, 70.0))
 
 
-# ---- a moist pair released at rest (issue 5): the attraction inside the law, both engines ----
+# ---- a moist pair released at rest: the attraction inside the law, both engines ----
 
 # the report's PFC example for 8 % moisture (DESIGN 2), Rm the sphere radius
 MOIST_FMAX_N, MOIST_SCR_M = 0.225111633, 0.001064675
@@ -588,7 +588,7 @@ def write_bed_csv(beds: dict[str, BedState], path: Path) -> None:
             w.writerow([name, b.mean_z_m, b.fill_height_m, b.solid_fraction, b.max_speed_m_s, b.wall_s, b.steps])
 
 
-# ---- a body loaded on the small bed, the same settled particles on each engine (issue 5):
+# ---- a body loaded on the small bed, the same settled particles on each engine:
 # the LWD plate under its pulse, the DCP cone-rod under one blow ----
 
 @dataclass(frozen=True)
@@ -823,7 +823,7 @@ def write_loaded_csv(states: dict[str, LoadedState], path: Path) -> None:
             w.writerow([name, p.peak_sink_um, p.final_sink_um, p.wall_s])
 
 
-# ---- LIGGGHTS's capillary bridge (easo/capillary/viscous) against granlab's Model I (issue 8) ----
+# ---- LIGGGHTS's capillary bridge (easo/capillary/viscous) against granlab's Model I ----
 
 @dataclass(frozen=True)
 class CapillaryPair:

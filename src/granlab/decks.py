@@ -62,7 +62,7 @@ def render(template: str, context: dict) -> str:
     return environment().get_template(template).render(**context)
 
 
-# MPI decomposition (issue 7): the stages split the cylinder across (x-y: every rank has
+# MPI decomposition: the stages split the cylinder across (x-y: every rank has
 # particles at every height). A settled bed split along its height at equal particle counts
 # (fix balance shift z: its cut is one cross-section, a fifth of the ghost particles of an x-y
 # cut through the paper beds) runs bare LAMMPS faster (benchmarks/rank_speedup.py --split bed)

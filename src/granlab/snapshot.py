@@ -1,4 +1,4 @@
-"""A picture of a stage's bed (issue 7): the cut through the cylinder's axis (the plane y = 0),
+"""A picture of a stage's bed: the cut through the cylinder's axis (the plane y = 0),
 each particle it crosses drawn as its cross-section, coloured by its vertical displacement over
 the stage. Drawn without a display (matplotlib's Agg backend)."""
 

@@ -980,7 +980,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: engine.Launch,
         shutil.rmtree(work, ignore_errors=True)
         raise
     # KeyboardInterrupt / SystemExit: the scratch directory stays, with its checkpoints, and the
-    # same command resumes it (issue 7)
+    # same command resumes it
     return StageResult(name, final_dir, man)
 
 

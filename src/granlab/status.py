@@ -1,4 +1,4 @@
-"""Where a run stands (issue 7): each stage complete, running, interrupted, failed or not started,
+"""Where a run stands: each stage complete, running, interrupted, failed or not started,
 how far it got (impacts or blows, simulated time), the wall time spent, the key results so far
 and the warnings LAMMPS raised. Read-only: it looks at the run directory's files."""
 

@@ -5,7 +5,7 @@
 
    Why a plugin fix and not fix rigid or a moving granular wall:
    - LAMMPS granular walls have infinite mass and follow prescribed paths
-     only (lammps issue 5087); a load- and contact-driven wall is not there.
+     only; a load- and contact-driven wall is not there.
    - a rigid body of atoms under fix rigid gives a bumpy surface, not the
      report's exact flat disc, and its contact mass would be the body mass.
    This fix keeps the exact analytic shape (a solid disc: flat faces and rim;
