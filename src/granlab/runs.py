@@ -11,8 +11,9 @@ from .progress import say
 from .chains import CHAINS, SUMMARIES
 from .config import ChainConfig, as_dict, load_config, with_overrides
 from .errors import ConfigError
+from .migrations import CONFIG_FORMAT, config_as_made
 from .rundir import read_json, write_json
-from .stages import LATER_DEFAULTS, StageResult, chain_timestep, complete_with, manifest, run_stage
+from .stages import StageResult, chain_timestep, complete_with, manifest, run_stage
 
 CONFIG_FILE = "config.json"
 REPLICAS_FILE = "replicas.json"   # granlab run --replicas: the replicas' results, mean and s.d. (replicas.py)
@@ -35,24 +36,8 @@ def resolve_config(rundir: Path, test: str, preset: str | None, files: tuple[Pat
         if preset is not None and preset != rec["preset"]:
             raise ConfigError(f"--preset {preset}: {rundir} was made with preset {rec['preset']}; "
                               "use a new --run directory")
-        return with_overrides(test, as_made(rec["data"], rec.get("format", 1)), files, sets)[0]
+        return with_overrides(test, config_as_made(rec["data"], rec.get("format", 1)), files, sets)[0]
     return load_config(test, preset or "demo", files, sets)[0]
-
-
-# config.json's format: 2 since contact.pair_style 'auto' means granlab/hill dry as well; a
-# format-1 record's 'auto' meant pair granular when dry
-CONFIG_FORMAT = 2
-
-
-def as_made(data: dict, fmt: int = CONFIG_FORMAT) -> dict:
-    """A recorded configuration with the keys added since it was recorded at the value it was made
-    with (LATER_DEFAULTS), not at today's default, and values whose meaning changed since read as
-    they were meant."""
-    made = {section: {**LATER_DEFAULTS.get(section, {}), **keys} if section in LATER_DEFAULTS else keys
-            for section, keys in data.items()}
-    if fmt < 2 and made.get("contact", {}).get("pair_style") == "auto":
-        made["contact"] = dict(made["contact"], pair_style="granular")
-    return made
 
 
 def record_config(rundir: Path, cfg: ChainConfig, preset: str | None) -> None:

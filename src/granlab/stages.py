@@ -25,7 +25,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import __version__, analysis, bodies, dumps, engine, outputs, progress, settling, viewing
+from . import __version__, analysis, bodies, dumps, engine, migrations, outputs, progress, settling, viewing
 from .config import ChainConfig, Compaction, as_dict
 from .contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from .decks import COLUMN_SPLIT, render
@@ -479,38 +479,20 @@ def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> dict:
 NOT_INPUTS = {"numerics": ("checkpoint_interval_s", "accept_small_scene")}
 
 
-# keys added after runs existed: left out of a stage's inputs at these values, so that older runs
-# stay valid. max_timestep_s: no cap, what older runs did (the demo's; the paper's 1 us cap
-# changes its dt, so older paper stages are rerun); window_s: the default (complete stages settled
-# by the single-check test before it are kept, the later ones settle over the window);
-# container.walls: LAMMPS's walls, what older runs had (the demo's; the paper's are rerun);
-# contact.pair_style: pair granular when dry, what 'auto' meant before granlab/hill became the
-# dry law (runs.as_made reads a recorded 'auto' of those runs so); moisture.bridge_count: each
-# near pair once, as Model I shared the water before the option
-LATER_DEFAULTS = {"contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
-                  "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net",
-                               "bridge_count": "pairs"},
-                  "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
-
-
 def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
     full = as_dict(cfg)
     sections = [k for k in stage.sections if k != "moisture" or stage.moist(cfg)]
     if cfg.replica.stage == stage.name:     # a replica's disturbed stage (the ones before are the run's)
         sections.append("replica")
-    return {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())
-                and LATER_DEFAULTS.get(k, {}).get(key, object()) != v}
-            for k in sections}
+    inputs = {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())} for k in sections}
+    return migrations.without_added_keys(inputs)
 
 
 def recorded_inputs(rec: dict) -> dict | None:
-    """A manifest's inputs as this version states them: keys at their LATER_DEFAULTS value are
-    left out (a run made while such a key was stated stays valid)."""
+    """A manifest's inputs as this version states them (migrations.without_added_keys: a run made
+    while such a key was stated stays valid)."""
     inputs = rec.get("inputs")
-    if inputs is None:
-        return None
-    return {k: {key: v for key, v in section.items() if LATER_DEFAULTS.get(k, {}).get(key, object()) != v}
-            for k, section in inputs.items()}
+    return None if inputs is None else migrations.without_added_keys(inputs)
 
 
 def manifest(stage_dir: Path) -> dict | None:

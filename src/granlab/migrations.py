@@ -1,0 +1,41 @@
+"""What a run directory made by an earlier granlab means today: the one place that knows the
+project's history, so that older runs stay readable and their complete stages are kept.
+
+config.json formats:
+  1  'contact.pair_style = auto' meant pair granular for dry stages
+  2  'auto' means granlab/hill for every particle pair (current)
+
+Keys added after runs existed (ADDED_KEYS) take, in a record made before them, the value the run
+was made with, not today's default; a stage's inputs leave such a key out when it has that value,
+so a stage made before the key existed matches a configuration that states it. The values:
+max_timestep_s 0 (no cap: the demo's; the paper's 1 us cap changes its dt, so older paper stages
+are rerun); settle.window_s the default (stages settled by the single-check test before it are
+kept, later ones settle over the window); container.walls LAMMPS's walls; contact.pair_style pair
+granular when dry; moisture.bridge_count each near pair once; the others their only behaviour
+before the key.
+"""
+
+from __future__ import annotations
+
+CONFIG_FORMAT = 2
+
+ADDED_KEYS = {"contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
+              "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net",
+                           "bridge_count": "pairs"},
+              "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}
+
+
+def config_as_made(data: dict, fmt: int = CONFIG_FORMAT) -> dict:
+    """A recorded configuration (config.json's data) in today's terms: keys added since at the
+    value it was made with, values whose meaning changed since read as they were meant."""
+    made = {section: {**ADDED_KEYS.get(section, {}), **keys} if section in ADDED_KEYS else keys
+            for section, keys in data.items()}
+    if fmt < 2 and made.get("contact", {}).get("pair_style") == "auto":
+        made["contact"] = dict(made["contact"], pair_style="granular")
+    return made
+
+
+def without_added_keys(inputs: dict) -> dict:
+    """Stage inputs with every added key left out where it has the value older runs had."""
+    return {k: {key: v for key, v in section.items() if ADDED_KEYS.get(k, {}).get(key, object()) != v}
+            for k, section in inputs.items()}
