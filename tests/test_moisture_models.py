@@ -21,7 +21,7 @@ def test_model_two_reproduces_report_table_4_within_3_percent_for_6_of_7_rows():
 
 
 def test_dem_suction_is_five_times_the_prototype_suction():
-    # report eq. 18 (the (15, 10) row prints 530 for 53: a misplaced digit, physics-data.md 1)
+    # report eq. 18 (the (15, 10) row prints 530 for 53: a misplaced digit)
     for (w, silt), _, tau in TABLE_4:
         assert moisture.model_two(w / 100, silt) == pytest.approx(tau, rel=0.035)
 

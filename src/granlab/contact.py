@@ -5,7 +5,8 @@ All quantities SI. The report's law per contact with overlap d:
   Fn = kn d^(3/2) + gn d^(1/4) d',  kn = 4/3 sqrt(Reff) Eeff, gn = alpha sqrt(meff kn)
   Ft = -kt d^(1/2) xi - gt d^(1/4) vt, kt = 8 sqrt(Reff) Geff, gt = alpha sqrt(meff kt)
 
-LAMMPS 22 Jul 2025 mapping (shared/reference/lammps-notes.md):
+LAMMPS 22 Jul 2025 mapping (its pair granular and fix wall/gran, checked against the reference
+kernel in tests/test_contact_law.py):
   * pair_coeff I J granular hertz/material E e nu: for an explicit I J line
     E_eff = E / (2 (1 - nu^2)) from that line's own E and nu, so we write
     E_line = 2 (1 - nu_line^2) Eeff_report for every pair of types.
@@ -100,7 +101,7 @@ def sphere_mass(radius: float, density: float) -> float:
 def restitution_for_alpha(alpha: float) -> float:
     """e for LAMMPS 'damping coeff_restitution' that gives the report's alpha.
 
-    Inverts alpha = -sqrt(5) ln e / sqrt(pi^2 + ln^2 e) (lammps-notes.md):
+    Inverts alpha = -sqrt(5) ln e / sqrt(pi^2 + ln^2 e) (LAMMPS's pair granular, damping coeff_restitution):
     ln e = -alpha pi / sqrt(5 - alpha^2).
     """
     if not 0.0 <= alpha < math.sqrt(5.0):
@@ -109,7 +110,7 @@ def restitution_for_alpha(alpha: float) -> float:
 
 
 def alpha_for_restitution(e: float) -> float:
-    """The LAMMPS coeff_restitution relation, alpha(e) (lammps-notes.md)."""
+    """The LAMMPS coeff_restitution relation, alpha(e) (LAMMPS's pair granular)."""
     ln_e = math.log(e)
     return -math.sqrt(5.0) * ln_e / math.sqrt(math.pi**2 + ln_e**2)
 

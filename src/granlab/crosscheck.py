@@ -222,7 +222,7 @@ def observables(cfg: ChainConfig, scene: Impact, trace: Trace, dt: float) -> dic
 
 def analytic(cfg: ChainConfig, scene: Impact) -> dict[str, float]:
     """Hertz maximum overlap and contact time (elastic), and the restitution of the damping law
-    from the one-dimensional equation of motion integrated finely (DESIGN 2, physics-data 4)."""
+    from the one-dimensional equation of motion integrated finely (DESIGN 2; Johnson 1985, ch. 11)."""
     p, other, alpha, _ = materials(cfg, scene)
     m = sphere_mass(RADIUS_M, p.density_kg_m3)
     meff, reff = (0.5 * m, 0.5 * RADIUS_M) if scene.kind == "pair" else (m, RADIUS_M)

@@ -72,7 +72,7 @@ def hammer_speed(cfg: DcpConfig) -> float:
 
 def hammer_window(cfg: DcpConfig) -> float:
     """How long the hammer stays on the anvil: three Hertz contact times of the steel faces
-    (reduced mass of hammer and cone-rod, physics-data 4), to sample its force finely."""
+    (reduced mass of hammer and cone-rod; Johnson 1985, ch. 11), to sample its force finely."""
     b, steel = cfg.blows, cfg.wall.material()
     meff = b.hammer_mass_kg * cfg.cone.mass_kg / (b.hammer_mass_kg + cfg.cone.mass_kg)
     return 3.0 * hertz_contact_time(meff, b.hammer_face_radius_m, effective_modulus(steel, steel),

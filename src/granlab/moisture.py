@@ -41,7 +41,7 @@ def rupture_gap(volume: float, theta: float = 0.0) -> float:
 
 
 def derjaguin_radius(ri: float, rj: float) -> float:
-    """Equal-sphere radius standing for an unequal pair (physics-data 2: YADE, MercuryDPM);
+    """Equal-sphere radius standing for an unequal pair (Derjaguin; as YADE and MercuryDPM take it);
     rj = inf (a plane) gives 2 ri."""
     return 2.0 * ri / (1.0 + ri / rj)
 
@@ -172,7 +172,7 @@ def volume_averaged_radius(radii_m: np.ndarray) -> float:
 # ---- Model II: suction from Gupta and Larson (1979), report 6.1-6.2 --------------------------
 
 # psi (kPa): a (sand), b (silt), c (clay), d (organic matter), e (bulk density); theta_v =
-# a Sand% + b Silt% + c Clay% + d OM% + e rho_b (g/cm3); physics-data.md 1 (the 400 kPa row
+# a Sand% + b Silt% + c Clay% + d OM% + e rho_b (g/cm3); Gupta and Larson 1979, Water Resour. Res. 15:1633 (the 400 kPa row
 # with e = -0.204e-2, see there)
 GUPTA_LARSON = (
     (4, 7.053e-3, 10.242e-3, 10.070e-3, 6.333e-3, -32.120e-2),
@@ -188,7 +188,7 @@ GUPTA_LARSON = (
     (1000, 0.076e-3, 1.334e-3, 5.802e-3, 2.653e-3, 2.145e-2),
     (1500, -0.059e-3, 1.142e-3, 5.766e-3, 2.228e-3, 2.671e-2),
 )
-DEFAULT_BULK_DENSITY_G_CM3 = 1.59   # reproduces the report's Table 4 (physics-data.md 1)
+DEFAULT_BULK_DENSITY_G_CM3 = 1.59   # reproduces the report's Table 4 (tests/test_moisture_models.py)
 
 
 def retention_curve(sand_pct: float, silt_pct: float, clay_pct: float = 0.0, organic_pct: float = 0.0,
@@ -206,7 +206,7 @@ def retention_curve(sand_pct: float, silt_pct: float, clay_pct: float = 0.0, org
 def suction_kpa(moisture_volumetric: float, sand_pct: float, silt_pct: float, clay_pct: float = 0.0,
                 organic_pct: float = 0.0, bulk_density_g_cm3: float = DEFAULT_BULK_DENSITY_G_CM3) -> float:
     """Matric suction (kPa) at which the Gupta-Larson curve holds this volumetric moisture,
-    interpolated linearly in kPa between the table's potentials (physics-data.md 1)."""
+    interpolated linearly in kPa between the table's potentials (Gupta and Larson 1979)."""
     psi, theta = retention_curve(sand_pct, silt_pct, clay_pct, organic_pct, bulk_density_g_cm3)
     if not theta[-1] <= moisture_volumetric <= theta[0]:
         raise ValueError(f"volumetric moisture {moisture_volumetric:.3f} is outside the Gupta-Larson range "

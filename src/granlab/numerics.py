@@ -1,4 +1,5 @@
-"""Time-step policy (DESIGN 5; formulas in shared/reference/physics-data.md section 4)."""
+"""Time-step policy (DESIGN 5): the Rayleigh time and the Hertz impact (Johnson, Contact
+Mechanics, 1985, ch. 11; the Rayleigh step as in EDEM and LIGGGHTS's fix check/timestep/gran)."""
 
 from __future__ import annotations
 
@@ -12,18 +13,19 @@ GRAVITY = 9.81  # m/s2
 
 
 def rayleigh_time(radius: float, m: Material) -> float:
-    """T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766) (physics-data 4)."""
+    """T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766) (the Rayleigh wave speed, as EDEM and LIGGGHTS take it)."""
     return (math.pi * radius * math.sqrt(m.density_kg_m3 / m.shear_modulus_pa)
             / (0.1631 * m.poisson_ratio + 0.8766))
 
 
 def hertz_contact_time(meff: float, reff: float, eeff: float, speed: float) -> float:
-    """Head-on Hertz contact duration t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5) (physics-data 4)."""
+    """Head-on Hertz contact duration t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5) (Johnson 1985, ch. 11;
+    2.868 by integrating the Hertz law)."""
     return 2.868 * (meff**2 / (reff * eeff**2 * speed)) ** 0.2
 
 
 def hertz_max_overlap(meff: float, reff: float, eeff: float, speed: float) -> float:
-    """d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) (physics-data 4)."""
+    """d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) (Johnson 1985, ch. 11)."""
     return (15.0 * meff * speed**2 / (16.0 * eeff * math.sqrt(reff))) ** 0.4
 
 

@@ -211,7 +211,7 @@ class TwoBodyScene:
 
     @property
     def contact_time(self) -> float:
-        """Hertz contact time of the normal approach (elastic; physics-data 4)."""
+        """Hertz contact time of the normal approach (elastic; Johnson 1985, ch. 11)."""
         return hertz_contact_time(self.meff, self.reff, self.eeff, self.approach_speed)
 
     @property

@@ -235,7 +235,7 @@ def contact_forces(law: Law, reff, meff, delta, vn, vt, xi, fm, dt, convention: 
     """Normal force (signed net, memo eqs. 9-10), tangential force and new xi (eqs. 11-12, or
     the tangential ``rule``; n the contact normals, needed by demp).
 
-    convention 'lammps' applies LAMMPS granular's rules instead (lammps-notes.md), to show that
+    convention 'lammps' applies LAMMPS granular's rules instead (pair granular's source, granular_model.cpp), to show that
     the engines differ only there: the incremental rule, the total force capped at mu |Fn|."""
     sd = np.sqrt(delta)
     qd = np.sqrt(sd)
@@ -325,7 +325,7 @@ class Kernel:
         xi = self.lookup(keys)
         ic, jc, nc, dc = i[c], j[c], n[c], delta[c]
         # contact point mid-way in the overlap (memo eq. 1), where the torques act; LAMMPS granular
-        # takes the velocity at the radii (lammps-notes.md)
+        # takes the velocity at the radii (pair granular)
         ai, aj = ri[c] - 0.5 * dc, rj[c] - 0.5 * dc
         half = 0.0 if self.convention == "lammps" else 0.5
         wsum = (ri[c] - half * dc)[:, None] * w[ic] + (rj[c] - half * dc)[:, None] * w[jc]
@@ -355,7 +355,7 @@ class Kernel:
         under the demp rule, which sums its increments unrotated (report 9.5.1)."""
         if self.tangential_rule == "demp" or not self.advancing:
             return xi
-        # LAMMPS granular only projects the overlap (lammps-notes.md): no turn with the spin
+        # LAMMPS granular only projects the overlap: no turn with the spin
         turn = rotate_history_plane_first if wall else rotate_history
         return turn(xi, n, 0.0 * spin if self.convention == "lammps" else spin, self.dt)
 
