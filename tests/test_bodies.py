@@ -153,11 +153,9 @@ def test_a_run_setup_does_not_advance_the_bodys_tangential_history(tmp_path, plu
     assert change["plate"] < 1.5 * change["wall"] + 1e-9
 
 
-def test_a_particle_resting_on_a_body_alone_is_not_in_flight(tmp_path, plugin):
-    """The settling test leaves out particles in flight (DESIGN 5): f_guard marks the ones at rest
-    on something, a body included. A stone on the plate's top face (the paper LWD bed heaves
-    over the sinking plate) touches no other particle and rests all the same; one in the air
-    does not."""
+def touching_after(tmp_path, plugin, guard_args: str, steps: int) -> list[float]:
+    """f_guard of three stones after ``steps`` of 0.1 us: one on a disc's top face, one leaving it
+    upwards at 0.5 m/s, one in the air."""
     pp = lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()
     deck = f"""
 units si
@@ -168,22 +166,42 @@ comm_modify vel yes
 region box block -0.06 0.06 -0.06 0.06 -0.01 0.1
 create_box 1 box
 create_atoms 1 single 0.0 0.0 0.01499 units box
+create_atoms 1 single 0.02 0.0 0.014999 units box
 create_atoms 1 single 0.02 0.0 0.08 units box
 set type 1 diameter 0.01
 set type 1 density 2650
+velocity all set 0 0 0
+set atom 2 vz 0.5
 pair_style granular
 pair_coeff 1 1 {pp}
 fix integrate all nve/sphere
 plugin load {plugin}
 fix plate all granlab/body disc 0.04 0.01 mass 1.0 z 0.0 hertz {EEFF} {GEFF} 0.07 0.3 gravity 9.81 fixed yes
-fix guard all granlab/guard 1 0.5
+fix guard all granlab/guard 1 0.5 {guard_args}
 timestep 1e-7
-run 2
-write_dump all custom touching.dump id f_guard modify sort id
+run {steps}
+write_dump all custom touching.dump id z f_guard modify sort id
 """
     run_lammps(deck, tmp_path).close()
     rows = np.loadtxt(tmp_path / "touching.dump", skiprows=9)
-    assert rows[:, 1].tolist() == [1.0, 0.0]
+    assert rows[1, 1] - 0.005 > 0.01    # the second stone has left the disc
+    return rows[:, 2].tolist()
+
+
+def test_a_particle_resting_on_a_body_alone_is_not_in_flight(tmp_path, plugin):
+    """The settling test leaves out particles in flight (DESIGN 5): f_guard marks the ones at rest
+    on something, a body included. A stone on the plate's top face (the paper LWD bed heaves
+    over the sinking plate) touches no other particle and rests all the same; one in the air
+    does not; one that left the plate a moment ago is in flight without 'airborne'."""
+    assert touching_after(tmp_path, plugin, "", 200) == [1.0, 0.0, 0.0]
+
+
+def test_a_stone_skipping_on_the_plate_is_at_rest_within_the_airborne_steps(tmp_path, plugin):
+    """'airborne M' (the decks: one settling check): a stone that touched a body or a particle
+    within the last M steps is not in flight (stones skip on the sinking plate's steel top
+    between its pulses and held the paper LWD pulses to their caps); one that never touched is."""
+    assert touching_after(tmp_path, plugin, "airborne 1000", 200) == [1.0, 1.0, 0.0]
+    assert touching_after(tmp_path, plugin, "airborne 50", 200) == [1.0, 0.0, 0.0]
 
 
 def test_the_body_fix_vector_is_named_once_as_the_cpp_returns_it():

@@ -1,6 +1,6 @@
 /* granlab/guard: see fix_granlab_guard.h.
 
-   fix ID all granlab/guard N limit */
+   fix ID all granlab/guard N limit [airborne M] */
 
 #include "fix_granlab_guard.h"
 #include "fix_granlab_body.h"
@@ -16,17 +16,21 @@
 #include "utils.h"
 
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixGranlabGuard::FixGranlabGuard(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), limit(0.0), touching(nullptr), last(0.0), peak(0.0)
+    Fix(lmp, narg, arg), limit(0.0), airborne(0), touching(nullptr), touched_at(nullptr), last(0.0), peak(0.0)
 {
-  if (narg != 5) error->all(FLERR, "fix granlab/guard: expected N limit");
+  if (narg != 5 && !(narg == 7 && strcmp(arg[5], "airborne") == 0))
+    error->all(FLERR, "fix granlab/guard: expected N limit [airborne M]");
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
   limit = utils::numeric(FLERR, arg[4], false, lmp);
-  if (nevery <= 0 || limit <= 0.0) error->all(FLERR, "fix granlab/guard: N and limit must be > 0");
+  if (narg == 7) airborne = utils::bnumeric(FLERR, arg[6], false, lmp);
+  if (nevery <= 0 || limit <= 0.0 || airborne < 0)
+    error->all(FLERR, "fix granlab/guard: N and limit must be > 0, M >= 0");
   vector_flag = 1;
   size_vector = 2;
   global_freq = 1;
@@ -34,9 +38,10 @@ FixGranlabGuard::FixGranlabGuard(LAMMPS *lmp, int narg, char **arg) :
   peratom_flag = 1;
   size_peratom_cols = 0;
   peratom_freq = 1;
+  maxexchange = 2;    // touching, touched_at
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
-  for (int i = 0; i < atom->nlocal; i++) touching[i] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) touching[i] = 0.0, touched_at[i] = NEVER;
   vector_atom = touching;
 }
 
@@ -44,6 +49,7 @@ FixGranlabGuard::~FixGranlabGuard()
 {
   atom->delete_callback(id, Atom::GROW);
   memory->destroy(touching);
+  memory->destroy(touched_at);
 }
 
 int FixGranlabGuard::setmask()
@@ -98,6 +104,13 @@ void FixGranlabGuard::check()
     for (int i = 0; i < nlocal; i++)
       if (body->touches(i)) touching[i] = 1.0;
   }
+  // airborne M: touching within the last M steps counts (a stone skipping on the plate's top,
+  // in contact every few hundred steps, is not in flight)
+  const double now = static_cast<double>(update->ntimestep);
+  for (int i = 0; i < nlocal; i++) {
+    if (touching[i] > 0.0) touched_at[i] = now;
+    else if (now - touched_at[i] <= airborne) touching[i] = 1.0;
+  }
   MPI_Allreduce(&worst, &last, 1, MPI_DOUBLE, MPI_MAX, world);
   if (last > peak) peak = last;
   if (last > limit)
@@ -115,29 +128,34 @@ double FixGranlabGuard::compute_vector(int n)
 void FixGranlabGuard::grow_arrays(int nmax)
 {
   memory->grow(touching, nmax, "granlab/guard:touching");
+  memory->grow(touched_at, nmax, "granlab/guard:touched_at");
   vector_atom = touching;
 }
 
 void FixGranlabGuard::copy_arrays(int i, int j, int)
 {
   touching[j] = touching[i];
+  touched_at[j] = touched_at[i];
 }
 
 void FixGranlabGuard::set_arrays(int i)
 {
   touching[i] = 0.0;
+  touched_at[i] = NEVER;
 }
 
 int FixGranlabGuard::pack_exchange(int i, double *buf)
 {
   buf[0] = touching[i];
-  return 1;
+  buf[1] = touched_at[i];
+  return 2;
 }
 
 int FixGranlabGuard::unpack_exchange(int nlocal, double *buf)
 {
   touching[nlocal] = buf[0];
-  return 1;
+  touched_at[nlocal] = buf[1];
+  return 2;
 }
 
 double FixGranlabGuard::memory_usage()

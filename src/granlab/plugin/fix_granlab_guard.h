@@ -5,9 +5,10 @@
    when it exceeds the limit. Its vector: 1 the value at the last check,
    2 the largest value since the fix was defined. Per atom: 1 when the
    particle touched another particle or a granlab/body (plate, lid, surcharge,
-   cone-rod, the container's own wall) at the last check, so that a bed
-   surface and the settling test can leave out particles in flight (DESIGN 5:
-   splashes) and only those: a stone resting on the plate's top is at rest. */
+   cone-rod, the container's own wall) at the last check, or (airborne M) at
+   any check of the last M steps, so that a bed surface and the settling test
+   can leave out particles in flight (DESIGN 5: splashes) and only those: a
+   stone resting, or skipping, on the plate's top is at rest. */
 
 #ifndef GRANLAB_FIX_GUARD_H
 #define GRANLAB_FIX_GUARD_H
@@ -33,8 +34,11 @@ class FixGranlabGuard : public Fix {
   double memory_usage() override;
 
  private:
+  static constexpr double NEVER = -1e300;
   double limit;
+  bigint airborne;           // steps a particle may go without a contact and still be at rest
   double *touching;
+  double *touched_at;        // the step of its last contact
   double last, peak;
   void check();
 };
