@@ -61,19 +61,19 @@ def test_histories_in_csv_and_hdf5_agree(tiny_run):
 
 def test_the_peak_deflection_is_the_largest_during_loading(tiny_run):
     """Report eq. 6: Delta averages "the peak deflection during loading": each impact's peak is
-    the largest deflection from its start until its load has gone (rise + fall), whatever the
-    bed does under the resting plate afterwards."""
+    the largest deflection from its start until the first sample after its load has gone,
+    whatever the bed does under the resting plate afterwards."""
     rundir, cfg = tiny_run
     load = read_hdf5(rundir / "history.h5")["lwd-load"]
     s = json.loads((rundir / "summary.json").read_text())
     man = json.loads((rundir / "lwd-load" / "stage.json").read_text())
-    pulse = cfg.load.rise_time_s + cfg.load.fall_time_s
-    assert s["peak_window_s"] == pulse
+    assert s["peak_window_s"] == cfg.load.rise_time_s + cfg.load.fall_time_s
     for e, peak, largest in zip(man["events"], s["peak_deflections_um"], s["max_deflections_um"]):
-        rows = load[load["phase"] == e["phase"]]
-        loaded = rows[rows["load_n"] > 0.0]
-        assert peak == pytest.approx(rows[rows["time_s"] <= e["t_start_s"] + pulse + 1e-12]["deflection_um"].max())
-        assert peak >= loaded["deflection_um"].max() and largest >= peak
+        rows = load[load["phase"] == e["phase"]].reset_index(drop=True)
+        gone = rows.index[(rows["load_n"] == 0.0) & (rows.index > rows["load_n"].idxmax())][0]
+        assert peak == rows["deflection_um"].iloc[:gone + 1].max()
+        assert rows["time_s"].iloc[gone] - e["t_start_s"] <= s["peak_window_s"] + cfg.numerics.history_interval_s
+        assert largest >= peak
 
 
 def test_every_phase_records_what_ended_it(tiny_run):

@@ -18,15 +18,18 @@ def peak_deflections_um(history: pd.DataFrame, phases: list[int]) -> list[float]
     return out
 
 
-def pulse_peak_deflections_um(history: pd.DataFrame, events: list[dict], pulse_s: float) -> list[float]:
+def pulse_peak_deflections_um(history: pd.DataFrame, phases: list[int]) -> list[float]:
     """Per impact, the largest plate deflection while its load acts (report eq. 6: "the peak
-    deflection during loading"; Fig. 12: 20 ms up, 20 ms down): from the impact's start to
-    pulse_s after it. What the bed does under the resting plate afterwards (it can go on
+    deflection during loading"; Fig. 12: 20 ms up, 20 ms down): from the impact's start to the
+    first sample after its load has gone, on the phase's own samples (LIGGGHTS starts each
+    deck's clock at zero). What the bed does under the resting plate afterwards (it can go on
     settling) is not part of the peak."""
     out = []
-    for e in events:
-        rows = history[(history["phase"] == e["phase"]) & (history["time_s"] <= e["t_start_s"] + pulse_s * (1 + 1e-9))]
-        out.append(float(rows["deflection_um"].max()) if len(rows) else math.nan)
+    for p in phases:
+        rows = history[history["phase"] == p]
+        loaded = np.flatnonzero(rows["load_n"].to_numpy() > 0.0)
+        end = min(int(loaded[-1]) + 1, len(rows) - 1) if loaded.size else len(rows) - 1
+        out.append(float(rows["deflection_um"].iloc[:end + 1].max()) if len(rows) else math.nan)
     return out
 
 

@@ -85,7 +85,7 @@ def more_impacts(cfg: LwdConfig, events: list[dict], history) -> int:
         return c.impacts - done
     if done >= c.max_impacts:
         return 0
-    peaks = analysis.pulse_peak_deflections_um(history, events, c.rise_time_s + c.fall_time_s)
+    peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
     return 0 if analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance) else 1
 
 
@@ -98,7 +98,7 @@ def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
     largest deflection of each impact phase, settling after the pulse included, beside them."""
     c = cfg.load
     pulse_s = c.rise_time_s + c.fall_time_s
-    peaks = analysis.pulse_peak_deflections_um(history, events, pulse_s)
+    peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
     delta = analysis.delta_um(peaks, c.averaged_impacts)
     e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
                                c.plate_rigidity_factor)
