@@ -11,13 +11,8 @@ from conftest import run_lammps
 GRANITE = Material(29e9, 0.15, 2650.0)
 STEEL = Material(210e9, 0.3, 7850.0)
 EEFF, GEFF = effective_modulus(GRANITE, STEEL), effective_shear_modulus(GRANITE, STEEL)
-
-
-def scene(plugin: str, particle_gravity: bool, floor: bool, plate_mass: float, plate_z: float,
-          extra: str = "") -> str:
-    pp = lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()
-    pw = lammps_coeffs(GRANITE, STEEL, 0.07, 0.3).pair_args()
-    return f"""
+# a box of 0.12 x 0.12 x 0.11 m for a few spheres and one body
+BOX = """
 units si
 atom_style sphere
 boundary f f f
@@ -25,7 +20,14 @@ newton off
 comm_modify vel yes
 region box block -0.06 0.06 -0.06 0.06 -0.01 0.1
 create_box 1 box
-lattice sc 0.0101 origin 0.5 0.5 0.5
+"""
+
+
+def scene(plugin: str, particle_gravity: bool, floor: bool, plate_mass: float, plate_z: float,
+          extra: str = "") -> str:
+    pp = lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()
+    pw = lammps_coeffs(GRANITE, STEEL, 0.07, 0.3).pair_args()
+    return BOX + f"""lattice sc 0.0101 origin 0.5 0.5 0.5
 region layer block -0.03 0.03 -0.03 0.03 0.0 0.0101 units box
 create_atoms 1 region layer
 set type 1 diameter 0.01
@@ -157,15 +159,7 @@ def touching_after(tmp_path, plugin, guard_args: str, steps: int) -> list[float]
     """f_guard of three stones after ``steps`` of 0.1 us: one on a disc's top face, one leaving it
     upwards at 0.5 m/s, one in the air."""
     pp = lammps_coeffs(GRANITE, GRANITE, 0.07, 0.4).pair_args()
-    deck = f"""
-units si
-atom_style sphere
-boundary f f f
-newton off
-comm_modify vel yes
-region box block -0.06 0.06 -0.06 0.06 -0.01 0.1
-create_box 1 box
-create_atoms 1 single 0.0 0.0 0.01499 units box
+    deck = BOX + f"""create_atoms 1 single 0.0 0.0 0.01499 units box
 create_atoms 1 single 0.02 0.0 0.014999 units box
 create_atoms 1 single 0.02 0.0 0.08 units box
 set type 1 diameter 0.01
