@@ -98,7 +98,8 @@ def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
     largest deflection of each impact phase, settling after the pulse included, beside them."""
     c = cfg.load
     pulse_s = c.rise_time_s + c.fall_time_s
-    peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
+    phases = [e["phase"] for e in events]
+    peaks = analysis.pulse_peak_deflections_um(history, phases)
     delta = analysis.delta_um(peaks, c.averaged_impacts)
     e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
                                c.plate_rigidity_factor)
@@ -108,11 +109,11 @@ def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
                       f"{', '.join(f'{p:.1f}' for p in peaks[-c.averaged_impacts:])} um are not within "
                       f"{c.steady_tolerance:.0%} of their mean after {len(peaks)} impacts "
                       f"(load.max_impacts = {c.max_impacts}); Delta is their mean")
-    work = ({"load_work_j": [analysis.phase_change(history, e["phase"], "load_work_j") for e in events]}
+    work = ({"load_work_j": [analysis.phase_change(history, p, "load_work_j") for p in phases]}
             if cfg.numerics.engine == "lammps" else {})
     return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
                 e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady, peak_window_s=pulse_s,
-                max_deflections_um=analysis.peak_deflections_um(history, [e["phase"] for e in events]), **work)
+                max_deflections_um=analysis.peak_deflections_um(history, phases), **work)
 
 
 def summary(res: dict, cfg: LwdConfig) -> dict:
