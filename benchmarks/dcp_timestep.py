@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from granlab import engine
-from granlab.outputs import read_hdf5
-from granlab.runs import resolve_config, stage
+from granlab.engines import lammps
+from granlab.outputs.tables import read_hdf5
+from granlab.run.runs import resolve_config, stage
 
 EARLY_MS = (2.0, 5.0, 10.0)
 
@@ -44,7 +44,7 @@ def main() -> None:
     args = ap.parse_args()
     base = json.loads((args.parent / "dcp-cone" / "stage.json").read_text())
     cfg0 = resolve_config(args.parent, "dcp", None, (), ())
-    from granlab.dcp import load_timestep
+    from granlab.chain.dcp import load_timestep
     dt = load_timestep(cfg0).dt_s
     rows = []
     for f in args.factors:
@@ -60,7 +60,7 @@ def main() -> None:
                 shutil.copytree(args.parent / name, work / name)
             shutil.copy(args.parent / "config.json", work / "config.json")
             cfg = resolve_config(work, "dcp", None, (), (f"blows.timestep_s={dt * f!r}",))
-            man = stage(work, "dcp-load", cfg, engine.Launch(np=args.np), None).manifest
+            man = stage(work, "dcp-load", cfg, lammps.Launch(np=args.np), None).manifest
         r = man["results"]
         early = early_penetrations(read_hdf5(work / "history.h5")["dcp-load"], cfg.blows.blows)
         rows.append({"factor": f, "dt_s": dt * f, "penetrations_mm": r["penetrations_mm"], "dpi_mm": r["dpi_mm"],

@@ -24,7 +24,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from granlab.outputs import simulated_s
+from granlab.outputs.tables import simulated_s
 from granlab.rundir import read_json, write_json
 
 LAWS = ("granular", "hill")

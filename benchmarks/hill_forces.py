@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 import hill_speed
-from granlab import dumps
-from granlab.config import load_config
-from granlab.stages import Scene
+from granlab.engines import formats
+from granlab.config.chain import load_config
+from granlab.chain.model import Scene
 
 MOISTURE = {"dry": {"contact": {"pair_style": "hill"}}, "suction": {"moisture": {"model": "hybrid", "tau_kpa": 250.0}}}
 
@@ -35,7 +35,7 @@ def forces(scene: Scene, bed: Path, plugin: Path | None, steps: int, workdir: Pa
     for k in range(1, steps + 1):
         deck += "run 1 pre no post no\n" + dump.format(f"f{k}.dump")
     hill_speed.bare_lammps(workdir, deck)
-    return [dumps.last_frame(workdir / f"f{k}.dump").rows for k in range(steps + 1)]
+    return [formats.last_frame(workdir / f"f{k}.dump").rows for k in range(steps + 1)]
 
 
 def main() -> None:

@@ -25,11 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from granlab import engine
-from granlab.config import as_dict, load_config, with_overrides
-from granlab.decks import preamble
-from granlab.plugin import plugin_path
-from granlab.stages import Scene, size_class
+from granlab.engines import lammps
+from granlab.config.chain import as_dict, load_config, with_overrides
+from granlab.engines.decks import preamble
+from granlab.engines.plugin import plugin_path
+from granlab.chain.model import Scene, size_class
 
 # every variant on LAMMPS's walls (fix wall/gran) but the last: the pair styles compared alike
 WALLS = {"container": {"walls": "granular"}}
@@ -202,8 +202,8 @@ def run_deck(text: str) -> tuple[float, float, dict]:
 def bare_lammps(workdir: Path, deck: str) -> None:
     """The deck through the wheel's lmp binary, one rank, in its own process (log.lammps in workdir)."""
     (workdir / "in.lmp").write_text(deck)
-    subprocess.run([str(engine.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=workdir,
-                   env=engine.engine_env(), check=True)
+    subprocess.run([str(lammps.lmp_binary()), "-in", "in.lmp", "-screen", "none", "-nocite"], cwd=workdir,
+                   env=lammps.engine_env(), check=True)
 
 
 if __name__ == "__main__":

@@ -18,10 +18,15 @@ import json
 import shutil
 from pathlib import Path
 
-from granlab import analysis, engine, outputs
-from granlab.config import with_overrides, as_dict
-from granlab.runs import resolve_config
-from granlab.stages import DECK, STAGES, manifest, prepare, stage_scene
+from granlab.physics import analysis
+from granlab.engines import lammps
+from granlab.outputs import tables as outputs
+from granlab.config.chain import with_overrides, as_dict
+from granlab.run.runs import resolve_config
+from granlab.chain.model import DECK
+from granlab.chain.registry import STAGES
+from granlab.run.manifest import manifest, stage_scene
+from granlab.chain.deck import prepare
 
 
 def variant(cfg, pair_style: str):
@@ -41,7 +46,7 @@ def run(rundir: Path, name: str, stage: str, cfg, np_: int = 1, coulomb: str = "
         if coulomb:
             text = text.replace("pair_style      granlab/hill", f"pair_style      granlab/hill coulomb {coulomb}")
         (work / fname).write_text(text)
-    engine.run_deck(stage, work, DECK, engine.Launch(np=np_, in_process=False))
+    lammps.run_deck(stage, work, DECK, lammps.Launch(np=np_, in_process=False))
     return work
 
 

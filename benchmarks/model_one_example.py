@@ -16,8 +16,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from granlab.moisture import BRIDGE_ENDS, bed_pair_gaps, model_one
-from granlab.stages import read_bed
+from granlab.physics.moisture import BRIDGE_ENDS, bed_pair_gaps, model_one
+from granlab.chain.model import read_bed
 
 REPORT_8PCT = {"scr_m": 1.064675e-3, "fmax_n": 0.225111633}   # report App. C, Fig. 106
 GAMMA_STAR = 7.56                                              # N/m, report eq. 13

@@ -13,9 +13,10 @@ import argparse
 import shutil
 from pathlib import Path
 
-from granlab import analysis, outputs
-from granlab.config import as_dict, with_overrides
-from granlab.runs import resolve_config
+from granlab.physics import analysis
+from granlab.outputs import tables as outputs
+from granlab.config.chain import as_dict, with_overrides
+from granlab.run.runs import resolve_config
 from hill_vs_granular import run
 
 VARIANTS = (("tau 250 kPa, memo limit", 250.0, ""), ("tau 27.5 kPa, memo limit", 27.5, ""),

@@ -20,13 +20,14 @@ import os
 import time
 from pathlib import Path
 
-from granlab import engine, outputs
-from granlab.bench import bare_deck
-from granlab.chains import CHAINS
-from granlab.plugin import plugin_path
+from granlab.engines import lammps
+from granlab.outputs import tables as outputs
+from granlab.studies.bare import bare_deck
+from granlab.chain.registry import CHAINS
+from granlab.engines.plugin import plugin_path
 from granlab.rundir import read_json, write_json
-from granlab.runs import resolve_config, run_chain
-from granlab.stages import Scene
+from granlab.run.runs import resolve_config, run_chain
+from granlab.chain.model import Scene
 
 BARE_FILE = "paper_chain_bare.json"    # bare LAMMPS's windows, kept per stage and starting state
 
@@ -41,7 +42,7 @@ def stage_row(name: str, man: dict, particles: int, dt: float) -> dict:
             "particle_steps_per_s": particles * sim / dt / wall if wall else float("nan")}
 
 
-def bare_window(rundir: Path, name: str, man: dict, scene: Scene, window_s: float, launch: engine.Launch,
+def bare_window(rundir: Path, name: str, man: dict, scene: Scene, window_s: float, launch: lammps.Launch,
                 kept: dict) -> dict:
     """Bare LAMMPS for window_s from the stage's starting state (measured once per parent restart)."""
     key = f"{name}:{man.get('parent_final_restart_sha256') or 'data'}:{window_s!r}:{launch.np}"
@@ -55,7 +56,7 @@ def bare_window(rundir: Path, name: str, man: dict, scene: Scene, window_s: floa
         steps = max(1, round(window_s / scene.dt))
         (work / "deck.lmp").write_text(bare_deck(scene, read, steps, plugin=str(plugin_path())))
         start = time.time()
-        engine.run_deck(f"bare {name}", work, "deck.lmp", launch)
+        lammps.run_deck(f"bare {name}", work, "deck.lmp", launch)
         wall = time.time() - start
         kept[key] = {"sim_s": steps * scene.dt, "wall_s": wall}
     b = kept[key]
@@ -75,7 +76,7 @@ def main() -> None:
     a = ap.parse_args()
     load_before = os.getloadavg()
     cfg = resolve_config(a.run, a.test, a.preset, tuple(a.config), tuple(a.set))
-    launch = engine.Launch(np=a.np)
+    launch = lammps.Launch(np=a.np)
     start = time.time()
     run_chain(a.run, a.test, cfg, launch, a.preset)
     this_call = time.time() - start

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import shutil
 
-from granlab import engine
-from granlab.bench import bare_deck
-from granlab.config import load_config
-from granlab.runs import resolve_config, stage
-from granlab.stages import Scene
+from granlab.engines import lammps
+from granlab.studies.bare import bare_deck
+from granlab.config.chain import load_config
+from granlab.run.runs import resolve_config, stage
+from granlab.chain.model import Scene
 
 
 def main() -> None:
@@ -62,7 +62,7 @@ def main() -> None:
         sets = fixed + (f"drop.max_time_s={t}", "drop.min_time_s=0.0") + disc
         cfg, _ = load_config(test, "paper", sets=sets)
     scene = Scene(cfg)
-    launch = engine.Launch(np=args.np)
+    launch = lammps.Launch(np=args.np)
     rows = []
     for name, read in measured:
         res = stage(args.run, name, cfg, launch, "paper")
@@ -74,7 +74,7 @@ def main() -> None:
             (bare_dir / "particles.data").write_bytes((res.stage_dir / "particles.data").read_bytes())
         (bare_dir / "deck.lmp").write_text(bare_deck(scene, read, steps))
         start = time.time()
-        engine.run_deck(f"bare {name}", bare_dir, "deck.lmp", launch)
+        lammps.run_deck(f"bare {name}", bare_dir, "deck.lmp", launch)
         bare_wall = time.time() - start
         g_wall = res.manifest["wall_time_s"]
         n = cfg.mixture.count

@@ -16,10 +16,15 @@ import shutil
 import statistics
 from pathlib import Path
 
-from granlab import analysis, engine, outputs
-from granlab.config import TANGENTIAL_RULES, as_dict, with_overrides
-from granlab.runs import resolve_config
-from granlab.stages import DECK, STAGES, manifest, prepare, stage_scene
+from granlab.physics import analysis
+from granlab.engines import lammps
+from granlab.outputs import tables as outputs
+from granlab.config.chain import TANGENTIAL_RULES, as_dict, with_overrides
+from granlab.run.runs import resolve_config
+from granlab.chain.model import DECK
+from granlab.chain.registry import STAGES
+from granlab.run.manifest import manifest, stage_scene
+from granlab.chain.deck import prepare
 
 
 def one_pulse(cfg, rule: str):
@@ -44,7 +49,7 @@ def load(rundir: Path, name: str, cfg, disturbance_seed: int = 0) -> float:
                             f"\nset             group all {c} v_moved_{c}" for k, c in enumerate("xyz"))
             text = text.replace(line, line + moves, 1)
         (work / fname).write_text(text)
-    engine.run_deck("lwd-load", work, DECK, engine.Launch(np=1, in_process=False))
+    lammps.run_deck("lwd-load", work, DECK, lammps.Launch(np=1, in_process=False))
     return analysis.peak_deflections_um(outputs.parse_history(work, "lwd"), [1])[0]
 
 

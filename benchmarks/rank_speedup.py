@@ -21,11 +21,11 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from granlab import engine
-from granlab.bench import bare_deck
-from granlab.runs import resolve_config
+from granlab.engines import lammps
+from granlab.studies.bare import bare_deck
+from granlab.run.runs import resolve_config
 from granlab.rundir import read_json
-from granlab.stages import Scene
+from granlab.chain.model import Scene
 
 
 def main() -> None:
@@ -71,7 +71,7 @@ def main() -> None:
 def loop_time(work: Path, np_: int) -> float:
     """LAMMPS's own time of the time-stepping loop (without reading the restart) of
     work/deck-NP.lmp on np_ ranks."""
-    engine.run_deck(f"bare np{np_}", work, f"deck-{np_}.lmp", engine.Launch(np=np_, in_process=False))
+    lammps.run_deck(f"bare np{np_}", work, f"deck-{np_}.lmp", lammps.Launch(np=np_, in_process=False))
     return float(re.search(r"Loop time of (\S+)", (work / "log.lammps").read_text()).group(1))
 
 

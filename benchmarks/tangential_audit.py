@@ -16,8 +16,8 @@ import math
 import tempfile
 from pathlib import Path
 
-from granlab import scenes
-from granlab.liggghts import available
+from granlab.studies import scenes
+from granlab.engines.liggghts import available
 
 STEPS = (200, 400, 800)
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granlab import engine
-from granlab.plugin import plugin_path
+from granlab.engines import lammps
+from granlab.engines.plugin import plugin_path
 
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny.toml"
@@ -20,16 +20,16 @@ TINY_DCP = DATA / "tiny-dcp.toml"
 
 def run_lammps(commands: str, workdir: Path):
     """Run LAMMPS commands in-process in ``workdir``; return the open instance for extraction."""
-    return engine.run_commands(commands, workdir)
+    return lammps.run_commands(commands, workdir)
 
 
 def run_lmp(workdir: Path, deck: str, ranks: int = 1) -> None:
     """Run a deck with the wheel's ``lmp`` on ``ranks`` MPI ranks in a fresh process (a plugin
     loads into one LAMMPS instance per process); fail with the log's tail."""
     (workdir / "in.lmp").write_text(deck)
-    cmd = [str(engine.mpich_bin("mpiexec")), "-n", str(ranks), str(engine.lmp_binary()), "-in", "in.lmp",
+    cmd = [str(lammps.mpich_bin("mpiexec")), "-n", str(ranks), str(lammps.lmp_binary()), "-in", "in.lmp",
            "-screen", "none", "-nocite"]
-    proc = subprocess.run(cmd, cwd=workdir, env=engine.engine_env(), capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=workdir, env=lammps.engine_env(), capture_output=True, text=True)
     log = workdir / "log.lammps"
     assert proc.returncode == 0, (log.read_text()[-2000:] if log.exists() else proc.stderr)
 
@@ -97,11 +97,11 @@ def plugin() -> str:
 
 def run_tiny_chain(tmp_path_factory, test: str, stage_file: Path, dirname: str):
     """A whole chain of the demo preset with a tiny-scene stage file laid over it."""
-    from granlab.config import load_config
-    from granlab.runs import run_chain
+    from granlab.config.chain import load_config
+    from granlab.run.runs import run_chain
     cfg, _ = load_config(test, "demo", files=(stage_file,))
     rundir = tmp_path_factory.mktemp(f"tiny{test}") / dirname
-    run_chain(rundir, test, cfg, engine.Launch(), "demo", progress=lambda m: None)
+    run_chain(rundir, test, cfg, lammps.Launch(), "demo", progress=lambda m: None)
     return rundir, cfg
 
 
@@ -147,8 +147,8 @@ def tiny_plates(tmp_path: Path, engines: tuple[str, ...]):
     under its 25 mm plate: a 22 mm particle wedged at the plate's rim kept the plate rattling 2 mm
     through the seating, and whether it had seated was luck of the round-off."""
     import dataclasses
-    from granlab import crosscheck as cc
-    from granlab.config import load_config
+    from granlab.studies import crosscheck as cc
+    from granlab.config.chain import load_config
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=TINY_PLATE_SETS)
     plate = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.005, fall_s=0.005, after_s=0.0025)
     return cc.loaded_bed(cfg, tmp_path, 1.0, 0.3, plate, engines=engines), plate

@@ -55,7 +55,7 @@ def test_bad_command_line_is_refused_with_a_documented_exit_code(tmp_path, args,
 def corpus() -> list[tuple[str, str]]:
     """(key, value) for every key of the LWD configuration: inf, nan and an out-of-range value,
     from the key specifications (config.describe); a word for keys of choices."""
-    from granlab.config import LwdConfig, describe
+    from granlab.config.chain import LwdConfig, describe
     cases = []
     for row in describe(LwdConfig):
         key, default = row["key"], row["default"]
@@ -76,7 +76,7 @@ def corpus() -> list[tuple[str, str]]:
 
 def _bounds(key: str) -> tuple:
     from dataclasses import fields
-    from granlab.config import LwdConfig
+    from granlab.config.chain import LwdConfig
     section, name = key.split(".")
     cls = next(f.default_factory for f in fields(LwdConfig) if f.name == section)
     meta = next(f.metadata for f in fields(cls) if f.name == name)

@@ -17,14 +17,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granlab.chains import CHAINS, STAGES
-from granlab.config import MOISTURE_MODELS, as_dict, load_config
+from granlab.chain.registry import CHAINS, STAGES
+from granlab.config.chain import MOISTURE_MODELS, as_dict, load_config
 from granlab.errors import GranlabError
-from granlab.plugin import plugin_path
-from granlab import stages
-from granlab.stages import Scene, prepare, stage_inputs
+from granlab.engines.plugin import plugin_path
+from granlab.chain import deck as chain_deck
+from granlab.chain.model import Scene
+from granlab.chain.deck import prepare
+from granlab.run.manifest import stage_inputs
 
-SUSPENDED_PARTICLES = stages.suspended_particles
+SUSPENDED_PARTICLES = chain_deck.suspended_particles
 
 HERE = Path(__file__).parent
 HASHES = HERE / "golden" / "behaviour.json"
@@ -78,7 +80,7 @@ _SUSPENDED: dict[str, tuple[str, float]] = {}
 
 
 def suspended_once(cfg, half_width: float) -> tuple[str, float]:
-    """stages.suspended_particles, computed once per packing: it reads the mixture, container,
+    """chain.deck.suspended_particles, computed once per packing: it reads the mixture, container,
     drop, particle density and seed only (not the moisture or the engine), and the paper's takes
     15 s."""
     key = digest([as_dict(getattr(cfg, k)) for k in ("mixture", "container", "drop", "particle")]
@@ -95,11 +97,11 @@ def digest(obj) -> str:
 def rendered(test: str, preset: str, moisture: str, engine: str, variant: str = "") -> dict[str, str]:
     """name -> hash of the rendered files and the inputs of every stage and deck of one scene
     (or of the kind of error that refuses it: a refusal is behaviour too, its wording is not)."""
-    stages.suspended_particles = suspended_once
+    chain_deck.suspended_particles = suspended_once
     try:
         return _rendered(test, preset, moisture, engine, variant)
     finally:
-        stages.suspended_particles = SUSPENDED_PARTICLES
+        chain_deck.suspended_particles = SUSPENDED_PARTICLES
 
 
 def _rendered(test: str, preset: str, moisture: str, engine: str, variant: str) -> dict[str, str]:

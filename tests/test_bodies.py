@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from conftest import run_lammps
 
 GRANITE = Material(29e9, 0.15, 2650.0)
@@ -91,7 +91,7 @@ def test_a_particle_resting_on_a_lifted_compaction_disc_rises_with_it(tmp_path, 
     """Report 4.3.2: the surcharge is lifted before each drop. A splash that came to rest on its
     top face rides up with it (the riders macro of the chained decks); lifted through it, the
     disc would enclose it and the overlap guard stops the run (the paper DCP bed, impact 5)."""
-    from granlab.decks import environment
+    from granlab.engines.decks import environment
     riders = environment().get_template("macros.lmp.j2").module.riders
     lift = 0.015    # less than the disc's thickness: lifted through it, the disc encloses the rider
     # the layer under a 0.04 m disc at rest on it (top face at 0.0201), one more particle on top
@@ -117,7 +117,7 @@ def test_a_particle_resting_on_the_removed_lid_leaves_the_bed_with_it(tmp_path, 
     """Report 4.2.3: the lid is removed before the plate is placed. What rests on its top face
     goes with it (the riders macro without a lift); left on the bed, a stone on the surface
     would seat the plate on itself (the 2-rank demo outlier). The others keep their IDs."""
-    from granlab.decks import environment
+    from granlab.engines.decks import environment
     riders = environment().get_template("macros.lmp.j2").module.riders
     deck = scene(plugin, particle_gravity=True, floor=True, plate_mass=2.0, plate_z=0.0101).replace(
         "create_atoms 1 region layer", "create_atoms 1 region layer\ncreate_atoms 1 single 0.0 0.0 0.0251 units box")
@@ -203,8 +203,8 @@ def test_the_body_fix_vector_is_named_once_as_the_cpp_returns_it():
     case of compute_vector in a comment: the two lists are the same, in the same order."""
     import re
     from pathlib import Path
-    from granlab.bodies import BODY_VECTOR, index
-    cpp = (Path(__file__).parents[1] / "src/granlab/plugin/fix_granlab_body.cpp").read_text()
+    from granlab.engines.bodies import BODY_VECTOR, index
+    cpp = (Path(__file__).parents[1] / "src/granlab/engines/cpp/fix_granlab_body.cpp").read_text()
     body = cpp[cpp.index("double FixGranlabBody::compute_vector(int n)"):]
     cases = re.findall(r"case (\d+): return [^;]*;\s*// (\w+)", body[:body.index("\n}\n")])
     assert [int(n) for n, _ in cases] == list(range(len(BODY_VECTOR)))

@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from granlab import moisture
-from granlab.contact import Material, effective_modulus, effective_shear_modulus
+from granlab.physics import moisture
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus
 from granlab.kernel.dem import Bed, Disc, Kernel, Law, Moisture
 from conftest import run_lammps
 
@@ -138,9 +138,10 @@ def test_the_kernels_moist_plate_gives_the_plugins_force(form):
 
 @pytest.mark.parametrize("body_contacts, keyword", [("moist", True), ("dry", False)])
 def test_a_moist_chains_bodies_take_the_moisture_unless_asked_dry(body_contacts, keyword):
-    from granlab.chains import STAGES
-    from granlab.config import load_config
-    from granlab.stages import Scene, prepare
+    from granlab.chain.registry import STAGES
+    from granlab.config.chain import load_config
+    from granlab.chain.model import Scene
+    from granlab.chain.deck import prepare
     from conftest import TINY
     sets = ("moisture.model=exponential", "moisture.fmax_n=0.225", "moisture.scr_m=1.06e-3",
             f"moisture.body_contacts={body_contacts}")

@@ -8,8 +8,8 @@ import itertools
 import numpy as np
 import pytest
 
-from granlab import calibration as cal
-from granlab import translation as tr
+from granlab.physics import calibration as cal
+from granlab.physics import translation as tr
 
 TABLE_5_TAU_KPA = (27.5, 80.5, 114.0, 250.0)
 TABLE_5_MU = (0.2, 0.3, 0.4)

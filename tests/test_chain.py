@@ -10,15 +10,16 @@ import shutil
 import numpy as np
 import pytest
 
-from granlab import analysis, engine
-from granlab.config import load_config
+from granlab.physics import analysis
+from granlab.engines import lammps
+from granlab.config.chain import load_config
 from granlab.errors import LammpsRunError, StageOrderError
-from granlab.outputs import read_hdf5
-from granlab.runs import run_chain, stage
-from granlab.stages import Scene
+from granlab.outputs.tables import read_hdf5
+from granlab.run.runs import run_chain, stage
+from granlab.chain.model import Scene
 from conftest import TINY, granlab_cli
 
-LAUNCH = engine.Launch()
+LAUNCH = lammps.Launch()
 
 
 def test_chain_writes_the_summary_fields(tiny_run):
@@ -207,7 +208,7 @@ def test_edited_parent_restart_is_refused(tmp_path, fixed_parents):
 def test_lammps_error_carries_the_error_line_and_stage(tmp_path):
     (tmp_path / "deck.lmp").write_text("units si\natom_style sphere\nbogus_command 1\n")
     with pytest.raises(LammpsRunError) as err:
-        engine.run_deck("lwd-test", tmp_path, "deck.lmp", LAUNCH)
+        lammps.run_deck("lwd-test", tmp_path, "deck.lmp", LAUNCH)
     assert "bogus_command" in str(err.value) and "lwd-test" in str(err.value)
     assert (tmp_path / "log.lammps").exists()
 
@@ -218,7 +219,7 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("drop.max_time_s=0.05", "drop.min_time_s=0.01",
                                                   "compact.impacts=1", "compact.max_impacts=1",
                                                   "compact.impact_time_s=0.05"))
-    two = engine.Launch(np=2)
+    two = lammps.Launch(np=2)
     for name in ("lwd-drop", "lwd-compact"):
         res = stage(tmp_path, name, cfg, two, None)
         log = (res.stage_dir / "log.lammps").read_text()
@@ -232,7 +233,7 @@ def test_per_type_ghosts_on_two_ranks_give_the_forces_of_one_rank(tiny_run, tmp_
     its own largest touching distance (comm_modify mode multi); no contact across the cut is
     lost: every particle's force and torque equal those on one rank (no ghosts) to round-off.
     (The paper DCP bed, 17476 particles: 4.3e-15 N of 22 N.)"""
-    from granlab.bench import bare_deck
+    from granlab.studies.bare import bare_deck
     rundir, cfg = tiny_run
     shutil.copy(rundir / "lwd-compact" / "final.restart", tmp_path / "bed.restart")
     got = {}
@@ -240,7 +241,7 @@ def test_per_type_ghosts_on_two_ranks_give_the_forces_of_one_rank(tiny_run, tmp_
         deck = bare_deck(Scene(cfg), "read_restart bed.restart", 0, after=(
             "write_dump all custom f.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g"))
         (tmp_path / "f.lmp").write_text(deck)
-        engine.run_deck("forces", tmp_path, "f.lmp", engine.Launch(np=np_, in_process=False))
+        lammps.run_deck("forces", tmp_path, "f.lmp", lammps.Launch(np=np_, in_process=False))
         got[np_] = np.loadtxt(tmp_path / "f.dump", skiprows=9)
     assert "bin: multi" in (tmp_path / "log.lammps").read_text()
     assert np.abs(got[1][:, 1:4]).max() > 0.1          # a bed under its own weight
@@ -252,9 +253,10 @@ def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
     the base and one small particle (0.04 % of the solid) thrown up at 1 m/s (in the air for
     0.2 s): the drop phase ends settled long before the particle lands (the old all-particle mean
     moved at 1/N m/s)."""
-    from granlab.chains import STAGES
-    from granlab.outputs import parse_events
-    from granlab.stages import prepare, stage_scene
+    from granlab.chain.registry import STAGES
+    from granlab.outputs.tables import parse_events
+    from granlab.chain.deck import prepare
+    from granlab.run.manifest import stage_scene
     cfg, _ = load_config("lwd", "demo", files=(TINY,))
     drop = STAGES["lwd-drop"]
     files = prepare(drop, stage_scene(drop, cfg), {})
@@ -270,7 +272,7 @@ def test_settling_is_not_held_up_by_a_particle_in_flight(tmp_path):
                                + "\n".join(vel) + "\n")
     for name, text in files.items():
         (tmp_path / name).write_text(text)
-    engine.run_deck("lwd-drop", tmp_path, "deck.lmp", LAUNCH)
+    lammps.run_deck("lwd-drop", tmp_path, "deck.lmp", LAUNCH)
     end = parse_events(tmp_path)[0]
     assert end["reason"] == "settled"
     assert end["t_end_s"] < 0.1  # the thrown particle lands after about 0.2 s

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from granlab.contact import Material, effective_modulus, effective_shear_modulus
-from granlab.numerics import hertz_contact_time, hertz_max_overlap
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus
+from granlab.physics.numerics import hertz_contact_time, hertz_max_overlap
 from conftest import run_lammps
 
 GRANITE = Material(29e9, 0.15, 2650.0)

@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from granlab.config import LwdConfig, describe, load_config, parse_set
+from granlab.config.chain import LwdConfig, describe, load_config, parse_set
 from granlab.errors import ConfigError
 from conftest import granlab_cli
 
@@ -32,7 +32,7 @@ def test_the_plate_stage_warns_when_a_particle_can_wedge_between_rim_and_wall():
     particle; a scene that does not is refused unless accepted as a test scene, and then warned
     about before it runs."""
     import warnings
-    from granlab.lwd import wedge_warning
+    from granlab.chain.lwd import wedge_warning
     for preset in ("paper", "demo"):
         cfg, _ = load_config("lwd", preset)
         assert cfg.container.radius_m - cfg.plate.radius_m > 2 * cfg.mixture.max_radius_m
@@ -134,7 +134,7 @@ def test_bad_dcp_values_are_refused_with_the_key_and_allowed_range(assignment, m
 def test_the_paper_time_step_is_at_most_the_macros_1_us(test):
     # report Appendix C: 'set dt max 1e-6'; the paper LWD scene's own choice (20 % of the
     # Rayleigh time of its smallest particle) is 1.007 us. The demo keeps its 30 % (no cap).
-    from granlab.stages import chain_timestep
+    from granlab.chain.model import chain_timestep
     paper, _ = load_config(test, "paper")
     assert paper.numerics.max_timestep_s == 1e-6
     assert chain_timestep(paper).dt_s <= 1e-6

@@ -7,9 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from granlab.contact import (Material, alpha_for_restitution, effective, effective_modulus,
-                             effective_shear_modulus, hill_coefficients, lammps_coeffs,
-                             restitution_for_alpha, sphere_mass)
+from granlab.physics.contact import Material, alpha_for_restitution, effective, effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, restitution_for_alpha, sphere_mass
 from conftest import lammps_wall_impact, run_lammps
 
 GRANITE = Material(29e9, 0.15, 2650.0)

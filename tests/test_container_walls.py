@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs, sphere_mass
-from granlab.decks import preamble
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs, sphere_mass
+from granlab.engines.decks import preamble
 from granlab.kernel.dem import Bed, Kernel, Law
 from conftest import run_lammps
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from granlab import crosscheck as cc
-from granlab.config import load_config
+from granlab.studies import crosscheck as cc
+from granlab.config.chain import load_config
 
 DT = 2.5e-7
 
@@ -112,7 +112,7 @@ def test_one_cone_blow_on_a_small_bed_sinks_alike_on_lammps_and_the_kernel(tmp_p
     import dataclasses
     from conftest import TINY_DCP
     cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,))
-    from granlab import liggghts
+    from granlab.engines import liggghts
     cone = cc.LoadedBody.cone(cfg, after_s=0.005)
     with_liggghts = ("liggghts",) if liggghts.available() else ()
     states = cc.loaded_bed(cfg, tmp_path, 1.2, 0.3, cone, engines=("lammps", "kernel-lammps-rules") + with_liggghts)

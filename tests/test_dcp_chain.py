@@ -9,15 +9,16 @@ import shutil
 import numpy as np
 import pytest
 
-from granlab import analysis, engine
-from granlab.config import load_config
-from granlab.status import FAILED, report
+from granlab.physics import analysis
+from granlab.engines import lammps
+from granlab.config.chain import load_config
+from granlab.run.status import FAILED, report
 from granlab.errors import ConfigError, InstabilityError, StageOrderError
-from granlab.outputs import read_hdf5
-from granlab.runs import stage
+from granlab.outputs.tables import read_hdf5
+from granlab.run.runs import stage
 from conftest import TINY_DCP, granlab_cli, run_tiny_chain
 
-LAUNCH = engine.Launch()
+LAUNCH = lammps.Launch()
 
 
 @pytest.fixture(scope="module")
@@ -191,11 +192,11 @@ def test_dcp_stage_in_an_lwd_run_directory_is_refused(tmp_path):
 
 
 def test_lammps_stops_named_as_instabilities_are_explained_with_the_users_keys():
-    from granlab.stages import unstable_cause
+    from granlab.run.runner import unstable_cause
     halt = "ERROR: Fix halt condition for fix-id leak met on step 1200 with value 1 (src/fix_halt.cpp:1)"
     assert "left the container" in unstable_cause(halt, 1e-6)
     guard = ("ERROR: granlab/guard: unstable: two particles overlap by 0.2 of the smaller radius at step 5 "
-             "(limit 0.1); lower the time step (/x/src/granlab/plugin/fix_granlab_guard.cpp:94)")
+             "(limit 0.1); lower the time step (/x/src/granlab/engines/cpp/fix_granlab_guard.cpp:94)")
     told = unstable_cause(guard, 1.5e-6)
     assert "overlap by 0.2" in told and ".cpp" not in told
     assert told.endswith("lower the time step: numerics.timestep_s below the 1.5e-06 s this stage used, "
@@ -207,9 +208,11 @@ def test_lammps_stops_named_as_instabilities_are_explained_with_the_users_keys()
 
 def test_a_particle_outside_the_container_stops_the_run(tmp_path):
     # DESIGN 5: particles leaving the container are detected (the leak halt or lost atoms)
-    from granlab.chains import STAGES
+    from granlab.chain.registry import STAGES
     from granlab.errors import LammpsRunError
-    from granlab.stages import prepare, stage_scene, unstable_cause
+    from granlab.chain.deck import prepare
+    from granlab.run.manifest import stage_scene
+    from granlab.run.runner import unstable_cause
     cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,))
     drop = STAGES["dcp-drop"]
     files = prepare(drop, stage_scene(drop, cfg), {})
@@ -222,7 +225,7 @@ def test_a_particle_outside_the_container_stops_the_run(tmp_path):
     for name, text in files.items():
         (tmp_path / name).write_text(text)
     with pytest.raises(LammpsRunError) as exc:
-        engine.run_deck("dcp-drop", tmp_path, "deck.lmp", LAUNCH)
+        lammps.run_deck("dcp-drop", tmp_path, "deck.lmp", LAUNCH)
     assert "left the container" in unstable_cause(exc.value.error_line, 1e-6)
 
 
@@ -231,7 +234,7 @@ def test_blows_run_split_over_two_mpi_ranks(tmp_path, tiny_dcp):
     copy_to_cone(src, tmp_path)
     cfg, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=("blows.blows=1", "blows.blow_time_s=0.012",
                                                                 "blows.min_time_s=0.012"))
-    man = stage(tmp_path, "dcp-load", cfg, engine.Launch(np=2), None).manifest
+    man = stage(tmp_path, "dcp-load", cfg, lammps.Launch(np=2), None).manifest
     assert man["launch"].startswith("mpiexec -n 2")
     assert man["results"]["impulse_n_s"][0] == pytest.approx(5.25, rel=1e-3)
     _, pen = blow_path(tmp_path)

@@ -7,10 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from granlab.config import load_config
-from granlab.plugin import plugin_path
-from granlab.chains import STAGES
-from granlab.stages import Scene, prepare
+from granlab.config.chain import load_config
+from granlab.engines.plugin import plugin_path
+from granlab.chain.registry import STAGES
+from granlab.chain.model import Scene
+from granlab.chain.deck import prepare
 from conftest import TINY
 
 GOLDEN = Path(__file__).parent / "golden"

@@ -7,8 +7,8 @@ import json
 
 import pytest
 
-from granlab import estimate
-from granlab.config import load_config
+from granlab.run import estimate
+from granlab.config.chain import load_config
 
 
 @pytest.fixture
@@ -48,7 +48,7 @@ def test_a_completed_stage_records_its_particle_steps_per_second(cache, tiny_run
 
 
 def test_the_progress_line_gives_the_measured_rate_and_what_the_caps_leave(tmp_path, monkeypatch):
-    from granlab import progress
+    from granlab.run import progress
     (tmp_path / progress.PLAN).write_text(json.dumps({"phases": [
         {"index": 1, "what": "lid drop 1 (report 4.2.2)", "max_s": 0.5},
         {"index": 2, "what": "bed settles", "max_s": 0.5}]}))

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from granlab import moisture
-from granlab.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
-from granlab.decks import preamble
+from granlab.physics import moisture
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
+from granlab.engines.decks import preamble
 from conftest import run_lammps, run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granlab.contact import Material, effective_modulus, effective_shear_modulus
-from granlab.decks import preamble
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus
+from granlab.engines.decks import preamble
 from conftest import moving_block, run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granlab.kernel.cells import _ragged_arange, brute_force_pairs, candidate_pairs
+from granlab.physics.cells import _ragged_arange, brute_force_pairs, candidate_pairs
 
 
 def as_set(i, j):

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from granlab.contact import Material, effective_modulus, effective_shear_modulus, hill_coefficients, sphere_mass
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, hill_coefficients, sphere_mass
 from granlab.kernel.dem import Bed, Disc, Kernel, Law, Moisture
 from granlab.kernel.twobody import Sphere, head_on_pair, wall_impact
 

@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granlab.contact import (Material, effective_modulus, effective_shear_modulus, hill_coefficients,
-                             lammps_coeffs, sphere_mass)
+from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, hill_coefficients, lammps_coeffs, sphere_mass
 from granlab.kernel.twobody import Sphere, head_on_pair, wall_impact
-from granlab.numerics import hertz_contact_time, hertz_max_overlap
+from granlab.physics.numerics import hertz_contact_time, hertz_max_overlap
 from conftest import lammps_wall_impact
 
 GRANITE = Material(29e9, 0.15, 2650.0)

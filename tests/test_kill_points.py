@@ -112,7 +112,10 @@ def test_a_deck_resumed_after_a_phase_computes_the_forces_of_the_run_that_went_o
     that wrote the restart sets up there too (a setup is not idempotent to the last bit)."""
     import shutil
     from conftest import run_lmp
-    from granlab.stages import DECK, STAGES, manifest, prepare, stage_scene
+    from granlab.chain.model import DECK
+    from granlab.chain.registry import STAGES
+    from granlab.run.manifest import manifest, stage_scene
+    from granlab.chain.deck import prepare
     run, cfg = tiny_run
     stage = STAGES["lwd-load"]
     scene, parent = stage_scene(stage, cfg, run), manifest(run / "lwd-plate")

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from conftest import granlab_cli
-from granlab import crosscheck as cc
-from granlab import liggghts
-from granlab.config import load_config
+from granlab.studies import crosscheck as cc
+from granlab.engines import liggghts
+from granlab.config.chain import load_config
 
 needs_liggghts = pytest.mark.skipif(
     not liggghts.available() and not os.environ.get("GRANLAB_REQUIRE_LIGGGHTS"),
@@ -103,8 +103,8 @@ def test_a_liggghts_body_falls_under_gravity_and_its_load_like_the_equation_of_m
     it touches: z(t) = z0 + vz0 t - g t^2/2 - F t^3 / (6 M t_rise) while the pulse rises."""
     import dataclasses
     from conftest import TINY
-    from granlab.chains import STAGES
-    from granlab.stages import stage_scene
+    from granlab.chain.registry import STAGES
+    from granlab.run.manifest import stage_scene
     cfg, _ = load_config("lwd", "demo", files=(TINY,))
     scene = stage_scene(STAGES["lwd-load"], cfg)
     load = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.004, fall_s=0.004, after_s=0.002)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from granlab import material as mat
+from granlab.physics import material as mat
 
 TABLE_2 = (100.0, 90.0, 60.0, 35.0)   # report Table 2: percent finer at 25, 19, 9.5, 4.75 mm
 MID_BAND = (100.0, 95.0, 70.0, 57.5, 42.5, 22.5, 6.5)

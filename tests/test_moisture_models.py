@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from granlab import moisture
+from granlab.physics import moisture
 
 # report Table 4: (w_v %, silt %) -> empirical suction (kPa), tau_DEM,eq (kPa)
 TABLE_4 = [((10, 10), 50.0, 250.0), ((15, 30), 50.0, 250.0), ((15, 20), 22.8, 114.0), ((15, 10), 10.6, 53.0),
@@ -94,7 +94,7 @@ def test_model_one_shares_the_water_equally_among_the_near_pairs():
 def test_model_one_counted_at_both_ends_gives_each_bridge_half_the_water():
     # moisture.bridge_count = "ends": each particle's near pairs summed (every bridge twice); on
     # the lattice every bond still holds a bridge, each of water / (2 bonds)
-    from granlab.config import MoistureSection
+    from granlab.config.chain import MoistureSection
     r, gap, n = 5e-3, 4e-4, 6
     radii, sites = lattice(r, gap, n)
     gaps = moisture.bed_pair_gaps(radii, sites, 2 * r)
@@ -114,7 +114,7 @@ def test_model_one_counted_at_both_ends_gives_each_bridge_half_the_water():
 def test_model_one_water_is_the_moisture_times_the_mass_of_the_particles_as_given():
     # report 5.1: w_g is the water's mass over the solids' mass; a lighter stone holds less water
     # at the same w_g (particle.density_kg_m3, not a fixed 2650 kg/m3)
-    from granlab.config import MoistureSection
+    from granlab.config.chain import MoistureSection
     r, gap, n = 5e-3, 4e-4, 6
     radii, sites = lattice(r, gap, n)
     section = MoistureSection(model="liquid_bridge", moisture_gravimetric=0.05, bridge_law="toroidal")
@@ -136,7 +136,7 @@ def test_model_three_takes_tau_and_friction():
 
 def test_bridges_on_contact_is_passed_to_the_pair_style_and_off_by_default():
     import numpy as np
-    from granlab.config import MoistureSection
+    from granlab.config.chain import MoistureSection
     radii = np.array([0.005, 0.003])
     default = moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5, friction_fines=0.3), radii)
     assert default.args == "suction 80500.0" and default.friction == 0.3
@@ -148,7 +148,7 @@ def test_bridges_on_contact_is_passed_to_the_pair_style_and_off_by_default():
 def test_friction_on_the_elastic_force_is_passed_to_the_pair_style_and_off_by_default():
     # the memo's rule (mu times the net normal force) unless asked; test_hill checks both rules
     import numpy as np
-    from granlab.config import MoistureSection
+    from granlab.config.chain import MoistureSection
     radii = np.array([0.005, 0.003])
     assert "coulomb" not in moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5), radii).args
     elastic = moisture.pair_moisture(MoistureSection(model="hybrid", tau_kpa=80.5, bridges="contact",

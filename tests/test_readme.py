@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from granlab.cli import params_table
-from granlab.config import DcpConfig, LwdConfig, describe
+from granlab.config.chain import DcpConfig, LwdConfig, describe
 
 PARAMETERS = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
 

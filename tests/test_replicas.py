@@ -9,11 +9,12 @@ import shutil
 import numpy as np
 import pytest
 
-from granlab import replicas
-from granlab.config import load_config
+from granlab.studies import replicas
+from granlab.config.chain import load_config
 from granlab.errors import ConfigError
-from granlab.chains import STAGES
-from granlab.stages import Scene, prepare
+from granlab.chain.registry import STAGES
+from granlab.chain.model import Scene
+from granlab.chain.deck import prepare
 from conftest import TINY, granlab_cli
 
 

@@ -69,7 +69,7 @@ def test_the_report_gives_its_results_with_units_and_each_phase_by_its_name(tiny
 
 
 def test_a_plot_names_each_phase_as_the_stage_does():
-    from granlab.plots import phase_label
+    from granlab.report.plots import phase_label
     assert phase_label("impact3", "impact") == "impact 3"
     assert phase_label("blow2", "blow") == "blow 2"
     assert phase_label("lid_off", "impact") == "lid off"    # not "impact 7"
@@ -77,7 +77,7 @@ def test_a_plot_names_each_phase_as_the_stage_does():
 
 
 def test_a_broken_image_is_counted_as_not_shown(tmp_path):
-    from granlab.report import page
+    from granlab.report.html import page
     (tmp_path / "p.html").write_text(page("t", ['<img src="data:image/png;base64,AAAA">']))
     assert images_shown(rendered_dom(tmp_path / "p.html")) == (0, 1)
 

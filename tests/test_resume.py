@@ -13,9 +13,9 @@ import sys
 import time
 
 from conftest import DATA, TINY, TINY_DCP, run_lammps
-from granlab.config import load_config
-from granlab.plugin import plugin_path
-from granlab.stages import Scene
+from granlab.config.chain import load_config
+from granlab.engines.plugin import plugin_path
+from granlab.chain.model import Scene
 
 
 def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:

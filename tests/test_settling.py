@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granlab import settling
+from granlab.physics import settling
 
 DT = 0.005     # the checks' interval (numerics.check_interval_s)
 
@@ -88,7 +88,7 @@ def run_window(tmp_path, terms, rates, velocities=None, heights=None) -> tuple[i
     """Check after check, a deck samples scripted per-check rates (and a body's height: its
     value at the window's start first) through the stage decks' own window macros and stops
     where a phase would: the check it settled at (0: never) and LAMMPS's rates at each check."""
-    from granlab import decks
+    from granlab.engines import decks
     from conftest import run_lmp
     limits = settling.Thresholds(1e-3, 1e-3, 1e-3)
     w = settling.window(CHECKS, DT, terms, ["v_body_z"] if heights is not None else [], limits)

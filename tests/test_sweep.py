@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from conftest import TINY_SWEEP, granlab_cli
-from granlab import sweep as sw
+from granlab.studies import sweep as sw
 from granlab.errors import ConfigError
 
 

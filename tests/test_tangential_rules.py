@@ -12,10 +12,10 @@ import sys
 import numpy as np
 import pytest
 
-from granlab import scenes
-from granlab.config import load_config
+from granlab.studies import scenes
+from granlab.config.chain import load_config
 from granlab.errors import ConfigError
-from granlab.scenes import SceneSphere, SceneWall, TwoBodyScene
+from granlab.studies.scenes import SceneSphere, SceneWall, TwoBodyScene
 
 STEEL = dict(density_kg_m3=7850.0, youngs_modulus_pa=208e9, poisson_ratio=0.3)
 R, MU, VN = 1e-5, 0.3, 5.0
@@ -88,7 +88,7 @@ def test_far_from_the_transition_the_rules_agree(tmp_path, psi):
 
 
 def test_the_normal_observables_are_hertz_for_every_engine(psi4):
-    from granlab.numerics import hertz_contact_time, hertz_max_overlap
+    from granlab.physics.numerics import hertz_contact_time, hertz_max_overlap
     scene = steel_pair(4.0)
     dmax = hertz_max_overlap(scene.meff, scene.reff, scene.eeff, VN)
     tc = hertz_contact_time(scene.meff, scene.reff, scene.eeff, VN)
@@ -161,7 +161,7 @@ def test_a_large_sphere_fits_its_box(tmp_path):
 
 def test_the_tangential_rule_is_a_contact_setting_of_the_chain():
     cfg, _ = load_config("lwd", "demo", sets=("contact.tangential_rule=incremental", "contact.pair_style=hill"))
-    from granlab.stages import Scene
+    from granlab.chain.model import Scene
     style, _ = Scene(cfg).contact_law()
     assert style.endswith("tangential incremental")
     with pytest.raises(ConfigError, match="tangential_rule"):
@@ -187,7 +187,7 @@ AUDIT_STEPS = (200, 400, 800)
 @pytest.fixture(scope="module")
 def audited(tmp_path_factory):
     """Each audit scene at three time steps on every engine: observables[scene][engine][k]."""
-    from granlab.liggghts import available
+    from granlab.engines.liggghts import available
     names = scenes.engines(available())
     out = {}
     for scene in scenes.audit_scenes():
@@ -237,7 +237,7 @@ def test_hertz_and_the_gross_sliding_limit_for_each_material_on_every_engine(tmp
     # and the contact point loses 7/2 mu (1 + e) v_n, the spin gains 5/2 mu (1 + e) v_n / R with
     # the lever arm R; the memo's arm R - d/2 (memo eq. 1) moves both by up to d_max / R (4 % for
     # the rubber, 0.2 % for steel and granite)
-    from granlab.numerics import hertz_contact_time, hertz_max_overlap
+    from granlab.physics.numerics import hertz_contact_time, hertz_max_overlap
     radius, speed, mu = 0.004, 1.0, 0.3
     scene = scenes.oblique(f"{material} psi 12", material, radius, speed, 12.0, mu, 0.0, "steel")
     d_max = hertz_max_overlap(scene.meff, radius, scene.eeff, speed)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from granlab import translation as tr
+from granlab.physics import translation as tr
 
 
 @pytest.mark.parametrize("mu,gn", [(0.2, 4.38), (0.3, 3.43), (0.4, 3.10)])

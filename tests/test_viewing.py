@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import granlab_cli
-from granlab import viewing
-from granlab.outputs import parse_history
+from granlab.outputs import viewing
+from granlab.outputs.tables import parse_history
 
 ase_io = pytest.importorskip("ase.io")
 meshio = pytest.importorskip("meshio")
@@ -77,12 +77,12 @@ def test_disc_mesh_spans_its_radius_and_thickness():
 
 def test_a_dump_is_read_from_its_header(tmp_path):
     """granlab.dumps: columns by the ATOMS line's names, the box and time of each frame."""
-    from granlab import dumps
+    from granlab.engines import formats
     text = ("ITEM: TIMESTEP\n10\nITEM: TIME\n0.5\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff fm\n"
             "-1 1\n-2 2\n0 3.5\nITEM: ATOMS id radius x y z\n2 0.1 0 0 1\n1 0.2 0 0 2\n")
     path = tmp_path / "a.dump"
     path.write_text(text + text.replace("TIMESTEP\n10", "TIMESTEP\n20"))
-    found = dumps.frames(path)
+    found = formats.frames(path)
     assert [f.timestep for f in found] == [10, 20] and found[0].time == 0.5 and found[0].box[2] == (0.0, 3.5)
-    last = dumps.last_frame(path)
+    last = formats.last_frame(path)
     assert last.column("radius").tolist() == [0.1, 0.2] and last.columns_of("x", "z").tolist() == [[0, 1], [0, 2]]

@@ -1,3 +1,3 @@
-from .cli import main
+from granlab.cli import main
 
 raise SystemExit(main())

@@ -15,11 +15,28 @@ import sys
 import threading
 from pathlib import Path
 
-from . import engine
-from .chains import STAGES
-from .errors import ConfigError, GranlabError, RunDirError
-from .outputs import headline
-from .rundir import cannot_write, check_writable
+from granlab.engines import lammps
+from granlab.chain.registry import STAGES
+from granlab.errors import ConfigError, GranlabError, RunDirError
+from granlab.outputs.tables import headline
+from granlab.rundir import cannot_write, check_writable
+from granlab.engines.lammps import Launch
+from granlab.run.runs import resolve_config
+from granlab.engines.liggghts import binary
+from granlab.run import runs
+from granlab.studies import replicas
+from granlab.engines.plugin import plugin_path
+from granlab.config.chain import CONFIGS, as_dict, describe, load_config
+from granlab.run.manifest import check_parent, stage_scene
+from granlab.chain.deck import prepare
+from granlab.physics.translation import EQS, predict
+from granlab.run.status import report
+from granlab.studies import crosscheck as cc
+from granlab.studies import scenes
+from granlab.studies import sweep as sw
+from granlab.studies import bench
+from granlab.report.html import write_report
+from granlab.chain.registry import CHAINS
 
 # what an unwritable run directory raises
 WRITE_ERRNOS = (errno.EROFS, errno.EACCES, errno.EPERM, errno.ENOSPC, errno.EDQUOT)
@@ -39,19 +56,16 @@ def _config_args(p: argparse.ArgumentParser) -> None:
 
 
 def _launch(args):
-    from .engine import Launch
     if args.np < 1:
         raise ConfigError(f"--np {args.np}: need at least 1 MPI rank")
     return Launch(np=args.np)
 
 
 def _cfg(args, test: str):
-    from .runs import resolve_config
     sets = tuple(args.set) + ((f"numerics.engine={args.engine}",) if args.engine else ())
     cfg = resolve_config(args.run, test, args.preset, tuple(args.config), sets)
     check_writable(args.run)
     if cfg.numerics.engine == "liggghts":
-        from .liggghts import binary
         if args.np != 1:   # a configuration error comes before the search for the engine
             raise ConfigError(f"--np {args.np}: granlab runs LIGGGHTS on one rank (--np 1)")
         binary()   # a clear message before anything runs when it is missing
@@ -59,7 +73,6 @@ def _cfg(args, test: str):
 
 
 def cmd_stage(args) -> int:
-    from . import runs
     if args.extend is not None and args.extend <= 0:
         raise ConfigError(f"--extend {args.extend}: give a positive number of seconds")
     cfg = _cfg(args, STAGES[args.name].test)
@@ -69,7 +82,6 @@ def cmd_stage(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from . import replicas, runs
     cfg = _cfg(args, args.chain)
     reps = replicas.Replicas(args.replicas, args.replica_mode, args.replicas_from,
                              args.replica_amplitude_m).check(args.chain)
@@ -89,13 +101,11 @@ def results_table(summary: dict) -> str:
 
 
 def cmd_plugin(args) -> int:
-    from .plugin import plugin_path
     print(plugin_path())
     return 0
 
 
 def cmd_params(args) -> int:
-    from .config import CONFIGS, as_dict, describe, load_config
     rows = describe(CONFIGS[args.test])
     if args.markdown:
         print(params_table(rows))
@@ -125,7 +135,6 @@ def params_table(rows: list[dict]) -> str:
 
 def cmd_render(args) -> int:
     """Print the deck a stage would run (a dry run: nothing is executed)."""
-    from .stages import check_parent, prepare, stage_scene
     stage = STAGES[args.name]
     cfg = _cfg(args, stage.test)
     parent = check_parent(args.run, stage, cfg)
@@ -135,7 +144,6 @@ def cmd_render(args) -> int:
 
 def cmd_predict(args) -> int:
     """Model parameters and predicted field values for a material (report Chapter 8)."""
-    from .translation import EQS, predict
     try:
         p = predict(args.test, args.gn, args.moisture_pct)
     except ValueError as exc:
@@ -153,7 +161,6 @@ def cmd_predict(args) -> int:
 
 
 def cmd_status(args) -> int:
-    from .status import report
     text, code = report(args.run)
     print(text)
     return code
@@ -161,8 +168,6 @@ def cmd_status(args) -> int:
 
 def cmd_crosscheck(args) -> int:
     """Two-body scenes on LAMMPS and on the reference kernel at several dt (DESIGN 6)."""
-    from . import crosscheck as cc
-    from .config import load_config
     if args.scene:
         return crosscheck_scene(args)
     cfg, _ = load_config("lwd", "paper")
@@ -180,7 +185,6 @@ def cmd_crosscheck(args) -> int:
         raise ConfigError("--moist-bed-s SECONDS (> 0) compares with LIGGGHTS's capillary model: add liggghts "
                           "to --engines")
     if "liggghts" in engines:
-        from .liggghts import binary
         binary()   # a clear message before anything runs when it is missing
     rows = cc.crosscheck(cfg, args.out / "work", timesteps=timesteps, with_liggghts="liggghts" in engines)
     print(cc.table(rows))
@@ -220,14 +224,12 @@ def cmd_crosscheck(args) -> int:
 def crosscheck_scene(args) -> int:
     """One two-body scene on every engine: LAMMPS (pair granular, granlab/hill per tangential
     rule), the reference kernel (per rule), LIGGGHTS when asked; one table, force histories."""
-    from . import scenes
     scene = scenes.load_scene(args.scene)
     engines = set(args.engines.split(","))
     unknown = engines - {"lammps", "kernel", "liggghts"}
     if unknown or not engines:
         raise ConfigError(f"--engines {args.engines}: give any of lammps, kernel, liggghts")
     if "liggghts" in engines:
-        from .liggghts import binary
         binary()
     names = [n for n in scenes.engines("liggghts" in engines)
              if ("lammps" in engines and (n == "granular" or n.startswith("hill-")))
@@ -244,7 +246,6 @@ def crosscheck_scene(args) -> int:
 
 def cmd_sweep(args) -> int:
     """A grid of overrides run as whole chains, one shared dry drop, resumable (report Table 5)."""
-    from . import sweep as sw
     if args.jobs < 1 or args.np < 1:
         raise ConfigError("--jobs and --np: need at least 1")
     path = sw.resolve_sweep_file(args.file)
@@ -267,7 +268,6 @@ def cmd_sweep(args) -> int:
 
 def cmd_bench(args) -> int:
     """Speed against error on the demo chains: dt, particle count, MPI ranks, bare LAMMPS."""
-    from . import bench
     if any(f <= 0 for f in args.dt_factors) or any(n < 1 for n in args.ranks) or args.jobs < 1:
         raise ConfigError("--dt-factors must be > 0, --ranks and --jobs at least 1")
     for test in args.test:
@@ -282,7 +282,6 @@ def cmd_bench(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import write_report
     if (args.dir is None) == (args.run is None):
         raise ConfigError("granlab report: give the run or sweep directory, as DIR or --run DIR (one of them)")
     check_writable(args.dir or args.run)
@@ -292,8 +291,6 @@ def cmd_report(args) -> int:
 
 def cmd_moisture(args) -> int:
     """What the [moisture] section of a run becomes in pair granlab/hill (Models I-III)."""
-    from .chains import CHAINS
-    from .stages import stage_scene
     cfg = _cfg(args, args.test)
     scene = stage_scene(STAGES[CHAINS[args.test][1]], cfg, args.run)
     m = scene.moisture
@@ -308,7 +305,6 @@ def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="granlab", description="Virtual LWD and DCP tests (DEM on LAMMPS)")
     ap.add_argument("--traceback", action="store_true", help="show Python tracebacks of errors")
     sub = ap.add_subparsers(dest="command", required=True)
-    from .chains import CHAINS
 
     p = sub.add_parser("stage", help="run one stage of a chain")
     p.add_argument("name", choices=sorted(STAGES))
@@ -433,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except KeyboardInterrupt:
-        print(engine.INTERRUPTED, file=sys.stderr)
+        print(lammps.INTERRUPTED, file=sys.stderr)
         return 130
     except BrokenPipeError:   # output piped into head, less, ...: not an error of the run
         sys.stderr.close()

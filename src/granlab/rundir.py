@@ -10,7 +10,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from .errors import RunDirError
+from granlab.errors import RunDirError
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:

@@ -19,8 +19,8 @@ from typing import Callable
 
 import numpy as np
 
-from .. import moisture as moist
-from .cells import candidate_pairs
+from granlab.physics import moisture as moist
+from granlab.physics.cells import candidate_pairs
 
 GRAVITY = 9.81
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import HillCoefficients
-from .dem import tangential_forces
+from granlab.physics.contact import HillCoefficients
+from granlab.kernel.dem import tangential_forces
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,78 @@
+"""TODO"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+from granlab.config import migrations
+from granlab.config.chain import ChainConfig, as_dict
+from granlab.errors import StageOrderError
+from granlab.rundir import diff_keys, read_json, sha256_file
+from granlab.chain.model import BED_DUMP, FINAL_RESTART, Scene, Stage, read_bed
+from granlab.chain.registry import STAGES
+
+
+# settings that change how a run is kept, not its results: not part of a stage's inputs
+NOT_INPUTS = {"numerics": ("checkpoint_interval_s", "accept_small_scene")}
+
+
+def stage_inputs(cfg: ChainConfig, stage: Stage) -> dict:
+    full = as_dict(cfg)
+    sections = [k for k in stage.sections if k != "moisture" or stage.moist(cfg)]
+    if cfg.replica.stage == stage.name:     # a replica's disturbed stage (the ones before are the run's)
+        sections.append("replica")
+    inputs = {k: {key: v for key, v in full[k].items() if key not in NOT_INPUTS.get(k, ())} for k in sections}
+    return migrations.without_added_keys(inputs)
+
+
+def recorded_inputs(rec: dict) -> dict | None:
+    """A manifest's inputs as this version states them (migrations.without_added_keys: a run made
+    while such a key was stated stays valid)."""
+    inputs = rec.get("inputs")
+    return None if inputs is None else migrations.without_added_keys(inputs)
+
+
+def manifest(stage_dir: Path) -> dict | None:
+    path = stage_dir / "stage.json"
+    return read_json(path) if path.exists() else None
+
+
+def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> dict | None:
+    """The stage's manifest if it is complete with the inputs this configuration gives it."""
+    man = manifest(rundir / name)
+    return man if man and man.get("status") == "complete" and recorded_inputs(man) == stage_inputs(cfg, STAGES[name]) else None
+
+
+def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> dict:
+    """The parent's manifest, after checking it is complete, unedited and made with these inputs."""
+    if stage.parent is None:
+        return {}
+    pdir = rundir / stage.parent
+    man = manifest(pdir)
+    how = f"run 'granlab stage {stage.parent} --run {rundir}' first"
+    if man is None:
+        raise StageOrderError(f"stage {stage.name} needs {stage.parent}, which is missing in {rundir}; {how}")
+    if man.get("status") != "complete":
+        raise StageOrderError(f"stage {stage.name} needs {stage.parent}, which is {man.get('status')} in "
+                              f"{rundir}; {how}")
+    expected = stage_inputs(cfg, STAGES[stage.parent])
+    changed = diff_keys(recorded_inputs(man), expected)
+    if changed:
+        raise StageOrderError(f"stage {stage.name}: {stage.parent} in {rundir} was made with different "
+                              f"parameters: {'; '.join(changed[:5])}; rerun {stage.parent} or use a new --run")
+    restart = pdir / FINAL_RESTART
+    if not restart.exists() or sha256_file(restart) != man["final_restart_sha256"]:
+        raise StageOrderError(f"stage {stage.name}: {restart} is missing or was changed after "
+                              f"{stage.parent} completed; rerun {stage.parent}")
+    return man
+
+
+def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> Scene:
+    """The scene of a stage: its own time step (blows), moisture after the dry drop (its decks
+    are the same on any number of MPI ranks)."""
+    drop_dir = rundir / f"{stage.test}-drop" if rundir is not None else None
+    drop = manifest(drop_dir) if drop_dir is not None and stage.parent else None
+    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg),
+                 atom_types=(drop or {}).get("results", {}).get("atom_types", 1) if drop else 0,
+                 bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None)

@@ -1,0 +1,170 @@
+"""Where a run stands: each stage complete, running, interrupted, failed or not started,
+how far it got (impacts or blows, simulated time), the wall time spent, the key results so far
+and the warnings LAMMPS raised. Read-only: it looks at the run directory's files."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from granlab.engines import lammps
+from granlab.chain.registry import CHAINS
+from granlab.errors import ConfigError
+from granlab.outputs.tables import phase_ends, simulated_s
+from granlab.rundir import read_json, sha256_file
+
+FINAL_RESTART = "final.restart"    # as stages.py names it (status reads run directories only)
+
+COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
+
+
+@dataclass
+class StageStatus:
+    name: str
+    state: str                     # complete | running | interrupted | failed | changed | not started
+    phases_done: int = 0
+    simulated_s: float | None = None   # the time reached
+    wall_s: float | None = None
+    detail: str = ""
+    warnings: list[str] = field(default_factory=list)
+    ends: str = ""                 # each completed phase and how it ended
+    own_s: float | None = None     # a complete stage's own simulated time (its phases' durations)
+
+
+def alive(pid: int | None) -> bool:
+    if not pid:
+        return False
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, PermissionError):
+        return False
+    return True
+
+
+def lammps_warnings(stage_dir: Path, most: int = 3) -> list[str]:
+    log = stage_dir / "log.lammps"
+    if not log.exists():
+        return []
+    seen: list[str] = []
+    for line in log.read_text(errors="replace").splitlines():
+        if line.startswith("WARNING") and line not in seen:
+            seen.append(line.strip())
+    return seen[:most] + ([f"... {len(seen) - most} more"] if len(seen) > most else [])
+
+
+def last_time(stage_dir: Path) -> float | None:
+    """Simulated time of the last history row (a running stage's progress)."""
+    path = stage_dir / "history.txt"
+    if not path.exists():
+        return None
+    last = None
+    with path.open() as fh:
+        for line in fh:
+            if not line.startswith("#") and line.strip():
+                last = line
+    try:
+        return float(last.split()[1]) if last else None
+    except (IndexError, ValueError):
+        return None
+
+
+def stage_status(rundir: Path, name: str) -> StageStatus:
+    final = rundir / name
+    man = read_json(final / "stage.json") if (final / "stage.json").exists() else None
+    scratch = sorted(rundir.glob(f".{name}.*"))
+    if scratch:   # a stage running now, or killed
+        work = scratch[-1]
+        rec = read_json(work / "stage.json") if (work / "stage.json").exists() else {}
+        events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []
+        ck = read_json(work / "checkpoint.json") if (work / "checkpoint.json").exists() else None
+        log = work / "log.lammps"
+        if "pid" in rec:
+            state = "running" if alive(rec["pid"]) else "interrupted"
+        else:   # made before granlab recorded the process: a log written in the last 2 minutes
+            state = "running" if log.exists() and time.time() - log.stat().st_mtime < 120.0 else "interrupted"
+        detail = f"checkpoint at {ck['t_s']:.4g} s" if ck else ""
+        if state == "interrupted":
+            detail = (detail + "; " if detail else "") + "run the same command again to resume"
+        return StageStatus(name, state, len(events), last_time(work), None, detail, lammps_warnings(work),
+                           phase_ends([json.loads(e) for e in events if e.strip()]))
+    failed = rundir / f"{name}.failed"
+    if failed.exists() and not man:
+        log = failed / "log.lammps"
+        line = lammps.error_line(log.read_text(errors="replace")) if log.exists() else ""
+        return StageStatus(name, "failed", 0, last_time(failed), None, line or "see its log",
+                           lammps_warnings(failed))
+    if man and man.get("status") == "complete":
+        restart = final / FINAL_RESTART
+        if not restart.exists() or sha256_file(restart) != man.get("final_restart_sha256"):
+            return StageStatus(name, "changed", len(man.get("events", [])), None, man.get("wall_time_s"),
+                               f"{restart} is missing or was changed after the stage completed: its results "
+                               f"and the next stage's do not stand; run 'granlab stage {name} --run {rundir}'")
+        res = man.get("results", {})
+        detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
+                           if isinstance(res.get(k), (int, float)))
+        events = man.get("events", [])
+        own = simulated_s(events) if events else None
+        return StageStatus(name, "complete", len(events), res.get("t_end_s"), man.get("wall_time_s"),
+                           detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own)
+    return StageStatus(name, "not started")
+
+
+def run_status(rundir: Path) -> tuple[str, list[StageStatus], dict]:
+    """The run's test, its stages' status and its summary.json (empty if none yet)."""
+    cfg = rundir / "config.json"
+    if not cfg.exists():
+        raise ConfigError(f"{rundir} is not a granlab run directory (no config.json); give the --run directory "
+                          "of a 'granlab run' or 'granlab stage' command")
+    test = read_json(cfg).get("test", "lwd")
+    summary = read_json(rundir / "summary.json") if (rundir / "summary.json").exists() else {}
+    return test, [stage_status(rundir, n) for n in CHAINS[test]], summary
+
+
+def exit_code(stages: list[StageStatus]) -> int:
+    if any(s.state == "failed" for s in stages):
+        return FAILED
+    return COMPLETE if all(s.state == "complete" for s in stages) else INCOMPLETE
+
+
+def report(rundir: Path) -> tuple[str, int]:
+    test, stages, summary = run_status(rundir)
+    lines = [f"{rundir}: {test.upper()} chain"]
+    for s in stages:
+        # (LIGGGHTS counts each deck's time from 0: its time reached is not the chain's)
+        sim = ("" if s.simulated_s is None else f"at t = {s.simulated_s:.4g} s" if s.own_s is None
+               else f"{s.own_s:.4g} s simulated" + (f" (to t = {s.simulated_s:.4g} s)"
+                                                     if s.simulated_s >= s.own_s - 1e-9 else ""))
+        wall = f"{s.wall_s:.0f} s wall" if s.wall_s is not None else ""
+        parts = [p for p in (f"{s.phases_done} phases" if s.phases_done else "", sim, wall, s.detail) if p]
+        lines.append(f"  {s.name:12s} {s.state:12s} {'; '.join(parts)}")
+        if s.ends:
+            lines.append(f"      phases: {s.ends}")
+        lines += [f"      {w}" for w in s.warnings]
+    keys = ("fill_height_m", "delta_um", "e_lwd_mpa", "initial_penetration_mm", "penetrations_mm", "dpi_mm")
+    found = {k: summary[k] for k in keys if k in summary}
+    if found:
+        # a stage running again over a complete one: its old results are still in the summary
+        again = [s.name for s in stages if s.state in ("running", "interrupted") and (rundir / s.name).is_dir()]
+        changed = [s.name for s in stages if s.state == "changed"]
+        label = ("results (they do not stand: " + ", ".join(changed) + " changed after completing)" if changed
+                 else f"results from before {again[0]} was started again" if again else "results")
+        lines.append(f"  {label}: " + json.dumps(found, default=float))
+    copies = replica_status(rundir, test)
+    for name, states in copies:
+        lines.append(f"  replica {name}: " + ", ".join(f"{s.name} {s.state}" for s in states))
+    spread = summary.get("replicas", {}).get("results", {})
+    shown = {k: f"{spread[k]['mean']:.4g} +- {spread[k]['sd']:.2g} (n {spread[k]['n']})" for k in keys if k in spread}
+    if shown:
+        lines.append("  over the replicas: " + ", ".join(f"{k} {v}" for k, v in shown.items()))
+    code = exit_code(stages + [s for _, states in copies for s in states])
+    lines.append({COMPLETE: "complete", INCOMPLETE: "incomplete", FAILED: "failed"}[code])
+    return "\n".join(lines), code
+
+
+def replica_status(rundir: Path, test: str) -> list[tuple[str, list[StageStatus]]]:
+    """Each replica of the run (granlab run --replicas: DIR/replicas/rKK) and its stages' status."""
+    return [(d.name, [stage_status(d, n) for n in CHAINS[test]])
+            for d in sorted((rundir / "replicas").glob("r*")) if d.is_dir()]
