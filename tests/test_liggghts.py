@@ -20,7 +20,7 @@ needs_liggghts = pytest.mark.skipif(
 
 
 def test_the_restitution_that_gives_alpha_0_07_is_0_90629():
-    # alpha = sqrt(5) |beta| (liggghts.py docstring); DESIGN 2: integrating the law gives 0.906
+    # alpha = sqrt(5) |beta| (engines/liggghts.py docstring); DESIGN 2: integrating the law gives 0.906
     assert liggghts.restitution_for_alpha(0.07) == pytest.approx(0.906290, abs=2e-6)
     assert liggghts.alpha_for_restitution(liggghts.restitution_for_alpha(0.07)) == pytest.approx(0.07, rel=1e-12)
     assert liggghts.tangential_damping_ratio() == pytest.approx(math.sqrt(2.0 / 3.0))

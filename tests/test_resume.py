@@ -15,7 +15,8 @@ import time
 from conftest import DATA, TINY, TINY_DCP, run_lammps
 from granlab.config.chain import load_config
 from granlab.engines.plugin import plugin_path
-from granlab.chain.model import Scene
+from granlab.chain.model import BED_DUMP, Scene
+from granlab.run.manifest import dropped_bed
 
 
 def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:
@@ -126,6 +127,36 @@ def test_a_run_made_when_auto_meant_pair_granular_goes_on_with_pair_granular(tmp
     assert (run / restart).read_bytes() == (MADE_BEFORE_HILL_DRY / restart).read_bytes()
     assert json.loads((run / "lwd-compact" / "stage.json").read_text())["contact_law"] == "granular"
     assert re.search(r"^pair_style\s+granular$", (run / "lwd-compact" / "deck.lmp").read_text(), re.M)
+
+
+def test_a_drop_made_before_bed_dump_gets_one_from_its_final_restart(tmp_path):
+    drop = tmp_path / "lwd-drop"
+    shutil.copytree(MADE_BEFORE_HILL_DRY / "lwd-drop", drop)
+    assert not (drop / BED_DUMP).exists()
+    radii, position = dropped_bed(drop)
+    assert (drop / BED_DUMP).exists() and len(radii) == len(position) > 0
+    again = dropped_bed(drop)                    # read from the file now written
+    assert (again[0] == radii).all() and (again[1] == position).all()
+    assert len(radii) == load_config("lwd", "demo", files=(TINY,))[0].mixture.count and (radii > 0).all()
+
+
+# a tiny LWD run made by the layout before the subpackages (commit b02b949, tests/data/tiny.toml
+# with a history every 2 ms): drop, compaction and plate complete, the load killed after its
+# first pulse (its scratch directory holds impact_1.restart)
+MADE_BY_THE_OLD_LAYOUT = DATA / "run-made-by-the-old-layout"
+
+
+def test_a_run_made_by_the_old_layout_resumes_its_load_and_completes(tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(MADE_BY_THE_OLD_LAYOUT, run)
+    subprocess.run([sys.executable, "-m", "granlab", "run", "lwd", "--run", str(run)], check=True, capture_output=True)
+    for stage in ("lwd-drop", "lwd-compact", "lwd-plate"):     # complete with the same inputs: not run again
+        restart = f"{stage}/final.restart"
+        assert (run / restart).read_bytes() == (MADE_BY_THE_OLD_LAYOUT / restart).read_bytes()
+    load = json.loads((run / "lwd-load" / "stage.json").read_text())
+    assert load["status"] == "complete" and load["resumed_after_phases"] == 1
+    assert len(load["results"]["peak_deflections_um"]) == 3
+    assert "delta_um" in json.loads((run / "summary.json").read_text())
 
 
 def test_a_new_run_is_dry_under_the_reports_law():

@@ -1,4 +1,4 @@
-"""The settling window (granlab/settling.py): the report's rates judged over the last checks
+"""The settling window (granlab/physics/settling.py): the report's rates judged over the last checks
 (report 4.2.1, 4.2.3: 1 mm/s of height, 1 mm/s^2 of velocity, 1 mm/s of a body's position)."""
 
 from __future__ import annotations

@@ -1,4 +1,6 @@
-"""TODO"""
+"""The stages every chain shares: the dry drop (report 4.2.1, 4.3.1) and the compaction by a
+disc dropped until the bed stops densifying (report 4.2.2, 4.3.2), then lifted off (LWD lid) or
+left on the bed (DCP surcharge)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,7 @@
-"""TODO"""
+"""A stage's files before anything runs: its phases for this deck (fresh, resumed after k phases
+or from a checkpoint, extended, closed after the decided phases), the deck rendered from the
+templates with every number computed here, the drop's suspended packing, the plan of the phases.
+Pure: nothing is launched or written (dry runs and the behaviour guard render through here)."""
 
 from __future__ import annotations
 

@@ -1,9 +1,11 @@
-"""TODO"""
+"""The typed model of a stage (report 4.2, 4.3, Appendix C): a Stage (its parent, the sections
+its result depends on, how it builds its phases and reads its results), its Phases and what they
+place (Body, Pulse, Hammer, Riders, Checkpoint), and the Scene, which computes every number a
+stage's deck needs from the configuration (time step, contact law, neighbour lists, checks)."""
 
 from __future__ import annotations
 
 import math
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -57,7 +59,7 @@ class Stage:
     timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # own dt (DCP blows)
     timestep_key: str = "numerics.timestep_s"                           # the key that sets it
     # the most simulated time the stage may take (every phase to its cap), and the restart files
-    # it keeps (one per phase and its final one, a checkpoint while it runs): estimate.py
+    # it keeps (one per phase and its final one, a checkpoint while it runs): run/estimate.py
     most_s: Callable[[ChainConfig], float] = lambda cfg: cfg.drop.max_time_s
     restarts_kept: Callable[[ChainConfig], int] = lambda cfg: 2
     pulse: Callable[["Scene", str], dict | None] | None = None       # load of an extended impact
@@ -234,7 +236,7 @@ class Scene:
             "pair_style": pair_style,
             "pair_args": pair_args,
             "moisture_note": self.moisture.note if self.moisture else "none (dry)",
-            "wall_args": pw.pair_args(),    # bare LAMMPS's walls (bench.py)
+            "wall_args": pw.pair_args(),    # bare LAMMPS's walls (studies/bench.py)
             "container_fix": self.container_fix("cylinder", pw),
             "base_fix": self.container_fix("plane", pw),
             "container_radius": cfg.container.radius_m,
@@ -257,7 +259,7 @@ class Scene:
     def container_fix(self, shape: str, pw) -> str:
         """The fix of one of the container's walls (container.walls): granlab/body's plane or
         cylinder under the report's ball-wall law (memo eqs. 15, 17: flat, R_eff = particle
-        radius), or LAMMPS's fix wall/gran with pw's mapping (contact.py)."""
+        radius), or LAMMPS's fix wall/gran with pw's mapping (physics/contact.py)."""
         cfg = self.cfg
         if cfg.container.walls == "granular" or self.engine != "lammps":
             where = f"zcylinder {cfg.container.radius_m!r}" if shape == "cylinder" else "zplane 0.0 NULL"
@@ -310,7 +312,7 @@ class Scene:
         return (self.moisture.friction if self.moisture else None) or self.cfg.contact.friction_particle
 
     def granular_args(self) -> str:
-        """pair_coeff of LAMMPS pair granular for the particles (contact.py's mapping of the law)."""
+        """pair_coeff of LAMMPS pair granular for the particles (physics/contact.py's mapping of the law)."""
         p = self.cfg.particle.material()
         return lammps_coeffs(p, p, self.cfg.contact.damping_alpha, self.friction_particle()).pair_args()
 
@@ -320,7 +322,7 @@ class Scene:
     def phase(self, index: int, tag: str, what: str, min_time: float, cap: float, restarts: list[str],
               terms: tuple[str, ...] = settling.BODY_AT_REST, fixed: bool | None = None) -> "Phase":
         """A settling phase: at least min_time, at most cap; in between it ends once the report's
-        conditions ``terms`` hold over the settling window (settling.py)."""
+        conditions ``terms`` hold over the settling window (physics/settling.py)."""
         min_time = min(min_time, cap)
         check = self.check_steps * self.dt
         return Phase(index, tag, what, self.cfg.settle.fixed_durations if fixed is None else fixed,
@@ -451,18 +453,9 @@ BED_DUMP = "bed.dump"   # every stage's final particles: id radius x y z (Model 
 
 
 def read_bed(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Radii and positions of a stage's final particles (its bed.dump; for a stage made before
-    granlab wrote one, from its final restart)."""
+    """Radii and positions of a stage's final particles (its bed.dump)."""
     if not path.exists():
-        restart = path.parent / FINAL_RESTART
-        if not restart.exists():
-            raise StageOrderError(f"{path} is missing: rerun the stage {path.parent.name}")
-        with tempfile.TemporaryDirectory() as tmp:
-            deck = (f"atom_style sphere\nread_restart {str(restart)!r}\nwrite_dump all custom bed.dump id radius "
-                    f"x y z modify sort id\nprint \"{lammps.DONE_MARKER}\"\n")
-            (Path(tmp) / DECK).write_text(deck)
-            lammps.run_deck("bed", Path(tmp), DECK, lammps.Launch(np=2))
-            return read_bed(Path(tmp) / BED_DUMP)
+        raise StageOrderError(f"{path} is missing: rerun the stage {path.parent.name}")
     bed = formats.last_frame(path)
     return bed.column("radius"), bed.columns_of("x", "y", "z")
 

@@ -257,7 +257,7 @@ class SettleSection:
     velocity_rate_m_s2: float = spec(1e-3, 0, 10.0, open_low=True, units="m/s2")
     body_speed_m_s: float = spec(1e-3, 0, 1.0, open_low=True, units="m/s")
     window_s: float = spec(0.1, 0, 10.0, open_low=True, units="s",
-                           doc="the conditions must hold over this span of checks (settling.py)")
+                           doc="the conditions must hold over this span of checks (physics/settling.py)")
     fixed_durations: bool = spec(False, doc="run every stage for its full cap (the report's fixed durations)")
 
 

@@ -13,11 +13,17 @@ are rerun); settle.window_s the default (stages settled by the single-check test
 kept, later ones settle over the window); container.walls LAMMPS's walls; contact.pair_style pair
 granular when dry; moisture.bridge_count each near pair once; the others their only behaviour
 before the key.
+
+Stage records (stage.json) made before a field existed: a drop's results without atom_types had
+one atom type (DROP_ATOM_TYPES); results without at_rest are unknown (None); a running stage
+without its pid is judged by its log's age (run.status). A drop without bed.dump gets one written
+from its final restart, once, when a later stage needs the bed (run.manifest.dropped_bed).
 """
 
 from __future__ import annotations
 
 CONFIG_FORMAT = 2
+DROP_ATOM_TYPES = 1   # a drop recorded before its results named its atom types
 
 ADDED_KEYS = {"contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
               "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net",

@@ -1,7 +1,7 @@
 """Render LAMMPS decks from the Jinja2 templates (one environment, set up once).
 
 Templates hold LAMMPS syntax only; every number and choice is computed in
-Python (stages.py) and handed in. Rendering is pure: a deck is text in
+Python (chain/model.py) and handed in. Rendering is pure: a deck is text in
 memory before anything touches disk (dry runs, golden tests, hashes).
 """
 

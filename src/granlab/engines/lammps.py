@@ -2,7 +2,7 @@
 
 Nothing outside this module knows how LAMMPS is started (in-process through
 the ``lammps`` Python module, or ``mpiexec -n N lmp`` from the wheels) or how
-its failures look. Decks are rendered to text elsewhere (``decks.py``); this
+its failures look. Decks are rendered to text elsewhere (``engines/decks.py``); this
 module runs a deck in a directory and either returns or raises
 ``LammpsRunError`` with the stage name and LAMMPS's own error line.
 """

@@ -1,4 +1,5 @@
-"""Cell-list neighbour search of the reference kernel (numpy, no Python loop over particles).
+"""Cell-list neighbour search (numpy, no Python loop over particles): the near pairs of Model I's
+bridge count and the reference kernel's contacts.
 
 Space is cut into cubic cells at least as wide as the largest contact reach (2 r_max + skin),
 so any pair that can touch lies in the same or an adjacent cell. Particles are sorted by cell;

@@ -138,7 +138,7 @@ def with_tangential_model(text: str, model: str) -> str:
     """The same pair granular / wall/gran arguments with another of LAMMPS's Mindlin springs:
     'mindlin' (ours) is the total form F_t = -k_t(delta) xi of the accumulated displacement xi,
     'mindlin/force' the incremental one dF_t = -k_t(delta) dxi (LAMMPS pair granular manual), the
-    form of LIGGGHTS's 'tangential history' (liggghts.py)."""
+    form of LIGGGHTS's 'tangential history' (engines/liggghts.py)."""
     return text.replace("tangential mindlin ", f"tangential {model} ")
 
 

@@ -1,7 +1,7 @@
 """Field targets and the translation between the model and the field (report Chapter 8).
 
 Three kinds of relation, each a small frozen object so that the report's values and a user's
-own calibration (calibration.py) are the same type:
+own calibration (physics/calibration.py) are the same type:
 - FieldFit: the field target, a + b (GN - 3) + c (w - 5) (Siekmeier et al. 2009 fits, report
   eqs. 23 and 30);
 - ModelFit: the DEM result, a + b / (tau^p mu^2) + c ln(1/tau), p = 0 for the LWD (eq. 24),

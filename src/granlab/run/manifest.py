@@ -1,15 +1,20 @@
-"""TODO"""
+"""A stage's manifest (stage.json) and its inputs: what a complete stage was made with, the
+checks that its parent is complete, unedited and made with these inputs, and the scene of a
+stage in a run directory (the drop's atom types and bed, for Model I)."""
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 
 from granlab.config import migrations
 from granlab.config.chain import ChainConfig, as_dict
 from granlab.errors import StageOrderError
-from granlab.rundir import diff_keys, read_json, sha256_file
-from granlab.chain.model import BED_DUMP, FINAL_RESTART, Scene, Stage, read_bed
+from granlab.engines import lammps
+from granlab.rundir import atomic_write_text, diff_keys, read_json, sha256_file
+from granlab.chain.model import BED_DUMP, DECK, FINAL_RESTART, Scene, Stage, read_bed
+from granlab.run.progress import say
 from granlab.chain.registry import STAGES
 
 
@@ -73,6 +78,23 @@ def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> S
     are the same on any number of MPI ranks)."""
     drop_dir = rundir / f"{stage.test}-drop" if rundir is not None else None
     drop = manifest(drop_dir) if drop_dir is not None and stage.parent else None
-    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg),
-                 atom_types=(drop or {}).get("results", {}).get("atom_types", 1) if drop else 0,
-                 bed=(lambda: read_bed(drop_dir / BED_DUMP)) if drop_dir is not None else None)
+    types = drop["results"].get("atom_types", migrations.DROP_ATOM_TYPES) if drop else 0
+    return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg), atom_types=types,
+                 bed=(lambda: dropped_bed(drop_dir)) if drop_dir is not None else None)
+
+
+def dropped_bed(drop_dir: Path) -> tuple:
+    """The dropped bed's radii and positions (Model I's water per bridge). A drop made before
+    granlab wrote bed.dump gets one from its final restart, written once beside it (a LAMMPS run
+    of one rank, said on stderr)."""
+    path = drop_dir / BED_DUMP
+    restart = drop_dir / FINAL_RESTART
+    if not path.exists() and restart.exists():
+        say(f"{drop_dir.name}: writing {BED_DUMP} from {FINAL_RESTART} (a drop made before granlab wrote it)")
+        with tempfile.TemporaryDirectory() as tmp:
+            deck = (f"atom_style sphere\nread_restart {str(restart)!r}\nwrite_dump all custom {BED_DUMP} id radius "
+                    f"x y z modify sort id\nprint \"{lammps.DONE_MARKER}\"\n")
+            (Path(tmp) / DECK).write_text(deck)
+            lammps.run_deck(drop_dir.name, Path(tmp), DECK, lammps.Launch())
+            atomic_write_text(path, (Path(tmp) / BED_DUMP).read_text())
+    return read_bed(path)

@@ -1,4 +1,7 @@
-"""TODO"""
+"""Running one stage: in a scratch directory beside the final one, its decks through the engine,
+its outputs parsed and recorded, then swapped in whole; a killed run resumes from its last
+completed phase or checkpoint, a failed one leaves the previous outputs and restarts intact
+(report 4.2, 4.3; docs/design.md sections 3-4)."""
 
 from __future__ import annotations
 

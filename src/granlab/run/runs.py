@@ -22,7 +22,7 @@ from granlab.chain.model import chain_timestep
 from granlab.run.manifest import complete_with, manifest
 
 CONFIG_FILE = "config.json"
-REPLICAS_FILE = "replicas.json"   # granlab run --replicas: the replicas' results, mean and s.d. (replicas.py)
+REPLICAS_FILE = "replicas.json"   # granlab run --replicas: the replicas' results, mean and s.d. (studies/replicas.py)
 
 
 def resolve_config(rundir: Path, test: str, preset: str | None, files: tuple[Path, ...],

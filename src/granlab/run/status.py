@@ -11,12 +11,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from granlab.engines import lammps
+from granlab.chain.model import FINAL_RESTART
 from granlab.chain.registry import CHAINS
 from granlab.errors import ConfigError
 from granlab.outputs.tables import phase_ends, simulated_s
 from granlab.rundir import read_json, sha256_file
 
-FINAL_RESTART = "final.restart"    # as stages.py names it (status reads run directories only)
 
 COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
 

@@ -5,7 +5,7 @@ DPI (DCP) is taken against the finest time step at the same count and ranks. Bar
 granular, the fixed walls, nve/sphere, gravity; no bodies, no monitors) runs each member's drop
 particles for the same number of steps as its drop stage, right after granlab's drop deck is run
 again for the timing (both under the same machine load), as the baseline.
-The members are a sweep (sweep.py): resumable, one results table."""
+The members are a sweep (studies/sweep.py): resumable, one results table."""
 
 from __future__ import annotations
 

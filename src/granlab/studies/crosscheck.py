@@ -157,7 +157,7 @@ def final_velocity(scene: Impact, v: np.ndarray) -> np.ndarray:
 
 
 def run_lammps(cfg: ChainConfig, scene: Impact, dt: float, workdir: Path) -> Trace:
-    """The same impact with LAMMPS pair granular / fix wall/gran (the mapping of contact.py)."""
+    """The same impact with LAMMPS pair granular / fix wall/gran (the mapping of physics/contact.py)."""
     p, other, alpha, mu = materials(cfg, scene)
     args = lammps_coeffs(p, other, alpha, mu).pair_args()
     x, v = initial_state(scene)
