@@ -15,9 +15,10 @@ def test_the_parameters_page_lists_every_parameter_with_its_default_and_range(cl
     assert params_table(describe(cls)) in PARAMETERS.read_text()
 
 
-def test_every_file_the_readme_names_is_in_the_repository():
+def test_every_file_the_readme_and_the_docs_name_is_in_the_repository():
     import re
     root = PARAMETERS.parents[1]
-    named = set(re.findall(r"`((?:docs|stages|benchmarks|src|tests|templates)/[\w./-]+\.\w+)`",
-                           (root / "README.md").read_text()))
-    assert named and not sorted(p for p in named if not (root / p).exists())
+    pages = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
+    named = {(page.name, path) for page in pages for path in
+             re.findall(r"`((?:docs|stages|benchmarks|experiments|src|tests|templates)/[\w./-]+\.\w+)`", page.read_text())}
+    assert named and not sorted((page, path) for page, path in named if not (root / path).exists())

@@ -20,7 +20,7 @@ from granlab.config.chain import ChainConfig, Compaction
 from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
 from granlab.errors import ConfigError, StageOrderError
 from granlab.physics.mixture import column_height, sample_radii
-from granlab.physics.moisture import pair_moisture
+from granlab.physics.moisture import PairMoisture, pair_moisture
 from granlab.physics.numerics import GRAVITY, TimestepChoice, choose_timestep, free_fall_speed
 from granlab.engines.liggghts import MeshBody, tracker_id
 
@@ -208,8 +208,12 @@ class Scene:
     moist: bool = False                  # moisture on (every stage after the dry drop)
     atom_types: int = 0                  # of the dropped bed (0: one per size class, as a new drop)
     bed: Callable[[], tuple] | None = None   # (radii, positions) of the dropped bed, for Model I
-    dt: float = 0.0
-    common: dict = field(default_factory=dict)
+    # computed from the above (__post_init__)
+    dt: float = field(init=False, default=0.0)
+    check_steps: int = field(init=False, default=0)          # steps between settling checks
+    history_steps: int = field(init=False, default=0)        # steps between history rows
+    moisture: PairMoisture | None = field(init=False, default=None)   # the moist pair term, when on
+    common: dict = field(init=False, default_factory=dict)   # the deck context every phase shares
 
     def __post_init__(self) -> None:
         cfg = self.cfg

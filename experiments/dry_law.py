@@ -12,7 +12,7 @@ is taken off, the solid fraction, the simulated and wall time; with --pulse the 
 deflection. Every member is an ordinary run directory: the same command again resumes them from
 their checkpoints.
 
-    python benchmarks/dry_law.py --parent runs/paper --run runs/dry-law [--pulse]
+    python experiments/dry_law.py --parent runs/paper --run runs/dry-law [--pulse]
 """
 
 from __future__ import annotations

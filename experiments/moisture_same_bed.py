@@ -4,7 +4,7 @@ Coulomb limit (net normal force) and with friction blind to the moisture ('coulo
 Separates what the moisture does to the contacts under the plate from what it does to the
 compaction. Prints the peak deflection per impact and Delta.
 
-    python benchmarks/moisture_same_bed.py --parent runs/demo --run /tmp/same-bed
+    python experiments/moisture_same_bed.py --parent runs/demo --run /tmp/same-bed
 """
 
 from __future__ import annotations

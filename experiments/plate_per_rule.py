@@ -5,7 +5,7 @@ The parent is an LWD run whose lwd-plate stage is complete with granlab/hill par
 (`granlab run lwd --run runs/demo-hill --set contact.pair_style=hill`): every variant loads
 the same placed plate, its particles' and the plate's tangential histories as stored.
 
-    python benchmarks/plate_per_rule.py --parent runs/demo-hill --run runs/plate-per-rule [--disturbed 3]
+    python experiments/plate_per_rule.py --parent runs/demo-hill --run runs/plate-per-rule [--disturbed 3]
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ beds. So each law is compared on the same starting state, beside that rounding f
     and granlab/hill with the memo's Coulomb limit (signed net force, the default) and with
     LAMMPS's (|Fn|).
 
-    python benchmarks/hill_vs_granular.py --parent runs/demo --run /tmp/hill-vs-granular
+    python experiments/hill_vs_granular.py --parent runs/demo --run /tmp/hill-vs-granular
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 killed with kill -9 after its second pulse's restart and started again: both must end with the
 same peaks to the last bit (the restarts and the decks' setups, templates/macros.lmp.j2).
 
-    python benchmarks/resume_exact.py --parent runs/demo --run runs/resume-exact [--np 2] [--force 700]
+    python experiments/resume_exact.py --parent runs/demo --run runs/resume-exact [--np 2] [--force 700]
 
 Prints each copy's peak deflections and Delta, and whether they are identical.
 """

@@ -1,5 +1,5 @@
 """Moisture on the demo LWD scene: Model III trends (report Figs. 57/58) against the
-seed-to-seed scatter (the dry law comparison is benchmarks/hill_vs_granular.py).
+seed-to-seed scatter (the dry law comparison is experiments/hill_vs_granular.py).
 
 Each seed gets one dry drop, shared by its members (copied into each member's run directory,
 so the chain skips it); with moisture.added=after_compaction the dry compaction is shared too.
@@ -10,8 +10,8 @@ one table: member, seed, surface height after plate placement, solid fraction, D
 wall time; then each member's mean and spread over its seeds, and the Fig. 57 / 58 differences
 per seed against that spread.
 
-    python benchmarks/moisture_demo.py --run /tmp/moisture-demo --jobs 2
-    python benchmarks/moisture_demo.py --run /tmp/wetted --all-seeds --set moisture.added=after_compaction \
+    python experiments/moisture_demo.py --run /tmp/moisture-demo --jobs 2
+    python experiments/moisture_demo.py --run /tmp/wetted --all-seeds --set moisture.added=after_compaction \
         --set moisture.bridges=contact
 """
 

@@ -2,7 +2,7 @@
 sharing the water, next to the report's 8 % example (App. C, Figs. 106 and 127: Scr 1.064675 mm,
 Fmax 0.225111633 N for the paper mixture at 8 % gravimetric moisture).
 
-    python benchmarks/model_one_example.py --bed runs/paper-chain/lwd-drop/bed.dump [--moisture 0.05 0.08]
+    python experiments/model_one_example.py --bed runs/paper-chain/lwd-drop/bed.dump [--moisture 0.05 0.08]
 
 The bed is any stage's bed.dump (id radius x y z; the LWD drop's is what Model I reads). Prints,
 per count (moisture.bridge_count) and moisture: near pairs holding a bridge, bridges per particle

@@ -8,7 +8,7 @@ rule); this script copies the member's drop and compaction into a new run direct
 the compaction there as made at the new tau, so that the chain accepts it. The restart itself is
 untouched (its checksum is still checked).
 
-    python benchmarks/moisture_swap.py --run /tmp/swap --tau 250 \
+    python experiments/moisture_swap.py --run /tmp/swap --tau 250 \
         --member runs/demo-moist/III_mu_0.4_tau_27.5-20140601 --member ...
 """
 
