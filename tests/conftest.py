@@ -147,8 +147,8 @@ def tiny_plates(tmp_path: Path, engines: tuple[str, ...]):
     under its 25 mm plate: a 22 mm particle wedged at the plate's rim kept the plate rattling 2 mm
     through the seating, and whether it had seated was luck of the round-off."""
     import dataclasses
-    from granlab.studies import crosscheck as cc
+    from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes
     from granlab.config.chain import load_config
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=TINY_PLATE_SETS)
-    plate = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.005, fall_s=0.005, after_s=0.0025)
-    return cc.loaded_bed(cfg, tmp_path, 1.0, 0.3, plate, engines=engines), plate
+    plate = dataclasses.replace(cc_scenes.LoadedBody.plate(cfg), rise_s=0.005, fall_s=0.005, after_s=0.0025)
+    return cc_run.loaded_bed(cfg, tmp_path, 1.0, 0.3, plate, engines=engines), plate

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import granlab_cli
-from granlab.studies import crosscheck as cc
+from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes, tables as cc_tables
 from granlab.engines import liggghts
 from granlab.config.chain import load_config
 
@@ -29,8 +29,8 @@ def test_the_restitution_that_gives_alpha_0_07_is_0_90629():
 @needs_liggghts
 def test_a_two_sphere_impact_with_e_0_9_rebounds_at_0_900(tmp_path):
     cfg, _ = load_config("lwd", "paper", sets=(f"contact.damping_alpha={liggghts.alpha_for_restitution(0.9)!r}",))
-    scene = cc.Impact("pair", 1.0)
-    out = cc.observables(cfg, scene, cc.run_liggghts(cfg, scene, 2.5e-7, tmp_path), 2.5e-7)
+    scene = cc_scenes.Impact("pair", 1.0)
+    out = cc_scenes.observables(cfg, scene, cc_run.run_liggghts(cfg, scene, 2.5e-7, tmp_path), 2.5e-7)
     assert out["restitution"] == pytest.approx(0.900, abs=5e-4)
 
 
@@ -39,9 +39,9 @@ def three_way(tmp_path_factory):
     if not liggghts.available():
         pytest.skip("LIGGGHTS is not installed")
     cfg, _ = load_config("lwd", "paper")
-    scenes = (cc.Impact("pair", 1.0, alpha=0.0), cc.Impact("pair", 1.0), cc.Impact("wall", 1.0),
-              cc.Impact("wall", 1.0, 45.0))
-    return cc.crosscheck(cfg, tmp_path_factory.mktemp("cc3"), scenes=scenes, timesteps=(2.5e-7,), with_liggghts=True,
+    scenes = (cc_scenes.Impact("pair", 1.0, alpha=0.0), cc_scenes.Impact("pair", 1.0), cc_scenes.Impact("wall", 1.0),
+              cc_scenes.Impact("wall", 1.0, 45.0))
+    return cc_run.crosscheck(cfg, tmp_path_factory.mktemp("cc3"), scenes=scenes, timesteps=(2.5e-7,), with_liggghts=True,
                            moist_scenes=())
 
 
@@ -72,7 +72,7 @@ def test_a_missing_liggghts_is_a_clear_error_before_anything_runs(tmp_path, monk
 def test_a_small_bed_settles_alike_on_lammps_and_liggghts(tmp_path):
     from conftest import TINY
     cfg, _ = load_config("lwd", "demo", files=(TINY,))
-    beds = cc.settle_bed(cfg, tmp_path, 0.3)
+    beds = cc_run.settle_bed(cfg, tmp_path, 0.3)
     a, g = beds["lammps"], beds["liggghts"]
     # 120 particles of 7-22 mm in a 70 mm cylinder: measured mean z -0.05 %, fill height and
     # solid fraction about 3 % (the top particle); the demo bed (450, 0.5 s): -2.4 %, +0.4 %, -0.4 %
@@ -88,13 +88,13 @@ def test_liggghts_capillary_bridge_breaks_at_lians_gap_and_stays_near_model_one(
     # angle and surface tension; measured: rupture 2.118 against 2.120 mm (sampling 8 um), force
     # +23 % at contact, within 5 % from 0.6 to 1.5 mm, -10 % near rupture
     cfg, _ = load_config("lwd", "paper")
-    c = cc.compare_capillary(cfg, tmp_path)
+    c = cc_run.compare_capillary(cfg, tmp_path)
     assert c.rupture_liggghts_m == pytest.approx(c.rupture_model_one_m, rel=0.01)
     inside = (c.gap_m > 0.3 * c.rupture_model_one_m) & (c.gap_m < 0.7 * c.rupture_model_one_m)
     assert inside.sum() > 50
     np.testing.assert_allclose(c.liggghts_n[inside], c.model_one_n[inside], rtol=0.06)
     assert 1.1 < c.liggghts_n[0] / c.model_one_n[0] < 1.4
-    assert "rupture gap" in cc.capillary_table(c)
+    assert "rupture gap" in cc_tables.capillary_table(c)
 
 
 @needs_liggghts
@@ -107,11 +107,11 @@ def test_a_liggghts_body_falls_under_gravity_and_its_load_like_the_equation_of_m
     from granlab.run.manifest import stage_scene
     cfg, _ = load_config("lwd", "demo", files=(TINY,))
     scene = stage_scene(STAGES["lwd-load"], cfg)
-    load = dataclasses.replace(cc.LoadedBody.plate(cfg), rise_s=0.004, fall_s=0.004, after_s=0.002)
-    data = cc.settled_bed_data(cfg, tmp_path / "bed", stage_scene(STAGES["lwd-drop"], cfg), 0.02)
-    z0, vz0 = cc.rest_z(cc.bed_from_data(data), load.footprint_m) + 0.05, -0.1
+    load = dataclasses.replace(cc_scenes.LoadedBody.plate(cfg), rise_s=0.004, fall_s=0.004, after_s=0.002)
+    data = cc_run.settled_bed_data(cfg, tmp_path / "bed", stage_scene(STAGES["lwd-drop"], cfg), 0.02)
+    z0, vz0 = cc_scenes.rest_z(cc_run.bed_from_data(data), load.footprint_m) + 0.05, -0.1
     (tmp_path / "plate").mkdir()
-    cc.loaded_liggghts(cfg, tmp_path / "plate", data, scene, load, z0, vz0)
+    cc_run.loaded_liggghts(cfg, tmp_path / "plate", data, scene, load, z0, vz0)
     t, z, vz = np.loadtxt(tmp_path / "plate" / "body.txt", ndmin=2).T
     g, rising = scene.common["gravity"], t < load.rise_s
     assert rising.sum() > 100
@@ -131,7 +131,7 @@ def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_liggghts(t
     a, b = plates["lammps"], plates["liggghts"]
     assert a.peak_sink_um > 5.0
     assert b.peak_sink_um == pytest.approx(a.peak_sink_um, rel=0.02)
-    assert "liggghts / LAMMPS - 1" in cc.loaded_table(plates, load)
+    assert "liggghts / LAMMPS - 1" in cc_tables.loaded_table(plates, load)
 
 
 @needs_liggghts

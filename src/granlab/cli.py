@@ -31,7 +31,7 @@ from granlab.run.manifest import check_parent, stage_scene
 from granlab.chain.deck import prepare
 from granlab.physics.translation import EQS, predict
 from granlab.run.status import report
-from granlab.studies import crosscheck as cc
+from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes, tables as cc_tables
 from granlab.studies import scenes
 from granlab.studies import sweep as sw
 from granlab.studies import bench
@@ -171,7 +171,7 @@ def cmd_crosscheck(args) -> int:
     if args.scene:
         return crosscheck_scene(args)
     cfg, _ = load_config("lwd", "paper")
-    timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc.TIMESTEPS_S
+    timesteps = tuple(d * 1e-6 for d in args.dt_us) if args.dt_us else cc_scenes.TIMESTEPS_S
     if any(d <= 0 for d in timesteps):
         raise ConfigError("--dt-us: time steps must be > 0")
     if args.bed_s < 0 or args.bed_seeds < 1 or any(b and min(b) <= 0 for b in (args.plate, args.cone)):
@@ -186,38 +186,38 @@ def cmd_crosscheck(args) -> int:
                           "to --engines")
     if "liggghts" in engines:
         binary()   # a clear message before anything runs when it is missing
-    rows = cc.crosscheck(cfg, args.out / "work", timesteps=timesteps, with_liggghts="liggghts" in engines)
-    print(cc.table(rows))
-    cc.write_csv(rows, args.out / "crosscheck.csv")
+    rows = cc_run.crosscheck(cfg, args.out / "work", timesteps=timesteps, with_liggghts="liggghts" in engines)
+    print(cc_tables.table(rows))
+    cc_tables.write_csv(rows, args.out / "crosscheck.csv")
     if "liggghts" in engines:
-        cap = cc.compare_capillary(cfg, args.out / "work" / "capillary")
-        print(cc.capillary_table(cap))
-        cc.write_capillary_csv(cap, args.out / "capillary.csv")
+        cap = cc_run.compare_capillary(cfg, args.out / "work" / "capillary")
+        print(cc_tables.capillary_table(cap))
+        cc_tables.write_capillary_csv(cap, args.out / "capillary.csv")
     if args.bed_s > 0:
         demo, _ = load_config("lwd", "demo")
-        beds = cc.settle_bed(demo, args.out / "work", args.bed_s, [e for e in ("lammps", "liggghts", "kernel")
+        beds = cc_run.settle_bed(demo, args.out / "work", args.bed_s, [e for e in ("lammps", "liggghts", "kernel")
                                                                     if e in engines])
-        seeds = cc.seed_beds(demo, args.out / "work", args.bed_s, args.bed_seeds) if "lammps" in engines else []
-        print(cc.bed_table(beds, args.bed_s, demo, seeds))
-        cc.write_bed_csv(beds, args.out / "bed.csv")
+        seeds = cc_run.seed_beds(demo, args.out / "work", args.bed_s, args.bed_seeds) if "lammps" in engines else []
+        print(cc_tables.bed_table(beds, args.bed_s, demo, seeds))
+        cc_tables.write_bed_csv(beds, args.out / "bed.csv")
     if args.moist_bed_s > 0:
         # the DCP demo bed (one 10 mm size class: one bridge volume fits every pair), dry and moist
         dcp, _ = load_config("dcp", "demo")
-        for label, c in (("dry", dcp), ("moist", cc.CapillaryPair().moist(dcp))):
-            beds = cc.settle_bed(c, args.out / "work", args.moist_bed_s, ("lammps", "liggghts"))
-            print(f"{label}: " + cc.bed_table(beds, args.moist_bed_s, c))
-            cc.write_bed_csv(beds, args.out / f"bed-{label}.csv")
-    loaded_engines = cc.LOADED_ENGINES_LIGGGHTS if "liggghts" in engines else cc.LOADED_ENGINES
-    for name, times, test, make in (("plate", args.plate, "lwd", cc.LoadedBody.plate),
-                                    ("cone", args.cone, "dcp", cc.LoadedBody.cone)):
+        for label, c in (("dry", dcp), ("moist", cc_scenes.CapillaryPair().moist(dcp))):
+            beds = cc_run.settle_bed(c, args.out / "work", args.moist_bed_s, ("lammps", "liggghts"))
+            print(f"{label}: " + cc_tables.bed_table(beds, args.moist_bed_s, c))
+            cc_tables.write_bed_csv(beds, args.out / f"bed-{label}.csv")
+    loaded_engines = cc_run.LOADED_ENGINES_LIGGGHTS if "liggghts" in engines else cc_run.LOADED_ENGINES
+    for name, times, test, make in (("plate", args.plate, "lwd", cc_scenes.LoadedBody.plate),
+                                    ("cone", args.cone, "dcp", cc_scenes.LoadedBody.cone)):
         if times:
             demo, _ = load_config(test, "demo")
             body = make(demo)
-            states = cc.loaded_bed(demo, args.out / "work", *times, body, engines=loaded_engines)
-            print(cc.loaded_table(states, body))
-            cc.write_loaded_csv(states, args.out / f"{name}.csv")
+            states = cc_run.loaded_bed(demo, args.out / "work", *times, body, engines=loaded_engines)
+            print(cc_tables.loaded_table(states, body))
+            cc_tables.write_loaded_csv(states, args.out / f"{name}.csv")
     png = args.out / "crosscheck.png"
-    print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc.plot(rows, png) else " (no matplotlib: no PNG)"))
+    print(f"wrote {args.out / 'crosscheck.csv'}" + (f" and {png}" if cc_tables.plot(rows, png) else " (no matplotlib: no PNG)"))
     return 0
 
 

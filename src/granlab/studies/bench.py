@@ -27,7 +27,7 @@ from granlab.chain.deck import prepare
 from granlab.run.manifest import stage_scene
 from granlab.studies.bare import bare_deck
 from granlab.studies.sweep import OBSERVABLE, Member, SweepRun, SweepSpec, nested
-from granlab.studies import crosscheck as cc
+from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes
 from granlab.chain.dcp import load_timestep
 from granlab.figures import pyplot, save_png
 
@@ -119,19 +119,19 @@ def same_bed(test: str, out: Path, preset: str = "demo", files: tuple[Path, ...]
     one seated bed at each dt (LAMMPS). Whole chains at other time steps pack differently (the
     packing is chaotic), so their Delta/DPI differences mix that in; here the state is one."""
     cfg, base = load_config(test, preset, files)
-    body = cc.LoadedBody.plate(cfg) if test == "lwd" else cc.LoadedBody.cone(cfg)
-    data, z0, vz0 = cc.seated_start(cfg, out / "same-bed", settle_s, seat_s, body)
+    body = cc_scenes.LoadedBody.plate(cfg) if test == "lwd" else cc_scenes.LoadedBody.cone(cfg)
+    data, z0, vz0 = cc_run.seated_start(cfg, out / "same-bed", settle_s, seat_s, body)
     key, dt0 = load_timestep_key(test, cfg)
     # at the default dt, the same state disturbed by 1e-9 m (round-off size): the chaos floor
     runs = [(f, 0) for f in dt_factors] + [(1.0, k) for k in range(1, PERTURBED + 1)]
     rows = []
     for f, k in runs:
         cfg_f, _ = with_overrides(test, merge(base, nested({key: f * dt0})))
-        scene = cc.load_scene(cfg_f, body)
+        scene = cc_run.load_scene(cfg_f, body)
         sub = out / "same-bed" / (f"dt{f:g}" + (f"-perturbed{k}" if k else ""))
         sub.mkdir(parents=True, exist_ok=True)
-        start = cc.perturbed_data(data, PERTURBATION_M, k) if k else data
-        st = cc.loaded_lammps(cfg_f, sub, start, scene, body, z0, vz0)
+        start = cc_run.perturbed_data(data, PERTURBATION_M, k) if k else data
+        st = cc_run.loaded_lammps(cfg_f, sub, start, scene, body, z0, vz0)
         rows.append({"test": test, "dt_factor": f, "perturbed": k, "dt_s": scene.dt, "peak_sink_um": st.peak_sink_um,
                      "final_sink_um": st.final_sink_um, "wall_s": st.wall_s, "steps": scene.steps(body.seconds)})
     table = pd.DataFrame(rows)
