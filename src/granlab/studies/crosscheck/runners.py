@@ -283,7 +283,7 @@ def body_deck(scene, body: LoadedBody, z0: float, vz0: float, steps: int, loaded
     b = scene.body("body", body.shape, body.mass_kg, "", vz0, load=loaded)
     every = max(1, steps // 2000)
     fix = ((f"variable load equal {body.deck_force()}\n" if loaded else "")
-           + f"fix body all granlab/body {b['args']} z {z0!r}\n"
+           + f"fix body all granlab/body {b.args} z {z0!r}\n"
            f'fix trace all print {every} "$(time:%.12g) $(f_body[1]:%.12g) $(f_body[2]:%.12g)" '
            f"file body.txt screen no")
     return bare_deck(scene, "read_data bed.data", steps, extra=fix, after=after, plugin=str(plugin_path()))
