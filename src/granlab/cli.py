@@ -33,7 +33,7 @@ from granlab.physics.translation import EQS, predict
 from granlab.run.status import report
 from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes, tables as cc_tables
 from granlab.studies import scenes
-from granlab.studies import sweep as sw
+from granlab.studies import slurm, sweep as sw
 from granlab.studies import bench
 from granlab.report.html import write_report
 from granlab.chain.registry import CHAINS
@@ -53,6 +53,9 @@ def _config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--np", type=int, default=1, help="MPI ranks (1 = in-process LAMMPS)")
     p.add_argument("--engine", choices=["lammps", "liggghts"], default=None,
                    help="the DEM engine (numerics.engine; LIGGGHTS: Debian's package, dry LWD chain)")
+    p.add_argument("--lmp", default=None, metavar="PATH",
+                   help="a site's LAMMPS executable instead of the wheel's (GRANLAB_LMP; needs GRANULAR and "
+                        "PLUGIN); its MPI launcher: GRANLAB_MPIEXEC (default mpiexec)")
 
 
 def _launch(args):
@@ -161,6 +164,10 @@ def cmd_predict(args) -> int:
 
 
 def cmd_status(args) -> int:
+    jobs = slurm.sweep_status(args.run)
+    if jobs is not None:        # a sweep directory run with --executor slurm
+        print("\n".join(jobs))
+        return 0 if all(": complete " in line for line in jobs) else 1
     text, code = report(args.run)
     print(text)
     return code
@@ -245,13 +252,27 @@ def crosscheck_scene(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    """A grid of overrides run as whole chains, one shared dry drop, resumable (report Table 5)."""
+    """A grid of overrides run as whole chains, one shared dry drop, resumable (report Table 5);
+    locally, or as Slurm jobs (studies/slurm.py)."""
     if args.jobs < 1 or args.np < 1:
         raise ConfigError("--jobs and --np: need at least 1")
     path = sw.resolve_sweep_file(args.file)
     spec = sw.load_sweep(path)
     out = args.out or Path(path.name.removesuffix(".toml").removesuffix(".sweep"))
-    table = sw.SweepRun(spec, out, jobs=args.jobs, np=args.np).run()
+    run = sw.SweepRun(spec, out, jobs=args.jobs, np=args.np)
+    if args.array_members:      # inside a Slurm job array: become this task's member
+        slurm.exec_member(run, slurm.member_from_array(args.array_members))
+    if args.executor == "slurm":
+        options = slurm.SlurmOptions(partition=args.partition, time=args.time, ntasks=args.ntasks or args.np,
+                                     account=args.account, extra=tuple(args.sbatch_arg), signal_s=args.signal_s)
+        run.np = options.ntasks
+        table = slurm.SlurmSweep(run, options).run(wait_s=args.wait)
+        if table is None:
+            print(f"submitted or queued; run the same command again to collect the finished members "
+                  f"and resubmit any that ended without completing (jobs in {out / slurm.SLURM_DIR})")
+            return 0
+    else:
+        table = run.run()
     col = sw.OBSERVABLE[spec.test]
     shown = [c for c in ("member", *spec.varied, "mu", "tau_kpa", col, "e_lwd_mpa") if c in table]
     print(table[shown].to_string(index=False))
@@ -375,6 +396,23 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=1, help="members run at the same time")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per member")
     p.add_argument("--fit", action="store_true", help="fit the report's Chapter 8 forms to the results")
+    p.add_argument("--executor", choices=("local", "slurm"), default="local",
+                   help="local worker processes (default), or one Slurm job per shared drop and a job array "
+                        "of its members; run the same command again to collect and resubmit")
+    p.add_argument("--partition", default=None, help="Slurm partition (sbatch --partition)")
+    p.add_argument("--time", default=None, help="Slurm time limit of each job (sbatch --time, e.g. 12:00:00)")
+    p.add_argument("--ntasks", type=int, default=None, help="Slurm tasks (MPI ranks) per job (default: --np)")
+    p.add_argument("--account", default=None, help="Slurm account (sbatch --account)")
+    p.add_argument("--sbatch-arg", action="append", default=[], metavar="OPTION",
+                   help="one more sbatch option, passed on as given (repeat for more; e.g. --sbatch-arg=--qos=long)")
+    p.add_argument("--signal-s", type=int, default=120,
+                   help="Slurm sends SIGTERM this many seconds before the time limit (granlab stops, resumable)")
+    p.add_argument("--wait", type=float, default=None, metavar="SECONDS",
+                   help="with --executor slurm: poll every SECONDS until no job is queued, then collect")
+    p.add_argument("--lmp", default=None, metavar="PATH",
+                   help="a site's LAMMPS executable instead of the wheel's (GRANLAB_LMP; needs GRANULAR and "
+                        "PLUGIN); its MPI launcher: GRANLAB_MPIEXEC (default mpiexec)")
+    p.add_argument("--array-members", type=Path, default=None, help=argparse.SUPPRESS)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("bench", help="speed against error on the demo chains (dt, count, ranks; bare LAMMPS)")
@@ -426,6 +464,8 @@ def main(argv: list[str] | None = None) -> int:
         args = ap.parse_args(argv)
     except SystemExit as exc:  # argparse: usage errors are configuration errors
         return 0 if exc.code == 0 else ConfigError.exit_code
+    if getattr(args, "lmp", None):      # before anything asks which LAMMPS runs (engines.lammps.build)
+        os.environ[lammps.LMP_ENV] = args.lmp
     try:
         return args.func(args)
     except KeyboardInterrupt:

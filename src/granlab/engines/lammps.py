@@ -1,8 +1,9 @@
 """The LAMMPS boundary: how LAMMPS is found, launched and judged.
 
 Nothing outside this module knows how LAMMPS is started (in-process through
-the ``lammps`` Python module, or ``mpiexec -n N lmp`` from the wheels) or how
-its failures look. Decks are rendered to text elsewhere (``engines/decks.py``); this
+the ``lammps`` Python module, or ``mpiexec -n N lmp`` from the wheels; or a site's
+own build, GRANLAB_LMP, under its MPI launcher, GRANLAB_MPIEXEC) or how its
+failures look. Decks are rendered to text elsewhere (``engines/decks.py``); this
 module runs a deck in a directory and either returns or raises
 ``LammpsRunError`` with the stage name and LAMMPS's own error line.
 """
@@ -15,10 +16,13 @@ import functools
 import os
 import re
 import select
+import shlex
+import shutil
 import signal
 import subprocess
 import sys
 import threading
+import warnings
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -30,6 +34,13 @@ DONE_MARKER = "GRANLAB_DECK_DONE"
 INTERRUPTED = "granlab: interrupted; run the same command again to continue"
 STOP_SIGNALS = {int(signal.SIGINT), int(signal.SIGTERM)}
 LAMMPS_WHEEL_VERSION = "2025.7.22.4.0"
+LMP_ENV = "GRANLAB_LMP"                # a LAMMPS executable that is not the wheel's (a site's build)
+LAUNCHER_ENV = "GRANLAB_MPIEXEC"       # its MPI launcher and arguments ('mpiexec', 'srun --mpi=pmix'); -n N follows
+INCLUDE_ENV = "GRANLAB_LMP_INCLUDE"    # that build's headers, for granlab's plugin
+MPICXX_ENV = "GRANLAB_MPICXX"          # the C++ compiler wrapper of its MPI
+# GRANULAR: pair granular and fix wall/gran; PLUGIN: the plugin command that loads granlab's own styles
+NEEDED_PACKAGES = ("GRANULAR", "PLUGIN")
+HOST_ONLY = ("KOKKOS", "GPU")           # accelerator packages whose styles granlab does not use
 
 
 @functools.cache
@@ -65,21 +76,104 @@ def lammps_dir() -> Path:
     return Path(dist.locate_file("lammps")).resolve()
 
 
+@dataclass(frozen=True)
+class Build:
+    """The LAMMPS executable granlab runs: the wheel's, or the one GRANLAB_LMP names."""
+
+    lmp: Path
+    version: str                       # its version line, e.g. '22 Jul 2025 - Update 4'
+    packages: tuple[str, ...]          # its installed packages (lmp -h)
+    system: bool                       # not the wheel's: launched by GRANLAB_MPIEXEC, never in-process
+
+    @property
+    def host_only(self) -> tuple[str, ...]:
+        return tuple(p for p in HOST_ONLY if p in self.packages)
+
+
+def described(lmp: Path, env: dict[str, str]) -> tuple[str, tuple[str, ...]]:
+    """Version line and installed packages from ``lmp -h``."""
+    try:
+        out = subprocess.run([str(lmp), "-h"], env=env, capture_output=True, text=True, check=False).stdout
+    except OSError as exc:
+        raise EngineMissing(f"{lmp}: cannot be run ({exc})") from None
+    m = re.search(r"Simulator - (.+)", out)
+    block = re.search(r"Installed packages:\s*\n(.*?)\n\s*\n", out, re.S)
+    return (m.group(1).strip() if m else "unknown"), tuple(block.group(1).split() if block else ())
+
+
+@functools.cache
+def build() -> Build:
+    """The build granlab runs, checked: a site's (GRANLAB_LMP) must have GRANULAR and PLUGIN."""
+    given = os.environ.get(LMP_ENV)
+    if not given:
+        lmp = lammps_dir() / "lmp"
+        return Build(lmp, *described(lmp, wheel_env()), system=False)
+    found = shutil.which(given)
+    if found is None:
+        raise EngineMissing(f"{LMP_ENV}={given}: no such LAMMPS executable; give the path of the site's lmp "
+                            f"(or unset {LMP_ENV} to use the wheel's)")
+    lmp = Path(found).resolve()
+    version, packages = described(lmp, system_env())
+    missing = [p for p in NEEDED_PACKAGES if p not in packages]
+    if missing:
+        raise EngineMissing(f"{LMP_ENV}={given} is LAMMPS {version} without the {' and '.join(missing)} "
+                            f"package{'s' if len(missing) > 1 else ''} granlab needs (GRANULAR: pair granular and "
+                            "fix wall/gran; PLUGIN: the plugin command that loads granlab's pair style and fixes); "
+                            "build LAMMPS with -D PKG_GRANULAR=on -D PKG_PLUGIN=on, or unset "
+                            f"{LMP_ENV} to use the wheel's")
+    found = Build(lmp, version, packages, system=True)
+    if found.host_only:
+        warnings.warn(f"{LMP_ENV}: this LAMMPS has {', '.join(found.host_only)}; granlab's pair granlab/hill and its "
+                      "fixes run on the host CPU (granlab gives LAMMPS no -sf or -k suffix)")
+    return found
+
+
 def lmp_binary() -> Path:
-    return lammps_dir() / "lmp"
+    return build().lmp
 
 
 def include_dir() -> Path:
-    return lammps_dir() / "include" / "lammps"
+    """The headers granlab's plugin is compiled against: the wheel's, or the site build's
+    (GRANLAB_LMP_INCLUDE; else the src/ beside a CMake build directory; else /usr/include/lammps)."""
+    b = build()
+    if not b.system:
+        return lammps_dir() / "include" / "lammps"
+    given = os.environ.get(INCLUDE_ENV)
+    candidates = [Path(given)] if given else [b.lmp.parent.parent / "src", b.lmp.parent.parent / "include" / "lammps",
+                                              Path("/usr/include/lammps")]
+    for c in candidates:
+        if all((c / h).exists() for h in ("lammps.h", "pair.h", "fix.h", "neigh_list.h")):
+            return c
+    raise EngineMissing(f"{LMP_ENV}: no LAMMPS headers (lammps.h, pair.h, fix.h, neigh_list.h) found for {b.lmp} (tried "
+                        f"{', '.join(map(str, candidates))}); set {INCLUDE_ENV} to the build's src/ directory")
 
 
-def engine_env() -> dict[str, str]:
-    """Environment for a LAMMPS child process: the MPICH library on the loader path."""
+def wheel_env() -> dict[str, str]:
     env = dict(os.environ)
     paths = [str(mpich_lib_dir())] + [p for p in env.get("LD_LIBRARY_PATH", "").split(":") if p]
     env["LD_LIBRARY_PATH"] = ":".join(paths)
     env.setdefault("OMP_NUM_THREADS", "1")
     return env
+
+
+def system_env() -> dict[str, str]:
+    """A site build's environment as the user set it up (its modules, its MPI), nothing of the wheels."""
+    env = dict(os.environ)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def engine_env() -> dict[str, str]:
+    """Environment for a LAMMPS child process: the wheel's MPICH library on the loader path, or
+    the site build's own environment."""
+    return system_env() if build().system else wheel_env()
+
+
+def launcher(np: int) -> list[str]:
+    """The MPI launcher of ``np`` ranks: the MPICH wheel's mpiexec, or GRANLAB_MPIEXEC for a site build."""
+    if build().system:
+        return [*shlex.split(os.environ.get(LAUNCHER_ENV, "mpiexec")), "-n", str(np)]
+    return [str(mpich_bin("mpiexec")), "-n", str(np)]
 
 
 @functools.cache
@@ -97,13 +191,9 @@ def lammps_module():
     return lammps
 
 
-@functools.cache
 def lammps_version() -> str:
     """LAMMPS's version line, e.g. '22 Jul 2025 - Update 4'."""
-    out = subprocess.run([str(lmp_binary()), "-h"], env=engine_env(), capture_output=True, text=True,
-                         check=False).stdout
-    m = re.search(r"Simulator - (.+)", out)
-    return m.group(1).strip() if m else "unknown"
+    return build().version
 
 
 def plugin_version_string() -> str:
@@ -121,6 +211,8 @@ class Launch:
     def describe(self, engine: str = "lammps") -> str:
         if engine == "liggghts":
             return "liggghts, 1 rank"
+        if build().system:
+            return f"{shlex.join(launcher(self.np))} {build().lmp} (LAMMPS {build().version})"
         return "in-process lammps module" if self.np == 1 and self.in_process else f"mpiexec -n {self.np} lmp"
 
 
@@ -137,7 +229,7 @@ def error_line(log_text: str) -> str:
 def run_deck(stage: str, workdir: Path, deck: str, launch: Launch) -> None:
     """Run ``workdir/deck`` with ``workdir`` as the current directory; log to log.lammps."""
     log = workdir / "log.lammps"
-    if launch.np == 1 and launch.in_process:
+    if launch.np == 1 and launch.in_process and not build().system:
         _run_in_process(stage, workdir, deck, log)
     else:
         _run_mpiexec(stage, workdir, deck, log, launch.np)
@@ -220,8 +312,7 @@ def _run_in_process(stage: str, workdir: Path, deck: str, log: Path) -> None:
 
 
 def _run_mpiexec(stage: str, workdir: Path, deck: str, log: Path, np: int) -> None:
-    cmd = [str(mpich_bin("mpiexec")), "-n", str(np), str(lmp_binary()), "-in", deck, "-log", log.name,
-           "-screen", "none", "-nocite"]
+    cmd = [*launcher(np), str(lmp_binary()), "-in", deck, "-log", log.name, "-screen", "none", "-nocite"]
     proc = run_group(cmd, cwd=workdir, env=engine_env())
     if proc.returncode != 0:
         text = log.read_text(errors="replace") if log.exists() else ""

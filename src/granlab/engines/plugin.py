@@ -37,7 +37,10 @@ def build_key() -> str:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     h.update(" ".join(FLAGS).encode())
+    b = lammps.build()      # one build per LAMMPS (version, executable, headers, compiler)
     h.update(lammps.lammps_version().encode())
+    if b.system:
+        h.update(f"{b.lmp}|{lammps.include_dir()}|{compiler_wrapper()}".encode())
     return h.hexdigest()[:16]
 
 
@@ -50,8 +53,21 @@ def plugin_path(build: bool = True) -> Path:
     return target
 
 
+def compiler_wrapper() -> Path:
+    """The MPI C++ wrapper the plugin is built with: the MPICH wheel's, or for a site's LAMMPS
+    GRANLAB_MPICXX (default: mpicxx on the PATH, its MPI's)."""
+    if not lammps.build().system:
+        return lammps.mpich_bin("mpicxx")
+    given = os.environ.get(lammps.MPICXX_ENV, "mpicxx")
+    found = shutil.which(given)
+    if found is None:
+        raise EngineMissing(f"{lammps.MPICXX_ENV}: no MPI C++ compiler '{given}' to build granlab's plugin for "
+                            f"{lammps.build().lmp}; set {lammps.MPICXX_ENV} to the wrapper of that build's MPI")
+    return Path(found)
+
+
 def _compile(target: Path) -> None:
-    cxx = lammps.mpich_bin("mpicxx")
+    cxx = compiler_wrapper()
     compiler = os.environ.get("CXX", "c++")
     if shutil.which(compiler) is None:
         raise EngineMissing(f"no C++ compiler '{compiler}' found to build granlab's LAMMPS plugin; "
@@ -63,7 +79,7 @@ def _compile(target: Path) -> None:
         version = lammps.plugin_version_string()
         cmd = [str(cxx), *FLAGS, f'-DGRANLAB_LAMMPS_VERSION="{version}"', f"-I{lammps.include_dir()}",
                *cpp, "-o", str(out)]
-        env = dict(os.environ, MPICH_CXX=compiler)
+        env = dict(os.environ) if lammps.build().system else dict(os.environ, MPICH_CXX=compiler)
         proc = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
         if proc.returncode != 0:
             raise EngineMissing(f"building the granlab plugin failed:\n{proc.stderr.strip()[-2000:]}")

@@ -261,26 +261,25 @@ class SweepRun:
         if not (rundir / "member.toml").exists() or (rundir / "member.toml").read_text() != text:
             atomic_write_text(rundir / "member.toml", text)
 
-    def drops(self, mems: list[Member], pool: ThreadPoolExecutor, workers: Workers) -> dict[str, Path]:
-        """Run each distinct dry drop once (in parallel), return key -> its run directory."""
+    def drops(self, mems: list[Member], pool: ThreadPoolExecutor, workers: Workers) -> None:
+        """Run each distinct dry drop once (in parallel)."""
         drop = CHAINS[self.spec.test][0]
         first = {}
         for m in mems:
             first.setdefault(m.drop_key, m)
         todo = {}
         for key, m in first.items():
-            rundir = self.out / "drops" / key
+            rundir = self.drop_dir(m)
             if not complete_with(rundir, m.cfg, drop):
-                self.prepare(m, rundir)
-                todo[key] = pool.submit(workers.run, self.member_args(["stage", drop], rundir, m), rundir / "sweep.log")
+                todo[key] = pool.submit(workers.run, self.drop_args(m), rundir / "sweep.log")
         list(finished(todo.values()))
         for key, fut in todo.items():
             if fut.result() != 0:
                 raise GranlabError(f"sweep: the shared drop {key} failed; see {self.out / 'drops' / key / 'sweep.log'}")
             self.progress(f"drop {key}: done")
-        return {key: self.out / "drops" / key for key in first}
 
-    def run(self) -> pd.DataFrame:
+    def record(self) -> list[Member]:
+        """The members, written to sweep.json."""
         mems = self.given or members(self.spec)
         self.out.mkdir(parents=True, exist_ok=True)
         write_json(self.out / "sweep.json", {"source": str(self.spec.source), "test": self.spec.test,
@@ -288,6 +287,37 @@ class SweepRun:
                                              "listed": list(self.spec.listed),
                                              "set": self.spec.common, "files": [str(f) for f in self.spec.files],
                                              "members": {m.name: m.values for m in mems}})
+        return mems
+
+    def member_dir(self, m: Member) -> Path:
+        return self.out / "members" / m.name
+
+    def drop_dir(self, m: Member) -> Path:
+        return self.out / "drops" / m.drop_key
+
+    def drop_args(self, m: Member) -> list[str]:
+        """granlab's command line of the member's shared dry drop (its directory prepared)."""
+        self.prepare(m, self.drop_dir(m))
+        return self.member_args(["stage", CHAINS[self.spec.test][0]], self.drop_dir(m), m)
+
+    def chain_args(self, m: Member) -> list[str]:
+        """granlab's command line of the member's chain, its shared dry drop linked in (complete)."""
+        rundir = self.member_dir(m)
+        self.prepare(m, rundir)
+        link_stage(self.drop_dir(m), rundir, CHAINS[self.spec.test][0])
+        return self.member_args(["run", self.spec.test], rundir, m)
+
+    def finish(self, mems: list[Member], failed: list[str]) -> pd.DataFrame:
+        """The results table of the members (results.csv, results.h5); an error naming the failed ones."""
+        table = collect(self.out, mems)
+        write_table(self.out, table)
+        if failed:
+            raise GranlabError(f"sweep: {len(failed)} member(s) failed: {', '.join(failed)} (see their sweep.log); "
+                               "the others are in results.csv; rerun the sweep to retry")
+        return table
+
+    def run(self) -> pd.DataFrame:
+        mems = self.record()
         todo, busy = [], []
         for m in mems:
             rundir = self.out / "members" / m.name
@@ -303,14 +333,11 @@ class SweepRun:
         started, failed = time.time(), []
         with ThreadPoolExecutor(max_workers=self.jobs) as pool:
             try:
-                shared = self.drops(todo, pool, workers) if todo else {}
+                if todo:
+                    self.drops(todo, pool, workers)
                 futs = {}
                 for m in todo:
-                    rundir = self.out / "members" / m.name
-                    self.prepare(m, rundir)
-                    link_stage(shared[m.drop_key], rundir, CHAINS[self.spec.test][0])
-                    futs[pool.submit(workers.run, self.member_args(["run", self.spec.test], rundir, m),
-                                     rundir / "sweep.log")] = m
+                    futs[pool.submit(workers.run, self.chain_args(m), self.member_dir(m) / "sweep.log")] = m
                 for done, fut in enumerate(finished(futs), 1):
                     m = futs[fut]
                     if fut.result() != 0:
@@ -323,12 +350,7 @@ class SweepRun:
                 pool.shutdown(wait=False, cancel_futures=True)
                 workers.stop()
                 raise
-        table = collect(self.out, mems)
-        write_table(self.out, table)
-        if failed:
-            raise GranlabError(f"sweep: {len(failed)} member(s) failed: {', '.join(failed)} (see their sweep.log); "
-                               "the others are in results.csv; rerun the sweep to retry")
-        return table
+        return self.finish(mems, failed)
 
 
 def effective_parameters(cfg: ChainConfig) -> dict[str, float]:
