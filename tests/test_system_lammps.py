@@ -14,7 +14,7 @@ import pytest
 
 from conftest import TINY
 from granlab.engines import lammps
-from granlab.errors import EngineMissing
+from granlab.errors import ConfigError, EngineMissing
 
 DEBIAN_LMP = Path("/usr/bin/lmp")      # Debian's lammps package (29 Sep 2021 - Update 2, OpenMPI)
 
@@ -61,3 +61,18 @@ def test_a_lammps_named_by_path_runs_a_stage_as_the_wheels_does(tmp_path):
     assert len(list((cache / "plugin").iterdir())) == 2        # one build per LAMMPS
     for key in ("solid_fraction", "surface_m"):
         assert site_man["results"][key] == pytest.approx(wheel_man["results"][key], rel=1e-9)
+
+
+def test_an_accelerator_suffix_is_refused_since_granlabs_styles_have_none(tmp_path):
+    site = dict(os.environ, GRANLAB_LMP=str(lammps.lammps_dir() / "lmp"),
+                GRANLAB_MPIEXEC=f"{lammps.mpich_bin('mpiexec')} -sf kk", LD_LIBRARY_PATH=str(lammps.mpich_lib_dir()))
+    proc = drop(tmp_path / "run", env=site)
+    assert proc.returncode == ConfigError.exit_code
+    assert "-sf is a LAMMPS switch for accelerated styles" in proc.stderr and "run on the host" in proc.stderr
+
+
+def test_a_lammps_that_cannot_start_is_refused_as_such_not_as_lacking_packages(tmp_path):
+    site = dict(os.environ, GRANLAB_LMP=str(lammps.lammps_dir() / "lmp"), LD_LIBRARY_PATH="")   # no MPI library
+    proc = drop(tmp_path / "run", env=site)
+    assert proc.returncode == EngineMissing.exit_code
+    assert "did not run as LAMMPS does" in proc.stderr and "LD_LIBRARY_PATH" in proc.stderr

@@ -28,7 +28,7 @@ from importlib import metadata
 from pathlib import Path
 
 from granlab.engines.process import run_group
-from granlab.errors import EngineMissing, LammpsRunError
+from granlab.errors import ConfigError, EngineMissing, LammpsRunError
 
 DONE_MARKER = "GRANLAB_DECK_DONE"
 INTERRUPTED = "granlab: interrupted; run the same command again to continue"
@@ -41,6 +41,8 @@ MPICXX_ENV = "GRANLAB_MPICXX"          # the C++ compiler wrapper of its MPI
 # GRANULAR: pair granular and fix wall/gran; PLUGIN: the plugin command that loads granlab's own styles
 NEEDED_PACKAGES = ("GRANULAR", "PLUGIN")
 HOST_ONLY = ("KOKKOS", "GPU")           # accelerator packages whose styles granlab does not use
+# LAMMPS's switches that turn styles into accelerated variants: granlab's own styles have none
+SUFFIX_SWITCHES = ("-sf", "-suffix", "-k", "-kokkos", "-pk", "-package")
 
 
 @functools.cache
@@ -93,12 +95,17 @@ class Build:
 def described(lmp: Path, env: dict[str, str]) -> tuple[str, tuple[str, ...]]:
     """Version line and installed packages from ``lmp -h``."""
     try:
-        out = subprocess.run([str(lmp), "-h"], env=env, capture_output=True, text=True, check=False).stdout
+        proc = subprocess.run([str(lmp), "-h"], env=env, capture_output=True, text=True, check=False)
     except OSError as exc:
         raise EngineMissing(f"{lmp}: cannot be run ({exc})") from None
+    out = proc.stdout
     m = re.search(r"Simulator - (.+)", out)
+    if m is None:
+        said = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        raise EngineMissing(f"{lmp} -h did not run as LAMMPS does ({said}); set up that build's environment "
+                            "first (its modules, LD_LIBRARY_PATH)")
     block = re.search(r"Installed packages:\s*\n(.*?)\n\s*\n", out, re.S)
-    return (m.group(1).strip() if m else "unknown"), tuple(block.group(1).split() if block else ())
+    return m.group(1).strip(), tuple(block.group(1).split() if block else ())
 
 
 @functools.cache
@@ -113,6 +120,7 @@ def build() -> Build:
         raise EngineMissing(f"{LMP_ENV}={given}: no such LAMMPS executable; give the path of the site's lmp "
                             f"(or unset {LMP_ENV} to use the wheel's)")
     lmp = Path(found).resolve()
+    site_launcher()
     version, packages = described(lmp, system_env())
     missing = [p for p in NEEDED_PACKAGES if p not in packages]
     if missing:
@@ -134,13 +142,14 @@ def lmp_binary() -> Path:
 
 def include_dir() -> Path:
     """The headers granlab's plugin is compiled against: the wheel's, or the site build's
-    (GRANLAB_LMP_INCLUDE; else the src/ beside a CMake build directory; else /usr/include/lammps)."""
+    (GRANLAB_LMP_INCLUDE; else the src/ beside a CMake build directory, or its install prefix's
+    include/lammps)."""
     b = build()
     if not b.system:
         return lammps_dir() / "include" / "lammps"
     given = os.environ.get(INCLUDE_ENV)
-    candidates = [Path(given)] if given else [b.lmp.parent.parent / "src", b.lmp.parent.parent / "include" / "lammps",
-                                              Path("/usr/include/lammps")]
+    # a CMake build directory beside src/, or an install prefix (PREFIX/bin/lmp, PREFIX/include/lammps)
+    candidates = [Path(given)] if given else [b.lmp.parent.parent / "src", b.lmp.parent.parent / "include" / "lammps"]
     for c in candidates:
         if all((c / h).exists() for h in ("lammps.h", "pair.h", "fix.h", "neigh_list.h")):
             return c
@@ -169,10 +178,21 @@ def engine_env() -> dict[str, str]:
     return system_env() if build().system else wheel_env()
 
 
+def site_launcher() -> list[str]:
+    """GRANLAB_MPIEXEC as arguments; a LAMMPS accelerator switch in it is refused."""
+    given = shlex.split(os.environ.get(LAUNCHER_ENV, "mpiexec"))
+    suffix = [t for t in given if t in SUFFIX_SWITCHES]
+    if suffix:
+        raise ConfigError(f"{LAUNCHER_ENV}: {' '.join(suffix)} is a LAMMPS switch for accelerated styles "
+                          "(KOKKOS, GPU, OPENMP); granlab's pair granlab/hill and fixes run on the host and have "
+                          f"no such variants: leave it out ({LAUNCHER_ENV} is the MPI launcher only)")
+    return given
+
+
 def launcher(np: int) -> list[str]:
     """The MPI launcher of ``np`` ranks: the MPICH wheel's mpiexec, or GRANLAB_MPIEXEC for a site build."""
     if build().system:
-        return [*shlex.split(os.environ.get(LAUNCHER_ENV, "mpiexec")), "-n", str(np)]
+        return [*site_launcher(), "-n", str(np)]
     return [str(mpich_bin("mpiexec")), "-n", str(np)]
 
 
