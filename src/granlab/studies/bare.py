@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from granlab.chain.model import Scene
 from granlab.engines import lammps
-from granlab.engines.decks import BED_SPLIT, COLUMN_SPLIT, preamble
+from granlab.engines.decks import BED_SPLIT, COLUMN_SPLIT, render
 
 
 def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str = "",
@@ -17,21 +17,9 @@ def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str =
     setup, if the counts differ by 5 %), the experiment of benchmarks/rank_speedup.py --split bed;
     otherwise the stages' x-y split."""
     c = scene.common
-    split = "fix rebalance all balance 0 1.05 shift z 20 1.01\n" if settled else ""
-    return preamble(plugin, BED_SPLIT if settled else COLUMN_SPLIT) + f"""{read}
-{split}timestep {c['dt']!r}
-neighbor {c['skin']!r} {c['neighbor_style']}
-comm_modify mode {c['comm_mode']}
-neigh_modify delay 0 every 1 check yes
-pair_style {c['pair_style'] if scene.moisture else 'granular'}
-pair_coeff * * {c['pair_args'] if scene.moisture else scene.granular_args()}
-fix container all wall/gran granular {c['wall_args']} zcylinder {c['container_radius']!r}
-fix base all wall/gran granular {c['wall_args']} zplane 0.0 NULL
-fix integrate all nve/sphere
-fix gravity all gravity {c['gravity']!r} vector 0 0 -1
-{extra}
-thermo {steps}
-run {steps}
-{after}
-print "{lammps.DONE_MARKER}"
-"""
+    return render("bare.lmp.j2", {
+        "plugin_path": plugin, "processors": BED_SPLIT if settled else COLUMN_SPLIT, "read": read,
+        "settled": settled, "steps": steps, "extra": extra, "after": after, "done_marker": lammps.DONE_MARKER,
+        "pair_style": c["pair_style"] if scene.moisture else "granular",
+        "pair_args": c["pair_args"] if scene.moisture else scene.granular_args(),
+        **{k: c[k] for k in ("dt", "skin", "neighbor_style", "comm_mode", "wall_args", "container_radius", "gravity")}})

@@ -27,7 +27,7 @@ from granlab.errors import ConfigError
 from granlab.kernel.dem import TANGENTIAL_RULES, Bed, Kernel, Law
 from granlab.physics.numerics import hertz_contact_time
 from granlab.config.chain import stage_file
-from granlab.engines.decks import preamble
+from granlab.engines.decks import COLUMN_SPLIT
 from granlab.engines.plugin import plugin_path
 from granlab.engines import liggghts
 from granlab.engines.decks import render
@@ -364,63 +364,45 @@ def run_kernel(scene: TwoBodyScene, rule: str) -> Trace:
     return Trace(f"kernel-{rule}", scene.dt, x, v, w, f, tq, wall)
 
 
-def _atoms(scene: TwoBodyScene) -> str:
-    lines = []
-    for k, s in enumerate(scene.spheres):
-        (x, y, z), (vx, vy, vz), (wx, wy, wz) = s.position_m, s.velocity_m_s, s.spin_rad_s
-        lines += [f"create_atoms {k + 1} single {x!r} {y!r} {z!r}",
-                  f"set atom {k + 1} diameter {2 * s.radius_m!r}",
-                  f"set atom {k + 1} density {s.density_kg_m3!r}",
-                  f"set atom {k + 1} vx {vx!r} vy {vy!r} vz {vz!r} omega {wx!r} {wy!r} {wz!r}"]
-    return "\n".join(lines)
+def _spheres(scene: TwoBodyScene) -> list[dict]:
+    return [{"x": x, "y": y, "z": z, "diameter": 2 * b.radius_m, "density": b.density_kg_m3,
+             "vx": vx, "vy": vy, "vz": vz, "wx": wx, "wy": wy, "wz": wz}
+            for b in scene.spheres
+            for (x, y, z), (vx, vy, vz), (wx, wy, wz) in [(b.position_m, b.velocity_m_s, b.spin_rad_s)]]
 
 
-def _lammps_law(scene: TwoBodyScene, name: str) -> str:
-    """pair_style, pair_coeff lines and the wall of one LAMMPS engine."""
+def _lammps_law(scene: TwoBodyScene, name: str) -> dict:
+    """pair_style, each pair's coefficients and the wall of one LAMMPS engine."""
     s, a, mu = scene.spheres, scene.damping_alpha, scene.friction
     mats = [b.material for b in s]
     pairs = [(i, j) for i in range(len(s)) for j in range(i, len(s))]
     if name == "granular":
-        lines = ["pair_style granular"] + [f"pair_coeff {i + 1} {j + 1} "
-                                           f"{lammps_coeffs(mats[i], mats[j], a, mu).pair_args()}"
-                                           for i, j in pairs]
-        if scene.wall is not None:
-            lines.append(f"fix wall all wall/gran granular "
-                         f"{lammps_coeffs(mats[0], scene.wall.material, a, mu).pair_args()} zplane 0.0 NULL")
-        return "\n".join(lines)
+        wall = (f"fix wall all wall/gran granular {lammps_coeffs(mats[0], scene.wall.material, a, mu).pair_args()} "
+                "zplane 0.0 NULL") if scene.wall is not None else ""
+        return {"pair_style": "granular", "wall": wall,
+                "pair_coeffs": [(i + 1, j + 1, lammps_coeffs(mats[i], mats[j], a, mu).pair_args()) for i, j in pairs]}
     rule = name.removeprefix("hill-")
     options = f"tangential {rule}" if rule != AS_GRANULAR else "tangential incremental coulomb absolute geometry lammps"
-    lines = [f"pair_style granlab/hill {options}"] + [
-        f"pair_coeff {i + 1} {j + 1} {effective_modulus(mats[i], mats[j])!r} "
-        f"{effective_shear_modulus(mats[i], mats[j])!r} {a!r} {mu!r}" for i, j in pairs]
+    wall = ""
     if scene.wall is not None:
         # the wall as a fixed granlab/body disc whose top face is z = 0, wider than any path
         lo, hi = scene.box()
         radius, thick = 2.0 * float(np.max(np.abs([lo[:2], hi[:2]]))), s[0].radius_m
-        lines.append(f"fix wall all granlab/body disc {radius!r} {thick!r} mass 1.0 z {-thick!r} "
-                     f"hertz {scene.eeff!r} {scene.geff!r} {a!r} {mu!r} gravity 0.0 fixed yes {options}")
-    return "\n".join(lines)
+        wall = (f"fix wall all granlab/body disc {radius!r} {thick!r} mass 1.0 z {-thick!r} "
+                f"hertz {scene.eeff!r} {scene.geff!r} {a!r} {mu!r} gravity 0.0 fixed yes {options}")
+    return {"pair_style": f"granlab/hill {options}", "wall": wall,
+            "pair_coeffs": [(i + 1, j + 1, f"{effective_modulus(mats[i], mats[j])!r} "
+                             f"{effective_shear_modulus(mats[i], mats[j])!r} {a!r} {mu!r}") for i, j in pairs]}
 
 
 def lammps_deck(scene: TwoBodyScene, name: str) -> str:
     """The deck of a LAMMPS engine: every step's state dumped at full precision."""
     lo, hi = scene.box()
-    plugin = str(plugin_path()) if name.startswith("hill-") else None
-    bounds = " ".join(f"{a!r} {b!r}" for a, b in zip(lo.tolist(), hi.tolist()))
-    skin = 0.5 * min(b.radius_m for b in scene.spheres)
-    return preamble(plugin) + f"""
-region box block {bounds}
-create_box {len(scene.spheres)} box
-{_atoms(scene)}
-neighbor {skin!r} bin
-neigh_modify delay 0 every 1 check yes
-{_lammps_law(scene, name)}
-fix integrate all nve/sphere
-timestep {scene.dt!r}
-dump trace all custom 1 trace.dump id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz
-dump_modify trace sort id format float %.17g
-run {scene.steps}
-"""
+    return render("two_body.lmp.j2", {
+        "plugin_path": str(plugin_path()) if name.startswith("hill-") else None, "processors": COLUMN_SPLIT,
+        "bounds": list(zip(lo.tolist(), hi.tolist())), "spheres": _spheres(scene),
+        "skin": 0.5 * min(b.radius_m for b in scene.spheres), "dt": scene.dt, "steps": scene.steps,
+        **_lammps_law(scene, name)})
 
 
 def read_dump(path: Path, spheres: int) -> np.ndarray:

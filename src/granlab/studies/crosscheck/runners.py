@@ -14,7 +14,7 @@ import numpy as np
 from granlab.engines import formats, lammps
 from granlab.config.chain import ChainConfig
 from granlab.physics.contact import effective_modulus, effective_shear_modulus, lammps_coeffs, sphere_mass
-from granlab.engines.decks import preamble
+from granlab.engines.decks import COLUMN_SPLIT
 from granlab.kernel.dem import Bed, Kernel, Moisture
 from granlab.engines import liggghts
 from granlab.engines.decks import render
@@ -41,30 +41,20 @@ def run_kernel(cfg: ChainConfig, scene: Impact, dt: float, convention: str = "me
     return Trace(np.array(overlap), final_velocity(scene, bed.v), bed.w[-1].copy(), time.perf_counter() - started)
 
 
+def impact_deck(cfg: ChainConfig, scene: Impact, dt: float, x, v) -> str:
+    p, other, alpha, mu = materials(cfg, scene)
+    over = "2*{r}-(x[2]-x[1])" if scene.kind == "pair" else "{r}-z[1]"
+    return render("crosscheck_impact.lmp.j2", {
+        "plugin_path": None, "processors": COLUMN_SPLIT, "spheres": list(zip(x.tolist(), v.tolist())),
+        "diameter": 2 * RADIUS_M, "density": p.density_kg_m3, "pair_args": lammps_coeffs(p, other, alpha, mu).pair_args(),
+        "wall": scene.kind == "wall", "dt": dt, "overlap": over.format(r=repr(RADIUS_M)),
+        "steps": int(round(duration(cfg, scene) / dt))})
+
+
 def run_lammps(cfg: ChainConfig, scene: Impact, dt: float, workdir: Path) -> Trace:
     """The same impact with LAMMPS pair granular / fix wall/gran (the mapping of physics/contact.py)."""
-    p, other, alpha, mu = materials(cfg, scene)
-    args = lammps_coeffs(p, other, alpha, mu).pair_args()
     x, v = initial_state(scene)
-    atoms = "\n".join(f"create_atoms 1 single {a[0]!r} {a[1]!r} {a[2]!r}\nset atom {i + 1} vx {b[0]!r} vy {b[1]!r} "
-                      f"vz {b[2]!r}" for i, (a, b) in enumerate(zip(x.tolist(), v.tolist())))
-    over = "2*{r}-(x[2]-x[1])" if scene.kind == "pair" else "{r}-z[1]"
-    steps = int(round(duration(cfg, scene) / dt))
-    deck = preamble() + f"""
-region box block -0.05 0.05 -0.05 0.05 -0.05 0.05
-create_box 1 box
-{atoms}
-set group all diameter {2 * RADIUS_M!r}
-set group all density {p.density_kg_m3!r}
-pair_style granular
-pair_coeff * * {args}
-{"fix base all wall/gran granular " + args + " zplane 0.0 NULL" if scene.kind == "wall" else ""}
-fix integrate all nve/sphere
-timestep {dt!r}
-variable overlap equal {over.format(r=repr(RADIUS_M))}
-fix record all print 1 "${{overlap}}" file overlap.txt screen no
-run {steps}
-"""
+    deck = impact_deck(cfg, scene, dt, x, v)
     started = time.perf_counter()
     lmp = lammps.run_commands(deck, workdir)
     wall = time.perf_counter() - started
@@ -114,24 +104,12 @@ def moist_kernel(cfg: ChainConfig, scene: MoistRelease, dt: float) -> tuple[np.n
 def moist_lammps(cfg: ChainConfig, scene: MoistRelease, dt: float, workdir: Path) -> tuple[np.ndarray, float]:
     """The same pair on LAMMPS with pair granlab/hill (the exponential form inside the law)."""
     p = cfg.particle.material()
-    steps = int(round(scene.duration(cfg) / dt))
-    deck = preamble(str(plugin_path())) + f"""
-region box block -0.05 0.05 -0.05 0.05 -0.05 0.05
-create_box 1 box
-create_atoms 1 single 0.0 0.0 0.0
-create_atoms 1 single {2.0 * RADIUS_M + scene.gap!r} 0.0 0.0
-set group all diameter {2 * RADIUS_M!r}
-set group all density {p.density_kg_m3!r}
-neighbor {2.5 * MOIST_SCR_M!r} bin
-neigh_modify delay 0 every 1 check yes
-pair_style granlab/hill moisture exponential {MOIST_FMAX_N!r} {RADIUS_M!r} {MOIST_SCR_M!r}
-pair_coeff * * {effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} {cfg.contact.damping_alpha!r} {cfg.contact.friction_particle!r}
-fix integrate all nve/sphere
-timestep {dt!r}
-variable gap equal x[2]-x[1]-{2 * RADIUS_M!r}
-fix record all print 1 "${{gap}}" file gap.txt screen no
-run {steps}
-"""
+    deck = render("crosscheck_moist.lmp.j2", {
+        "plugin_path": str(plugin_path()), "processors": COLUMN_SPLIT, "second_x": 2.0 * RADIUS_M + scene.gap,
+        "diameter": 2 * RADIUS_M, "density": p.density_kg_m3, "skin": 2.5 * MOIST_SCR_M, "fmax": MOIST_FMAX_N,
+        "radius": RADIUS_M, "scr": MOIST_SCR_M, "dt": dt, "steps": int(round(scene.duration(cfg) / dt)),
+        "pair_args": (f"{effective_modulus(p, p)!r} {effective_shear_modulus(p, p)!r} {cfg.contact.damping_alpha!r} "
+                      f"{cfg.contact.friction_particle!r}")})
     started = time.perf_counter()
     lammps.run_commands(deck, workdir).close()
     wall = time.perf_counter() - started
