@@ -18,6 +18,7 @@ particle-steps per second, neighbours and contacts per atom and list builds per 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import re
 import subprocess
 import tempfile
@@ -72,16 +73,16 @@ def typed_bed(restart: Path, nominal: tuple[float, ...], workdir: Path) -> Path:
 def deck(scene: Scene, bed: Path, steps: int, plugin: Path | None = None) -> str:
     c = scene.common
     return preamble(str(plugin or plugin_path())) + f"""read_data {bed}
-timestep {c['dt']!r}
-neighbor {c['skin']!r} {c['neighbor_style']}
-comm_modify mode {c['comm_mode']}
+timestep {c.dt!r}
+neighbor {c.skin!r} {c.neighbor_style}
+comm_modify mode {c.comm_mode}
 neigh_modify delay 0 every 1 check yes
-pair_style {c['pair_style']}
-pair_coeff * * {c['pair_args']}
-fix container all {c['container_fix']}
-fix base all {c['base_fix']}
+pair_style {c.pair_style}
+pair_coeff * * {c.pair_args}
+fix container all {c.container_fix}
+fix base all {c.base_fix}
 fix integrate all nve/sphere
-fix gravity all gravity {c['gravity']!r} vector 0 0 -1
+fix gravity all gravity {c.gravity!r} vector 0 0 -1
 compute contacts all contact/atom
 compute touching all reduce sum c_contacts
 thermo_style custom step c_touching
@@ -155,7 +156,7 @@ def main() -> None:
         cfg = scene.cfg
         decks[name] = deck(scene, bed_file, a.steps)
         # (an earlier build may lack what a variant needs: that variant then runs on this one only)
-        if scene.common["pair_style"].startswith("granlab/hill") or cfg.container.walls == "hill":
+        if scene.common.pair_style.startswith("granlab/hill") or cfg.container.walls == "hill":
             for other in a.baseline_plugin:
                 decks[f"{name} [{other.stem}]"] = deck(scene, bed_file, a.steps, other.resolve())
     best: dict[str, tuple[float, float, dict]] = {}
@@ -189,7 +190,8 @@ def variant_scene(base, test: str, change: dict, neighbor: str | None, walls: bo
     cfg, _ = with_overrides(test, data)
     scene = Scene(cfg, moist=True)
     if neighbor:
-        scene.common.update(neighbor_style=neighbor, comm_mode="multi" if neighbor == "multi" else "single")
+        scene.common = dataclasses.replace(scene.common, neighbor_style=neighbor,
+                                           comm_mode="multi" if neighbor == "multi" else "single")
     return scene
 
 

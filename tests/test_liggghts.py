@@ -113,7 +113,7 @@ def test_a_liggghts_body_falls_under_gravity_and_its_load_like_the_equation_of_m
     (tmp_path / "plate").mkdir()
     cc_run.loaded_liggghts(cfg, tmp_path / "plate", data, scene, load, z0, vz0)
     t, z, vz = np.loadtxt(tmp_path / "plate" / "body.txt", ndmin=2).T
-    g, rising = scene.common["gravity"], t < load.rise_s
+    g, rising = scene.common.gravity, t < load.rise_s
     assert rising.sum() > 100
     expected = z0 + vz0 * t - 0.5 * g * t**2 - load.peak_n * t**3 / (6.0 * load.mass_kg * load.rise_s)
     # velocity Verlet is exact to O(dt^2) here (the load is cubic in t); measured 1e-11 m

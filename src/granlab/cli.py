@@ -315,10 +315,10 @@ def cmd_moisture(args) -> int:
     cfg = _cfg(args, args.test)
     scene = stage_scene(STAGES[CHAINS[args.test][1]], cfg, args.run)
     m = scene.moisture
-    print(json.dumps({"model": cfg.moisture.model, "pair_style": scene.common["pair_style"],
+    print(json.dumps({"model": cfg.moisture.model, "pair_style": scene.common.pair_style,
                       "reach_m": m.reach_m if m else 0.0,
                       "particle_friction": (m.friction if m else None) or cfg.contact.friction_particle,
-                      "how": scene.common["moisture_note"]}, indent=2))
+                      "how": scene.common.moisture_note}, indent=2))
     return 0
 
 

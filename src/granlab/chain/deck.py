@@ -32,7 +32,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     the stage's closing phases follow its n-th (Stage.closing)."""
     cfg = scene.cfg
     files: dict[str, str] = {}
-    ctx = dict(scene.common, stage=stage.name, plugin_path=str(plugin_path()),
+    ctx = dict(scene.common.as_context(), stage=stage.name, plugin_path=str(plugin_path()),
                surface_radius=stage.surface_radius(cfg), surface_band=stage.surface_band(cfg),
                surface_passes=surface_passes(SURFACE_PASSES),
                history_mode="append" if extend_s or resume or checkpoint else "file",

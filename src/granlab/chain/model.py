@@ -5,6 +5,7 @@ stage's deck needs from the configuration (time step, contact law, neighbour lis
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -199,6 +200,40 @@ class Phase:
     bodies: list = field(default_factory=list)   # ids of the bodies present
 
 
+@dataclass(frozen=True)
+class DeckCommon:
+    """What every deck of a stage takes from its Scene, named once: a misspelt key fails where the
+    Scene builds it, not where a template renders (the templates read these names)."""
+
+    granlab_version: str
+    dt: float                      # s
+    skin: float                    # m, the neighbour list's skin (the moisture reach included)
+    neighbor_style: str            # bin | multi (neighbour_lists)
+    comm_mode: str                 # single | multi
+    pair_style: str
+    pair_args: str
+    moisture_note: str
+    wall_args: str                 # pair granular's wall coefficients (bare LAMMPS's walls)
+    container_fix: str
+    base_fix: str
+    container_radius: float        # m
+    gravity: float                 # m/s^2
+    check_steps: int               # steps between settling checks
+    check_dt: float                # s between settling checks
+    history_steps: int
+    guard_steps: int               # steps between overlap-guard looks
+    guard_limit: float             # largest overlap / radius
+    flight_fraction: float         # solid volume that may still be in flight in a settled bed
+    done_marker: str
+    dump_steps: int                # 0: no particle dump
+    bed_dump: str
+    history_title: str
+    history_print: str
+
+    def as_context(self) -> dict:
+        return dataclasses.asdict(self)
+
+
 @dataclass
 class Scene:
     """Numbers shared by every phase of one stage (DESIGN 2 and 5)."""
@@ -213,7 +248,7 @@ class Scene:
     check_steps: int = field(init=False, default=0)          # steps between settling checks
     history_steps: int = field(init=False, default=0)        # steps between history rows
     moisture: PairMoisture | None = field(init=False, default=None)   # the moist pair term, when on
-    common: dict = field(init=False, default_factory=dict)   # the deck context every phase shares
+    common: "DeckCommon" = field(init=False, default=None)   # the deck context every phase shares
 
     def __post_init__(self) -> None:
         cfg = self.cfg
@@ -229,36 +264,33 @@ class Scene:
         pair_style, pair_args = self.contact_law()
         # the reach widens the list unless bridged pairs beyond the dry list are held
         reach = self.moisture.reach_m if self.moisture and not self.moisture.held else 0.0
-        self.common = {
-            "granlab_version": __version__,
-            "dt": self.dt,
+        self.common = DeckCommon(
+            granlab_version=__version__,
+            dt=self.dt,
             # a bed of one size class has one atom type: granlab/hill then uses a size-based list
             # and needs the moisture reach in the skin; with several, per-type cut-offs hold it
-            "skin": (n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m)
-                    + (reach if self.particle_types == 1 else 0.0),
+            skin=(n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m) + (reach if self.particle_types == 1 else 0.0),
             **neighbour_lists(self.particle_types, bool(self.moisture and self.moisture.held)),
-            "pair_style": pair_style,
-            "pair_args": pair_args,
-            "moisture_note": self.moisture.note if self.moisture else "none (dry)",
-            "wall_args": pw.pair_args(),    # bare LAMMPS's walls (studies/bench.py)
-            "container_fix": self.container_fix("cylinder", pw),
-            "base_fix": self.container_fix("plane", pw),
-            "container_radius": cfg.container.radius_m,
-            "gravity": GRAVITY,
-            "check_steps": self.check_steps,
-            "check_dt": self.check_steps * self.dt,
-            "history_steps": self.history_steps,
-            "guard_steps": max(1, round(GUARD_INTERVAL_S / self.dt)),
-            "guard_limit": n.max_overlap_fraction,
-            # splashes: particles holding this fraction of the solid may still be in flight when a
-            # phase has settled
-            "flight_fraction": FLIGHT_FRACTION,
-            "done_marker": lammps.DONE_MARKER,
-            "dump_steps": self.steps(cfg.output.dump_interval_s) if cfg.output.dump_interval_s else 0,
-            "bed_dump": BED_DUMP,
-            "history_title": outputs.history_title(cfg.test),
-            "history_print": outputs.history_print(cfg.test),
-        }
+            pair_style=pair_style,
+            pair_args=pair_args,
+            moisture_note=self.moisture.note if self.moisture else "none (dry)",
+            wall_args=pw.pair_args(),    # bare LAMMPS's walls (studies/bare.py)
+            container_fix=self.container_fix("cylinder", pw),
+            base_fix=self.container_fix("plane", pw),
+            container_radius=cfg.container.radius_m,
+            gravity=GRAVITY,
+            check_steps=self.check_steps,
+            check_dt=self.check_steps * self.dt,
+            history_steps=self.history_steps,
+            guard_steps=max(1, round(GUARD_INTERVAL_S / self.dt)),
+            guard_limit=n.max_overlap_fraction,
+            flight_fraction=FLIGHT_FRACTION,
+            done_marker=lammps.DONE_MARKER,
+            dump_steps=self.steps(cfg.output.dump_interval_s) if cfg.output.dump_interval_s else 0,
+            bed_dump=BED_DUMP,
+            history_title=outputs.history_title(cfg.test),
+            history_print=outputs.history_print(cfg.test),
+        )
 
     def container_fix(self, shape: str, pw) -> str:
         """The fix of one of the container's walls (container.walls): granlab/body's plane or
@@ -295,7 +327,7 @@ class Scene:
         translates pair granular into its own Hertz-Mindlin model: liggghts.dialect)."""
         if self.engine == "liggghts":
             return "LIGGGHTS pair gran model hertz tangential history"
-        return self.common["pair_style"]
+        return self.common.pair_style
 
     def contact_law(self) -> tuple[str, str]:
         """pair_style and pair_coeff of the particle contacts (DESIGN 1-2): granlab/hill, the

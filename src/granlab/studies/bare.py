@@ -20,6 +20,7 @@ def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str =
     return render("bare.lmp.j2", {
         "plugin_path": plugin, "processors": BED_SPLIT if settled else COLUMN_SPLIT, "read": read,
         "settled": settled, "steps": steps, "extra": extra, "after": after, "done_marker": lammps.DONE_MARKER,
-        "pair_style": c["pair_style"] if scene.moisture else "granular",
-        "pair_args": c["pair_args"] if scene.moisture else scene.granular_args(),
-        **{k: c[k] for k in ("dt", "skin", "neighbor_style", "comm_mode", "wall_args", "container_radius", "gravity")}})
+        "pair_style": c.pair_style if scene.moisture else "granular",
+        "pair_args": c.pair_args if scene.moisture else scene.granular_args(),
+        **{k: getattr(c, k) for k in ("dt", "skin", "neighbor_style", "comm_mode", "wall_args", "container_radius",
+                                      "gravity")}})

@@ -22,7 +22,7 @@ from granlab.engines.plugin import plugin_path
 from granlab.studies.bare import bare_deck
 from granlab.chain.deck import suspended_particles
 from granlab.chain.registry import STAGES
-from granlab.chain.model import Scene
+from granlab.chain.model import Body, Scene
 from granlab.run.manifest import stage_scene
 from granlab.physics.contact import with_tangential_model
 from granlab.studies.crosscheck.scenes import BedState, CapillaryComparison, CapillaryPair, Impact, LoadedBody, LoadedState, MOIST_FMAX_N, MOIST_SCENES, MOIST_SCR_M, MoistRelease, RADIUS_M, Row, SCENES, TIMESTEPS_S, Trace, analytic, bed_laws, bed_state, duration, final_velocity, gap_overlap, initial_state, kernel_law, loaded_state, materials, moist_observables, observables, rest_z
@@ -168,9 +168,9 @@ def settle_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, seconds: 
     bridge = CapillaryPair.of_bed(cfg) if scene.moisture else None
     capillary = bridge.liggghts(cfg.mixture.min_radius_m) if bridge else None
     deck = render("liggghts_settle.lig.j2", {
-        "skin": c["skin"] + (bridge.rupture_m if bridge else 0.0), "classes": n,
+        "skin": c.skin + (bridge.rupture_m if bridge else 0.0), "classes": n,
         **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha), "capillary": capillary,
-        "radius": c["container_radius"], "gravity": c["gravity"], "dt": scene.dt, "steps": scene.steps(seconds)})
+        "radius": c.container_radius, "gravity": c.gravity, "dt": scene.dt, "steps": scene.steps(seconds)})
     (workdir / "settle.lig").write_text(deck)
     started = time.perf_counter()
     liggghts.run_deck("small-bed settling", workdir, "settle.lig")
@@ -201,7 +201,7 @@ def perturbed_data(data: str, eps_m: float, seed: int) -> str:
 
 def bed_kernel(cfg: ChainConfig, bed: Bed, scene, discs=(), convention: str = "memo") -> Kernel:
     pp, pw = bed_laws(cfg)
-    return Kernel(bed, pp, pw, dt=scene.dt, rc=cfg.container.radius_m, gravity=scene.common["gravity"],
+    return Kernel(bed, pp, pw, dt=scene.dt, rc=cfg.container.radius_m, gravity=scene.common.gravity,
                   discs=list(discs), convention=convention)
 
 
@@ -316,12 +316,12 @@ def loaded_liggghts(cfg: ChainConfig, workdir: Path, data: str, scene, body: Loa
     mesh = scene.mesh("body", body.shape, body.mass_kg, True, "", "wall")
     mesh = dataclasses.replace(mesh, walls=(mesh,), fresh=(mesh.fix,))
     mesh.write_stl(workdir)
-    loaded = {"id": "body", "z": repr(z0), "vz": vz0, "mesh": mesh,
-              "vars": [("body_z", "v_body_1"), ("body_vz", "v_body_2")]}
+    # the chain's LIGGGHTS body with the crosscheck's two deck variables (no fix granlab/body args)
+    loaded = Body("body", body.shape, "", repr(z0), vz0, (("body_z", "v_body_1"), ("body_vz", "v_body_2")), mesh)
     steps = scene.steps(body.seconds)
     deck = render("liggghts_body.lig.j2", {
-        "skin": c["skin"], "classes": n, **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha),
-        "radius": c["container_radius"], "gravity": c["gravity"], "dt": scene.dt, "steps": steps,
+        "skin": c.skin, "classes": n, **liggghts.material_tables(cfg, n, cfg.contact.damping_alpha),
+        "radius": c.container_radius, "gravity": c.gravity, "dt": scene.dt, "steps": steps,
         "load": body.deck_force(), "body": loaded, "every": max(1, steps // 2000),
         "tracker_diameter": liggghts.TRACKER_DIAMETER_M, "tracker_density": liggghts.TRACKER_DENSITY,
         "bodies_wall": liggghts.BODIES_WALL})
