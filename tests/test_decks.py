@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import os
+import re
 from pathlib import Path
 
 import pytest
 
 from granlab.config.chain import load_config
+from granlab.errors import OutputError
+from granlab.outputs.tables import EVENT_KEYS, parse_events
 from granlab.engines.plugin import plugin_path
 from granlab.chain.registry import STAGES
 from granlab.chain.model import Scene
@@ -53,7 +57,6 @@ def test_rendered_liggghts_deck_matches_golden(name):
 def test_liggghts_decks_use_only_what_liggghts_3_8_reads(name):
     """No granlab plugin, no immediate-variable formats, no triple quotes, no 'radius' in
     atom-style variables, no 'run pre no' (liggghts.dialect, base.lig.j2)."""
-    import re
     files = prepare(STAGES[name], Scene(liggghts_config()), PARENT)
     deck = "\n".join(ln for ln in files["deck.lmp"].splitlines() if not ln.startswith("#"))
     assert "granlab/" not in deck and "plugin" not in deck and '"""' not in deck
@@ -102,3 +105,21 @@ def test_the_liggghts_closing_deck_takes_off_the_lid_of_the_last_impact_run():
     unfixed = [line.split()[1] for line in deck.splitlines() if line.startswith("unfix")]
     assert any("impact2" in name for name in unfixed)
     assert not any(f"impact{cfg.compact.max_impacts}" in name for name in unfixed)
+
+
+def test_the_phase_end_the_deck_prints_has_every_key_of_an_event():
+    """macros.lmp.j2's phase_end line and outputs.tables.Event name the same keys (the deck's
+    fixed and settled become the event's reason)."""
+    import re
+    cfg, _ = load_config("lwd", "demo", files=(TINY,))
+    deck = prepare(STAGES["lwd-load"], Scene(cfg), PARENT)["deck.lmp"]
+    line = next(ln for ln in deck.splitlines() if '"event": "phase_end"' in ln)
+    printed = set(re.findall(r'"(\w+)": ', line)) - {"checks", "height_m_s", "velocity_m_s2", "body_m_s"}
+    assert printed == set(EVENT_KEYS) - {"reason"} | {"fixed", "settled"}
+
+
+def test_an_event_without_a_key_is_refused_with_the_stage_to_rerun(tmp_path):
+    (tmp_path / "events.jsonl").write_text(json.dumps({"event": "phase_end", "phase": 1, "tag": "drop", "fixed": 0,
+                                                       "settled": 1}) + "\n")
+    with pytest.raises(OutputError, match="phase 1 lacks t_start_s"):
+        parse_events(tmp_path)

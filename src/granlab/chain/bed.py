@@ -7,6 +7,7 @@ from __future__ import annotations
 import warnings
 
 
+from granlab.outputs.tables import Event
 from granlab.physics import analysis, settling
 from granlab.config.chain import ChainConfig
 from granlab.physics.numerics import free_fall_time
@@ -73,7 +74,7 @@ def compact_closing(cfg: ChainConfig) -> int:
     return 1 if cfg.compaction().stays else 2
 
 
-def more_disc_impacts(cfg: ChainConfig, events: list[dict], history) -> int:
+def more_disc_impacts(cfg: ChainConfig, events: list[Event], history) -> int:
     """Drops still to run after the completed ones: report 4.2.2 / 7.2.1, at least four impacts
     "to ensure the system is sufficiently compacted"; DESIGN 3: until the solid fraction grows
     by less than compaction.growth_tolerance per impact."""
@@ -85,7 +86,7 @@ def more_disc_impacts(cfg: ChainConfig, events: list[dict], history) -> int:
     return 0 if analysis.compacted([e["solid_fraction"] for e in events], c.growth_tolerance) else 1
 
 
-def drop_results(cfg: ChainConfig, events: list[dict], history) -> dict:
+def drop_results(cfg: ChainConfig, events: list[Event], history) -> dict:
     """The dropped bed has one atom type per size class (older drops: one type)."""
     return {"atom_types": len(cfg.mixture.radii_m)}
 
@@ -97,7 +98,7 @@ def drop_summary(res: dict, test: str) -> dict:
             "solid_fraction_after_drop": drop["solid_fraction"]} if drop else {}
 
 
-def compact_results(cfg: ChainConfig, events: list[dict], history) -> dict:
+def compact_results(cfg: ChainConfig, events: list[Event], history) -> dict:
     """Per impact: solid fraction below the disc and its height (report 4.2.2, 4.3.2)."""
     c = cfg.compaction()
     impacts = events[:len(events) - compact_closing(cfg)]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 
+from granlab.outputs.tables import Event
 from granlab.physics import analysis
 from granlab.engines import bodies
 from granlab.config.chain import DcpConfig
@@ -126,11 +127,11 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
     return phases
 
 
-def compact_results_dcp(cfg: DcpConfig, events: list[dict], history) -> dict:
+def compact_results_dcp(cfg: DcpConfig, events: list[Event], history) -> dict:
     return dict(compact_results(cfg, events, history), surcharge_z_m=events[-1]["zref_m"])
 
 
-def cone_results(cfg: DcpConfig, events: list[dict], history) -> dict:
+def cone_results(cfg: DcpConfig, events: list[Event], history) -> dict:
     """Cone placement (report 4.3.3): where the tip was released and how far it sank."""
     e = events[-1]
     release = events[0]["body_z_start_m"]
@@ -138,7 +139,7 @@ def cone_results(cfg: DcpConfig, events: list[dict], history) -> dict:
             "initial_penetration_mm": (release - e["body_z_m"]) * 1e3}
 
 
-def load_results(cfg: DcpConfig, events: list[dict], history) -> dict:
+def load_results(cfg: DcpConfig, events: list[Event], history) -> dict:
     """Penetration per blow from the tip position at its start and end, DPI = their mean
     (report 4.3.4), the force each blow applied and its impulse, and the stability audit."""
     blows = list(range(1, cfg.blows.blows + 1))

@@ -9,6 +9,7 @@ import json
 import dataclasses
 
 
+from granlab.outputs.tables import Event
 from granlab.config.chain import ChainConfig
 from granlab.engines import formats
 from granlab.engines.decks import COLUMN_SPLIT, render
@@ -120,7 +121,7 @@ def closed_after(phases: list[Phase], n: int, closing: int) -> list[Phase]:
                    for k, p in enumerate(tail)]
 
 
-def phases_run(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list[dict]) -> list[Phase]:
+def phases_run(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list[Event]) -> list[Phase]:
     """The phase list the completed events belong to: closed after the decided phases once a
     closing phase has run."""
     closing = stage.closing(cfg)
@@ -129,7 +130,7 @@ def phases_run(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list
     return phases if decided is None else closed_after(phases, decided, closing)
 
 
-def next_deck(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list[dict], history) -> tuple[int, int | None]:
+def next_deck(stage: Stage, cfg: ChainConfig, phases: list[Phase], events: list[Event], history) -> tuple[int, int | None]:
     """For a stage that decides as it goes: how many phases it has run when the next deck ends,
     and, once it closes, after how many decided phases (Stage.more_phases, Stage.closing)."""
     closing = stage.closing(cfg)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import warnings
 
+from granlab.outputs.tables import Event
 from granlab.physics import analysis
 from granlab.engines import bodies
 from granlab.config.chain import LwdConfig
@@ -77,7 +78,7 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
     return phases
 
 
-def more_impacts(cfg: LwdConfig, events: list[dict], history) -> int:
+def more_impacts(cfg: LwdConfig, events: list[Event], history) -> int:
     """Pulses still to run after the completed ones: report 4.2 step 2(b), loading is applied
     until the peak deflection is relatively unchanging from one application to the next."""
     c, done = cfg.load, len(events)
@@ -89,11 +90,11 @@ def more_impacts(cfg: LwdConfig, events: list[dict], history) -> int:
     return 0 if analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance) else 1
 
 
-def plate_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+def plate_results(cfg: LwdConfig, events: list[Event], history) -> dict:
     return {"plate_z_m": events[-1]["body_z_m"]}
 
 
-def load_results(cfg: LwdConfig, events: list[dict], history) -> dict:
+def load_results(cfg: LwdConfig, events: list[Event], history) -> dict:
     """Peak deflection per impact during its load, Delta and E_LWD (report 4.2.4, eq. 6); the
     largest deflection of each impact phase, settling after the pulse included, beside them."""
     c = cfg.load

@@ -10,6 +10,7 @@ import io
 import json
 import os
 from pathlib import Path
+from typing import TypedDict
 
 import h5py
 import numpy as np
@@ -66,6 +67,38 @@ def parse_history(stage_dir: Path, test: str) -> pd.DataFrame:
     return df.drop_duplicates(subset="time_s", keep="last").reset_index(drop=True)
 
 
+class Rates(TypedDict):
+    """The settling window's rates at a phase's end (physics/settling.py)."""
+
+    checks: int
+    height_m_s: float
+    velocity_m_s2: float
+    body_m_s: float
+
+
+class Event(TypedDict):
+    """The end of one phase, as the deck writes it to events.jsonl (macros.lmp.j2, phase_end) and
+    parse_events reads it: stage.json's ``events`` are these. SI units."""
+
+    event: str                 # "phase_end"
+    phase: int                 # its index in the stage's phase list
+    tag: str                   # drop, impact3, plate, blow2, lid_off, settle, ...
+    reason: str                # fixed | settled | cap (end_reason)
+    t_start_s: float
+    t_end_s: float
+    body_z_start_m: float      # the newest body's height at the phase's start
+    body_z_m: float            # ... and at its end
+    zref_m: float              # the reference body's height (zref)
+    solid_fraction: float      # below the newest body, or of the bed
+    surface_m: float           # the bed's surface
+    mean_z_m: float
+    atoms: int                 # particles in the box
+    rates: Rates | None        # the settling window's, where the phase judged one
+
+
+EVENT_KEYS = tuple(Event.__annotations__)
+
+
 def complete_events(lines: list[str]) -> list[dict]:
     """The events up to the first line a kill cut short."""
     out = []
@@ -77,7 +110,8 @@ def complete_events(lines: list[str]) -> list[dict]:
     return out
 
 
-def parse_events(stage_dir: Path) -> list[dict]:
+def parse_events(stage_dir: Path) -> list[Event]:
+    """The stage's phase ends; one without a key of Event is refused (a deck of another version)."""
     path = stage_dir / "events.jsonl"
     if not path.exists():
         raise OutputError(f"{stage_dir.name}: events.jsonl is missing")
@@ -85,6 +119,10 @@ def parse_events(stage_dir: Path) -> list[dict]:
     for e in events:
         e["reason"] = end_reason(e)
         e.pop("fixed"), e.pop("settled")
+        missing = [k for k in EVENT_KEYS if k not in e]
+        if missing:
+            raise OutputError(f"{stage_dir.name}: events.jsonl phase {e.get('phase')} lacks {', '.join(missing)}; "
+                              "rerun the stage")
     return events
 
 

@@ -13,7 +13,7 @@ import pandas as pd
 
 from granlab.figures import pyplot, save_png
 from granlab.rundir import read_json
-from granlab.outputs.tables import parse_history
+from granlab.outputs.tables import Event, parse_history
 from granlab.run.runs import complete_manifests
 from granlab.physics import translation as tr
 
@@ -69,7 +69,7 @@ def phase_label(tag: str, marks: str) -> str:
     return f"{marks} {number}" if number.isdigit() else tag.replace("_", " ")
 
 
-def draw_run_plot(spec: RunPlot, df: pd.DataFrame, events: list[dict], out: Path) -> Path:
+def draw_run_plot(spec: RunPlot, df: pd.DataFrame, events: list[Event], out: Path) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     axes = {False: ax, True: ax.twinx() if any(c.right for c in spec.curves) else ax}

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import tempfile
 from pathlib import Path
+from typing import TypedDict
 
 
 from granlab.config import migrations
@@ -13,6 +14,7 @@ from granlab.config.chain import ChainConfig, as_dict
 from granlab.errors import StageOrderError
 from granlab.engines import lammps
 from granlab.rundir import atomic_write_text, diff_keys, read_json, sha256_file
+from granlab.outputs.tables import Event
 from granlab.chain.model import BED_DUMP, DECK, FINAL_RESTART, Scene, Stage, read_bed
 from granlab.run.progress import say
 from granlab.chain.registry import STAGES
@@ -38,18 +40,48 @@ def recorded_inputs(rec: dict) -> dict | None:
     return None if inputs is None else migrations.without_added_keys(inputs)
 
 
-def manifest(stage_dir: Path) -> dict | None:
+class StageManifest(TypedDict, total=False):
+    """stage.json of a complete stage (run.runner writes it; a running stage's holds status
+    "running", its pid, inputs and start): what it was made with and what it gave."""
+
+    stage: str
+    status: str                          # complete | running
+    parent: str | None
+    parent_final_restart_sha256: str | None
+    inputs: dict                         # the configuration sections its result depends on
+    final_restart_sha256: str
+    granlab_version: str
+    lammps_version: str
+    engine: str                          # the engine and its version
+    seed: int
+    timestep_s: float
+    timestep_source: str
+    rayleigh_time_s: float
+    contact_time_s: float
+    launch: str
+    events: list[Event]
+    contact_law: str
+    container_walls: str
+    wall_time_s: float
+    extensions_s: list[float]
+    resumed_after_phases: int
+    resumed_at_s: float | None
+    warnings: list[str]
+    results: dict                        # the stage's key numbers (Stage.results)
+
+
+def manifest(stage_dir: Path) -> StageManifest | None:
     path = stage_dir / "stage.json"
     return read_json(path) if path.exists() else None
 
 
-def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> dict | None:
+def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> StageManifest | None:
     """The stage's manifest if it is complete with the inputs this configuration gives it."""
     man = manifest(rundir / name)
     return man if man and man.get("status") == "complete" and recorded_inputs(man) == stage_inputs(cfg, STAGES[name]) else None
 
 
-def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> dict:
+def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> StageManifest:
     """The parent's manifest, after checking it is complete, unedited and made with these inputs."""
     if stage.parent is None:
         return {}

@@ -16,6 +16,7 @@ from pathlib import Path
 
 
 from granlab import __version__
+from granlab.outputs.tables import Event
 from granlab.physics import analysis, settling
 from granlab.engines import lammps
 from granlab.engines.engine import ENGINES
@@ -39,7 +40,7 @@ class StageResult:
     skipped: bool = False
 
 
-def stage_results(stage: Stage, cfg: ChainConfig, events: list[dict], history) -> dict:
+def stage_results(stage: Stage, cfg: ChainConfig, events: list[Event], history) -> dict:
     """The stage's key numbers, from the deck's own events and its history. A phase that ended
     by its cap is named (``ended_by_cap``) and warned of: what follows it was not at rest."""
     last = events[-1]
