@@ -121,6 +121,19 @@ def sphere_data(title: str, box: tuple[tuple[float, float], ...], types: int, at
     return "\n".join(lines) + "\n"
 
 
+def with_atom_types(text: str, types: int) -> str:
+    """The same data file declaring ``types`` atom types (its header's 'N atom types' line)."""
+    lines = text.splitlines(keepends=True)
+    for k, line in enumerate(lines):
+        words = line.split()
+        if words[1:] == ["atom", "types"] and words[0].isdigit():
+            lines[k] = line.replace(words[0], str(types), 1)
+            return "".join(lines)
+        if words[:1] == ["Atoms"]:
+            break
+    raise ValueError("a data file without its 'N atom types' header line")
+
+
 # ---- the deck's history ----------------------------------------------------------------------
 
 def history_header(path: Path) -> list[str]:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+from granlab.engines import formats
 from granlab.engines.process import run_group
 from granlab.errors import EngineMissing, LammpsRunError
 
@@ -250,7 +251,7 @@ COMPUTE = re.compile(r"^(compute\s+\S+\s+\S+\s+\S+)", re.M)
 def stage_data(data: str, classes: int) -> str:
     """A LAMMPS data file of spheres for LIGGGHTS: one more atom type, the steel of the walls
     and bodies (its material)."""
-    return data.replace(f"{classes} atom types", f"{classes + 1} atom types")
+    return formats.with_atom_types(data, classes + 1)
 
 
 def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
