@@ -52,6 +52,17 @@ def test_a_member_that_is_complete_is_not_run_again(tiny_sweep):
     assert proc.returncode == 0 and "4 complete, 0 to run" in proc.stderr
 
 
+def test_status_on_a_sweep_directory_gives_each_members_state(tiny_sweep, tmp_path):
+    out = tiny_sweep[0]
+    proc = granlab_cli("status", "--run", str(out))
+    assert proc.returncode == 0 and proc.stdout.count(": complete") == 4
+    half = tmp_path / "half"
+    (half / "members").mkdir(parents=True)
+    (half / "sweep.json").write_text((out / "sweep.json").read_text())
+    proc = granlab_cli("status", "--run", str(half))
+    assert proc.returncode == 1 and proc.stdout.count(": not started") == 4
+
+
 @pytest.mark.parametrize("text,message", [
     ('test = "lwd"\n', r"no members"),
     ('test = "lwd"\n[[members]]\n"tau_kpa" = 27.5\n', 'as "section.key"'),

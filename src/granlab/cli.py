@@ -164,10 +164,11 @@ def cmd_predict(args) -> int:
 
 
 def cmd_status(args) -> int:
-    jobs = slurm.sweep_status(args.run)
-    if jobs is not None:        # a sweep directory run with --executor slurm
-        print("\n".join(jobs))
-        return 0 if all(": complete " in line for line in jobs) else 1
+    # a sweep directory: each member (and with --executor slurm, each job) by its state
+    lines = slurm.sweep_status(args.run) or sw.status_lines(args.run)
+    if lines is not None:
+        print("\n".join(lines))
+        return 0 if all(": complete" in line for line in lines) else 1
     text, code = report(args.run)
     print(text)
     return code

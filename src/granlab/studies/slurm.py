@@ -27,8 +27,8 @@ from granlab.chain.registry import CHAINS
 from granlab.errors import ConfigError, EngineMissing, GranlabError
 from granlab.run.manifest import complete_with
 from granlab.rundir import atomic_write_text, read_json, write_json
-from granlab.run.status import run_status, stage_status
-from granlab.studies.sweep import Member, SweepRun, chain_complete, members
+from granlab.run.status import stage_status
+from granlab.studies.sweep import Member, SweepRun, chain_complete, member_state, members
 
 SLURM_DIR = "slurm"
 JOBS = "jobs.json"
@@ -243,10 +243,7 @@ def sweep_status(out: Path) -> list[str] | None:
     for kind in ("drops", "members"):
         for name, rec in sorted(jobs[kind].items()):
             rundir = out / kind / name
-            if kind == "members":
-                done = (rundir / "config.json").exists() and all(st.state == "complete" for st in run_status(rundir)[1])
-            else:
-                done = stage_status(rundir, drop).state == "complete"
+            done = (member_state(rundir) if kind == "members" else stage_status(rundir, drop).state) == "complete"
             state = "complete" if done else q.get(rec["job"]) or ended(rec["job"])
             lines.append(f"{kind[:-1]} {name}: {state} (job {rec['job']})")
     return lines

@@ -48,7 +48,7 @@ from granlab.physics.moisture import suction_of
 from granlab.run.progress import say
 from granlab.rundir import atomic_write_text, link_stage, read_json, write_json
 from granlab.run.manifest import complete_with, stage_inputs
-from granlab.run.status import alive
+from granlab.run.status import alive, run_status
 from granlab.physics.calibration import calibrate
 
 SWEEP_KEYS = {"test", "preset", "config", "set", "grid", "members"}
@@ -351,6 +351,21 @@ class SweepRun:
                 workers.stop()
                 raise
         return self.finish(mems, failed)
+
+
+def member_state(rundir: Path) -> str:
+    """A member's state from its run directory: complete, or its first stage that is not."""
+    if not (rundir / "config.json").exists():
+        return "not started"
+    states = [st.state for st in run_status(rundir)[1]]
+    return next((x for x in states if x != "complete"), "complete")
+
+
+def status_lines(out: Path) -> list[str] | None:
+    """granlab status on a sweep directory: each member's state (None for another directory)."""
+    if not (out / "sweep.json").exists():
+        return None
+    return [f"member {name}: {member_state(out / 'members' / name)}" for name in read_json(out / "sweep.json")["members"]]
 
 
 def effective_parameters(cfg: ChainConfig) -> dict[str, float]:
