@@ -18,9 +18,11 @@ from pathlib import Path
 import pytest
 
 from conftest import TINY_SWEEP
+from granlab.errors import EngineMissing
 
 DAEMONS = ("slurmctld", "slurmd", "munged", "sbatch", "squeue", "scancel")
 REQUIRED = os.environ.get("GRANLAB_REQUIRE_SLURM") == "1"
+SEARCH = os.environ.get("GRANLAB_SLURM_PATH")     # where to look for them (default: the PATH; CI hides them)
 
 
 def free_port() -> int:
@@ -69,7 +71,7 @@ def munge_running() -> bool:
 
 @pytest.fixture(scope="session")
 def slurm_cluster(tmp_path_factory):
-    missing = [d for d in DAEMONS if shutil.which(d) is None]
+    missing = [d for d in DAEMONS if shutil.which(d, path=SEARCH) is None]
     if missing:
         if REQUIRED:
             pytest.fail(f"GRANLAB_REQUIRE_SLURM=1 but {', '.join(missing)} missing (apt-get install slurm-wlm munge)")
@@ -148,3 +150,12 @@ def test_a_sweep_on_slurm_resubmits_a_cancelled_member_and_equals_the_local_swee
         assert without_wall_times(ours) == without_wall_times(theirs), name
     script = (out / "slurm" / "members-1.sh").read_text()
     assert script.startswith("#!/bin/sh\n") and "exec " in script and "--array-members" in script
+
+
+def test_a_slurm_sweep_without_slurm_says_where_to_run_it(tmp_path):
+    env = dict(os.environ, PATH=str(tmp_path))       # no sbatch, squeue or scontrol on it
+    proc = subprocess.run([sys.executable, "-m", "granlab", "sweep", str(TINY_SWEEP), "--out", str(tmp_path / "s"),
+                           "--executor", "slurm"], env=env, capture_output=True, text=True)
+    assert proc.returncode == EngineMissing.exit_code
+    assert "sbatch, squeue, scontrol not found" in proc.stderr and "login node" in proc.stderr
+    assert not (tmp_path / "s").exists()

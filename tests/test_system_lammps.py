@@ -16,7 +16,8 @@ from conftest import TINY
 from granlab.engines import lammps
 from granlab.errors import ConfigError, EngineMissing
 
-DEBIAN_LMP = Path("/usr/bin/lmp")      # Debian's lammps package (29 Sep 2021 - Update 2, OpenMPI)
+# Debian's lammps package (29 Sep 2021 - Update 2, OpenMPI); GRANLAB_DEBIAN_LMP: elsewhere (CI hides it)
+DEBIAN_LMP = Path(os.environ.get("GRANLAB_DEBIAN_LMP", "/usr/bin/lmp"))
 
 
 def drop(run: Path, *more: str, env: dict | None = None) -> subprocess.CompletedProcess:
