@@ -92,11 +92,13 @@ def submit(script: Path, text: str, args: list[str]) -> str:
 
 def queued(job_ids: set[str]) -> dict[str, str]:
     """Job (or array task: '12_3') -> state, for those still in the queue."""
-    arrays = sorted({j.split("_")[0] for j in job_ids})
+    arrays = {j.split("_")[0] for j in job_ids}
     if not arrays:
         return {}
-    out = slurm("squeue", "-h", "-r", "-j", ",".join(arrays), "-o", "%i %T") if arrays else ""
-    return dict(line.split() for line in out.splitlines() if line.strip())
+    # the user's own jobs, not -j: squeue refuses a job id Slurm has already forgotten
+    out = slurm("squeue", "-h", "-r", "--me", "-o", "%i %T")
+    rows = (line.split() for line in out.splitlines() if line.strip())
+    return {job: state for job, state in rows if job.split("_")[0] in arrays}
 
 
 def ended(job: str) -> str:
