@@ -16,7 +16,7 @@ from conftest import DATA, TINY, TINY_DCP, run_lammps
 from granlab.config.chain import load_config
 from granlab.engines.plugin import plugin_path
 from granlab.chain.model import BED_DUMP, Scene
-from granlab.run.manifest import dropped_bed
+from granlab.run.manifest import dropped_bed, manifest
 
 
 def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:
@@ -164,3 +164,19 @@ def test_a_new_run_is_dry_under_the_reports_law():
     assert Scene(cfg).contact_law()[0] == "granlab/hill tangential memo"
     granular, _ = load_config("lwd", "demo", files=(TINY,), sets=("contact.pair_style=granular",))
     assert Scene(granular).contact_law()[0] == "granular"
+
+
+def test_a_stage_record_made_before_its_newer_fields_reads_as_it_was_meant(tmp_path):
+    """config/migrations.py: a complete stage.json without at_rest, ended_by_cap (and, for a drop,
+    atom_types) reads as unknown, none capped and one atom type; today's records are left as they are."""
+    stage = tmp_path / "lwd-drop"
+    stage.mkdir()
+    old = json.loads((MADE_BEFORE_HILL_DRY / "lwd-drop" / "stage.json").read_text())
+    for key in ("at_rest", "ended_by_cap", "atom_types"):
+        old["results"].pop(key, None)
+    (stage / "stage.json").write_text(json.dumps(old))
+    results = manifest(stage)["results"]
+    assert results["at_rest"] is None and results["ended_by_cap"] == [] and results["atom_types"] == 1
+    made = dict(old, results=dict(old["results"], at_rest=True, ended_by_cap=["drop"], atom_types=3))
+    (stage / "stage.json").write_text(json.dumps(made))
+    assert manifest(stage)["results"] == made["results"]

@@ -14,10 +14,11 @@ kept, later ones settle over the window); container.walls LAMMPS's walls; contac
 granular when dry; moisture.bridge_count each near pair once; the others their only behaviour
 before the key.
 
-Stage records (stage.json) made before a field existed: a drop's results without atom_types had
-one atom type (DROP_ATOM_TYPES); results without at_rest are unknown (None); a running stage
-without its pid is judged by its log's age (run.status). A drop without bed.dump gets one written
-from its final restart, once, when a later stage needs the bed (run.manifest.dropped_bed).
+Stage records (stage.json) made before a field existed, read through manifest_as_made: a drop's
+results without atom_types had one atom type (DROP_ATOM_TYPES); results without at_rest are
+unknown (None), without ended_by_cap none was named ([]). A running stage without its pid is
+judged by its log's age (run.status). A drop without bed.dump gets one written from its final
+restart, once, when a later stage needs the bed (run.manifest.dropped_bed).
 """
 
 from __future__ import annotations
@@ -45,3 +46,14 @@ def without_added_keys(inputs: dict) -> dict:
     """Stage inputs with every added key left out where it has the value older runs had."""
     return {k: {key: v for key, v in section.items() if ADDED_KEYS.get(k, {}).get(key, object()) != v}
             for k, section in inputs.items()}
+
+
+def manifest_as_made(man: dict) -> dict:
+    """A complete stage's record (stage.json) in today's terms: the results fields added since,
+    at what a record without them meant."""
+    if man.get("status") != "complete":
+        return man
+    results = {"at_rest": None, "ended_by_cap": [], **man.get("results", {})}
+    if man.get("stage", "").endswith("-drop"):
+        results.setdefault("atom_types", DROP_ATOM_TYPES)
+    return dict(man, results=results)

@@ -71,8 +71,9 @@ class StageManifest(TypedDict, total=False):
 
 
 def manifest(stage_dir: Path) -> StageManifest | None:
+    """The stage's stage.json, a record made by an earlier granlab read as today's (migrations)."""
     path = stage_dir / "stage.json"
-    return read_json(path) if path.exists() else None
+    return migrations.manifest_as_made(read_json(path)) if path.exists() else None
 
 
 def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> StageManifest | None:
@@ -110,7 +111,7 @@ def stage_scene(stage: Stage, cfg: ChainConfig, rundir: Path | None = None) -> S
     are the same on any number of MPI ranks)."""
     drop_dir = rundir / f"{stage.test}-drop" if rundir is not None else None
     drop = manifest(drop_dir) if drop_dir is not None and stage.parent else None
-    types = drop["results"].get("atom_types", migrations.DROP_ATOM_TYPES) if drop else 0
+    types = drop["results"]["atom_types"] if drop else 0
     return Scene(cfg, stage.timestep(cfg) if stage.timestep else None, moist=stage.moist(cfg), atom_types=types,
                  bed=(lambda: dropped_bed(drop_dir)) if drop_dir is not None else None)
 

@@ -101,9 +101,9 @@ def summary(rundir: Path, cfg: ChainConfig) -> dict:
     for name, man in mans.items():
         out["stages"][name] = {"wall_time_s": man["wall_time_s"], "timestep_s": man["timestep_s"],
                                "end_reasons": man["results"]["end_reasons"],
-                               "ended_by_cap": man["results"].get("ended_by_cap", [])}
-    # every phase the results stand on came to rest (stages made before the flag: unknown, None)
-    flags = [m["results"].get("at_rest") for m in mans.values()]
+                               "ended_by_cap": man["results"]["ended_by_cap"]}
+    # every phase the results stand on came to rest (None: unknown, a stage made before the flag)
+    flags = [m["results"]["at_rest"] for m in mans.values()]
     out["at_rest"] = None if None in flags else all(flags)
     out.update(SUMMARIES[cfg.test]({n: m["results"] for n, m in mans.items()}, cfg))
     if (rundir / REPLICAS_FILE).exists():
