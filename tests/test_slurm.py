@@ -19,6 +19,7 @@ import pytest
 
 from conftest import TINY_SWEEP
 from granlab.errors import EngineMissing
+from granlab.studies import slurm, sweep
 
 DAEMONS = ("slurmctld", "slurmd", "munged", "sbatch", "squeue", "scancel")
 REQUIRED = os.environ.get("GRANLAB_REQUIRE_SLURM") == "1"
@@ -159,3 +160,13 @@ def test_a_slurm_sweep_without_slurm_says_where_to_run_it(tmp_path):
     assert proc.returncode == EngineMissing.exit_code
     assert "sbatch, squeue, scontrol not found" in proc.stderr and "login node" in proc.stderr
     assert not (tmp_path / "s").exists()
+
+
+def test_a_jobs_command_names_the_sites_lammps_itself(monkeypatch, tmp_path):
+    """A site whose jobs start with a clean environment (SBATCH_EXPORT=NONE) still runs its own LAMMPS."""
+    run = sweep.SweepRun(sweep.load_sweep(TINY_SWEEP), tmp_path / "s")
+    monkeypatch.setenv("GRANLAB_LMP", "/opt/lammps/bin/lmp")
+    command = slurm.SlurmSweep(run, slurm.SlurmOptions(ntasks=4)).member_command(["--array-members", "x.txt"])
+    assert command[-2:] == ["--lmp", "/opt/lammps/bin/lmp"] and command[command.index("--np") + 1] == "4"
+    monkeypatch.delenv("GRANLAB_LMP")
+    assert "--lmp" not in slurm.SlurmSweep(run).member_command([])

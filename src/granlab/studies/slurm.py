@@ -24,6 +24,7 @@ from pathlib import Path
 import pandas as pd
 
 from granlab.chain.registry import CHAINS
+from granlab.engines import lammps
 from granlab.errors import ConfigError, EngineMissing, GranlabError
 from granlab.run.manifest import complete_with
 from granlab.rundir import atomic_write_text, read_json, write_json
@@ -79,6 +80,13 @@ def slurm(*args: str) -> str:
     return proc.stdout
 
 
+def site_lammps() -> list[str]:
+    """--lmp of a site's LAMMPS, named in the job itself: a site whose jobs start with a clean
+    environment (SBATCH_EXPORT=NONE) would otherwise run the wheel's."""
+    given = os.environ.get(lammps.LMP_ENV)
+    return ["--lmp", given] if given else []
+
+
 def job_script(argv: list[str], what: str) -> str:
     """A job script of one command (shlex-quoted), exec'd so that Slurm's signals reach granlab."""
     return f"#!/bin/sh\n# granlab sweep job: {what}\nexec {shlex.join(argv)}\n"
@@ -130,7 +138,7 @@ class SlurmSweep:
     def member_command(self, extra: list[str]) -> list[str]:
         spec = self.sweep.spec
         return [sys.executable, "-m", "granlab", "sweep", str(spec.source.resolve()), "--out",
-                str(self.sweep.out.resolve()), "--np", str(self.options.ntasks), *extra]
+                str(self.sweep.out.resolve()), "--np", str(self.options.ntasks), *extra, *site_lammps()]
 
     def states(self, mems: list[Member], jobs: dict) -> tuple[dict[str, str], dict[str, str]]:
         """Each drop's and member's state: complete (its run directory), a Slurm state while queued,
@@ -179,7 +187,7 @@ class SlurmSweep:
             if drops[key] == "complete" or drops[key] in QUEUED:
                 continue
             script = self.dir / f"drop-{key}.sh"
-            job = submit(script, job_script([sys.executable, "-m", "granlab", *self.sweep.drop_args(m)],
+            job = submit(script, job_script([sys.executable, "-m", "granlab", *self.sweep.drop_args(m), *site_lammps()],
                                             f"the shared dry drop {key}"),
                          self.options.sbatch_args(f"granlab-drop-{key}", self.dir / f"drop-{key}-%j.log"))
             jobs["drops"][key] = {"job": job, "script": script.name, "after": drops[key]}
