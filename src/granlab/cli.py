@@ -11,8 +11,10 @@ import argparse
 import errno
 import json
 import os
+import signal
 import sys
 import threading
+import warnings
 from pathlib import Path
 
 from granlab.engines import lammps
@@ -451,13 +453,11 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    import signal
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, signal.default_int_handler)   # kill: as Ctrl-C (exit 130)
         # Ctrl-C and kill -INT too when started from a shell's background job, which inherits
         # SIGINT ignored (Python then keeps ignoring it): the README promises both end the run
         signal.signal(signal.SIGINT, signal.default_int_handler)
-    import warnings
     # a warning is the user's to read: what and what to do, not Python's file and line
     warnings.formatwarning = lambda message, category, *rest, **kw: f"granlab: warning: {message}\n"
     ap = parser()

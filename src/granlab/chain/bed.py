@@ -87,7 +87,7 @@ def more_disc_impacts(cfg: ChainConfig, events: list[Event], history) -> int:
 
 
 def drop_results(cfg: ChainConfig, events: list[Event], history) -> dict:
-    """The dropped bed has one atom type per size class (older drops: one type)."""
+    """The dropped bed has one atom type per size class (a drop recorded without it: config/migrations.py)."""
     return {"atom_types": len(cfg.mixture.radii_m)}
 
 

@@ -34,10 +34,11 @@ import sys
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import h5py
 import numpy as np
 import pandas as pd
 
@@ -400,7 +401,6 @@ def collect(out: Path, mems: list[Member]) -> pd.DataFrame:
 
 
 def write_table(out: Path, table: pd.DataFrame) -> None:
-    import h5py
     atomic_write_text(out / "results.csv", table.to_csv(index=False))
     tmp = out / ".results.h5.tmp"
     with h5py.File(tmp, "w") as h5:
@@ -413,8 +413,6 @@ def write_table(out: Path, table: pd.DataFrame) -> None:
 
 def fit(out: Path, test: str, table: pd.DataFrame) -> dict:
     """Chapter 8 fit of the complete members (calibration.calibrate); written to fit.json."""
-    from dataclasses import asdict
-
     done = table[table["complete"]] if "complete" in table else table
     col = OBSERVABLE[test]
     if col not in done:

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from granlab.config.chain import ChainConfig
+from granlab.figures import pyplot, save_png
 from granlab.studies.crosscheck.scenes import BedState, CapillaryComparison, LoadedBody, LoadedState, Row
 
 
@@ -42,13 +43,8 @@ def table(rows: list[Row]) -> str:
 
 
 def plot(rows: list[Row], path: Path) -> bool:
-    """Relative error against dt per observable (PNG); False when matplotlib is absent."""
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return False
+    """Relative error against dt per observable (PNG)."""
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 5))
     keys = sorted({(r.scene, r.observable) for r in rows})
     for scene, obs in keys:
@@ -60,8 +56,7 @@ def plot(rows: list[Row], path: Path) -> bool:
     ax.set_ylabel("|LAMMPS / kernel - 1|")
     ax.legend(fontsize=5)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_png(fig, path, dpi=120)
     return True
 
 
