@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from conftest import TINY_SWEEP
@@ -128,6 +129,7 @@ def test_a_sweep_on_slurm_resubmits_a_cancelled_member_and_equals_the_local_swee
            "--time", "10:00"]
     first = subprocess.run(cmd, capture_output=True, text=True, check=True)
     assert "submitted as job" in first.stdout + first.stderr
+    assert pd.read_csv(out / "results.csv")["complete"].tolist() == [False] * 4     # collected: none finished yet
     jobs = json.loads((out / "slurm" / "jobs.json").read_text())
     assert len(jobs["drops"]) == 1 and len(jobs["members"]) == 4
     victim, record = sorted(jobs["members"].items())[-1]

@@ -161,7 +161,8 @@ class SlurmSweep:
 
     def run(self, wait_s: float | None = None) -> pd.DataFrame | None:
         """Submit what is not complete nor queued; with ``wait_s``, poll that often until nothing is
-        queued. The results table once every member is complete, else None."""
+        queued. The finished members are collected each time (results.csv, its complete column);
+        the results table is returned once every member is complete, else None."""
         require_slurm()
         mems = self.sweep.record()
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -174,9 +175,8 @@ class SlurmSweep:
             if wait_s is None or not any(s in QUEUED for s in (*drops.values(), *members.values())):
                 break
             time.sleep(wait_s)
-        if all(s == "complete" for s in members.values()):
-            return self.sweep.finish(mems, [])
-        return None
+        table = self.sweep.finish(mems, [])      # the finished members collected (results.csv), complete or not
+        return table if all(s == "complete" for s in members.values()) else None
 
     def submit(self, mems: list[Member], jobs: dict, drops: dict[str, str], members: dict[str, str]) -> None:
         first: dict[str, Member] = {}
