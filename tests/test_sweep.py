@@ -60,7 +60,7 @@ def test_status_on_a_sweep_directory_gives_each_members_state(tiny_sweep, tmp_pa
     (half / "members").mkdir(parents=True)
     (half / "sweep.json").write_text((out / "sweep.json").read_text())
     proc = granlab_cli("status", "--run", str(half))
-    assert proc.returncode == 1 and proc.stdout.count(": not started") == 4
+    assert proc.returncode == 8 and proc.stdout.count(": not started") == 4
 
 
 @pytest.mark.parametrize("text,message", [

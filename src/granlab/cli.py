@@ -32,6 +32,7 @@ from granlab.config.chain import CONFIGS, as_dict, describe, load_config
 from granlab.run.manifest import check_parent, stage_scene
 from granlab.chain.deck import prepare
 from granlab.physics.translation import EQS, predict
+from granlab.run import status as status_codes
 from granlab.run.status import report
 from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes, tables as cc_tables
 from granlab.studies import scenes
@@ -170,7 +171,9 @@ def cmd_status(args) -> int:
     lines = slurm.sweep_status(args.run) or sw.status_lines(args.run)
     if lines is not None:
         print("\n".join(lines))
-        return 0 if all(": complete" in line for line in lines) else 1
+        if any(": failed" in line or ": FAILED" in line for line in lines):
+            return status_codes.FAILED
+        return status_codes.COMPLETE if all(": complete" in line for line in lines) else status_codes.INCOMPLETE
     text, code = report(args.run)
     print(text)
     return code
