@@ -10,6 +10,7 @@ import shutil
 import numpy as np
 import pytest
 
+from granlab.run.provenance import source_commit
 from granlab.physics import analysis
 from granlab.engines import lammps
 from granlab.config.chain import load_config
@@ -114,6 +115,17 @@ def test_status_of_a_complete_run(tiny_run):
     assert proc.stdout.count(" complete ") == 4 and "delta_um" in proc.stdout and proc.stdout.endswith("complete\n")
 
 
+def test_status_names_the_commit_that_made_the_stages(tiny_run, tmp_path):
+    rundir, _ = tiny_run
+    assert f"  made by granlab commit {source_commit()}\n" in granlab_cli("status", "--run", str(rundir)).stdout
+    other = tmp_path / "run"
+    shutil.copytree(rundir, other)
+    drop = json.loads((other / "lwd-drop" / "stage.json").read_text())
+    (other / "lwd-drop" / "stage.json").write_text(json.dumps(dict(drop, commit="0123abc")))
+    out = granlab_cli("status", "--run", str(other)).stdout
+    assert f"  made by different code: lwd-drop commit 0123abc, lwd-compact commit {source_commit()}, " in out
+
+
 def test_status_tells_how_each_phase_of_each_stage_ended(tiny_run):
     rundir, _ = tiny_run
     out = granlab_cli("status", "--run", str(rundir)).stdout
@@ -127,7 +139,6 @@ def test_status_tells_how_each_phase_of_each_stage_ended(tiny_run):
 
 
 def test_status_of_a_run_whose_restart_was_changed_after_it_completed(tiny_run, tmp_path):
-    import shutil
     rundir = tmp_path / "edited"
     shutil.copytree(tiny_run[0], rundir)
     with open(rundir / "lwd-plate" / "final.restart", "ab") as fh:

@@ -16,7 +16,11 @@ from conftest import DATA, TINY, TINY_DCP, run_lammps
 from granlab.config.chain import load_config
 from granlab.engines.plugin import plugin_path
 from granlab.chain.model import BED_DUMP, Scene
-from granlab.run.manifest import dropped_bed, manifest
+from granlab.chain.deck import prepare
+from granlab.chain.registry import STAGES
+from granlab.run.manifest import dropped_bed, manifest, stage_scene
+from granlab.run.provenance import deck_sha256, source_commit
+from granlab.run.runs import resolve_config
 
 
 def kill_after(cmd: list[str], pattern: str, linger_s: float) -> None:
@@ -157,6 +161,46 @@ def test_a_run_made_by_the_old_layout_resumes_its_load_and_completes(tmp_path):
     assert load["status"] == "complete" and load["resumed_after_phases"] == 1
     assert len(load["results"]["peak_deflections_um"]) == 3
     assert "delta_um" in json.loads((run / "summary.json").read_text())
+
+
+def interrupted_load_made_by(tmp_path, **code) -> tuple:
+    """The old layout's run with its interrupted load's record saying it was made by ``code``."""
+    run = tmp_path / "run"
+    shutil.copytree(MADE_BY_THE_OLD_LAYOUT, run)
+    scratch = next(run.glob(".lwd-load.*"))
+    rec = json.loads((scratch / "stage.json").read_text())
+    (scratch / "stage.json").write_text(json.dumps(dict(rec, **code)))
+    return run, scratch
+
+
+def this_codes_load_deck(run) -> str:
+    cfg = resolve_config(run, "lwd", None, (), ())
+    stage = STAGES["lwd-load"]
+    parent = manifest(run / "lwd-plate")
+    return deck_sha256(prepare(stage, stage_scene(stage, cfg, run), parent))
+
+
+def test_a_stage_interrupted_under_another_deck_is_refused_and_kept(tmp_path):
+    run, scratch = interrupted_load_made_by(tmp_path, commit="0123abc", deck_sha256="0" * 64)
+    before = sorted(p.name for p in scratch.iterdir())
+    done = subprocess.run([sys.executable, "-m", "granlab", "run", "lwd", "--run", str(run)], capture_output=True,
+                          text=True)
+    assert done.returncode != 0
+    assert "made by another deck (commit 0123abc" in done.stderr and "git checkout 0123abc" in done.stderr
+    assert f"remove {scratch}" in done.stderr
+    assert sorted(p.name for p in scratch.iterdir()) == before and not (run / "lwd-load").exists()
+
+
+def test_a_stage_interrupted_under_the_same_deck_resumes_and_records_the_code(tmp_path):
+    run, scratch = interrupted_load_made_by(tmp_path, commit="0123abc", deck_sha256=None)
+    deck = this_codes_load_deck(run)
+    rec = json.loads((scratch / "stage.json").read_text())
+    (scratch / "stage.json").write_text(json.dumps(dict(rec, deck_sha256=deck)))
+    subprocess.run([sys.executable, "-m", "granlab", "run", "lwd", "--run", str(run)], check=True, capture_output=True)
+    load = json.loads((run / "lwd-load" / "stage.json").read_text())
+    assert load["resumed_after_phases"] == 1 and load["deck_sha256"] == deck
+    assert load["commit"] == source_commit() and load["plugin_build"].startswith(plugin_path().parent.name)
+    assert manifest(run / "lwd-drop")["commit"] is None     # made before commits were recorded
 
 
 def test_a_new_run_is_dry_under_the_reports_law():

@@ -16,7 +16,9 @@ before the key.
 
 Stage records (stage.json) made before a field existed, read through manifest_as_made: a drop's
 results without atom_types had one atom type (DROP_ATOM_TYPES); results without at_rest are
-unknown (None), without ended_by_cap none was named ([]). A running stage without its pid is
+unknown (None), without ended_by_cap none was named ([]); a record without commit, plugin_build and
+deck_sha256 was made by code unknown (None), and an interrupted stage without deck_sha256 resumes
+under today's deck (run.runner.refuse_another_deck). A running stage without its pid is
 judged by its log's age (run.status). A drop without bed.dump gets one written from its final
 restart, once, when a later stage needs the bed (run.manifest.dropped_bed).
 """
@@ -50,9 +52,11 @@ def without_added_keys(inputs: dict) -> dict:
 
 def manifest_as_made(man: dict) -> dict:
     """A complete stage's record (stage.json) in today's terms: the results fields added since,
-    at what a record without them meant."""
+    at what a record without them meant, and the code that made it unknown (None) where a record
+    predates commit, plugin_build and deck_sha256."""
     if man.get("status") != "complete":
         return man
+    man = {"commit": None, "plugin_build": None, "deck_sha256": None, **man}
     results = {"at_rest": None, "ended_by_cap": [], **man.get("results", {})}
     if man.get("stage", "").endswith("-drop"):
         results.setdefault("atom_types", DROP_ATOM_TYPES)

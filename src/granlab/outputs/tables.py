@@ -206,3 +206,19 @@ def headline(summary: dict) -> list[tuple[str, str, str]]:
         rows.append((label, shown, unit))
     rows.append(("every phase came to rest", AT_REST[summary.get("at_rest")], ""))
     return rows
+
+
+def last_time(stage_dir: Path) -> float | None:
+    """Simulated time of the last history row (a running stage's progress)."""
+    path = stage_dir / "history.txt"
+    if not path.exists():
+        return None
+    last = None
+    with path.open() as fh:
+        for line in fh:
+            if not line.startswith("#") and line.strip():
+                last = line
+    try:
+        return float(last.split()[1]) if last else None
+    except (IndexError, ValueError):
+        return None

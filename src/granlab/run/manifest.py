@@ -51,6 +51,9 @@ class StageManifest(TypedDict, total=False):
     inputs: dict                         # the configuration sections its result depends on
     final_restart_sha256: str
     granlab_version: str
+    commit: str | None                   # granlab's git commit ('+changes': tracked code edited); None: not a checkout
+    plugin_build: str | None             # the plugin's build key and library hash (LAMMPS)
+    deck_sha256: str | None              # the stage's fresh deck and files (run.provenance.deck_sha256)
     lammps_version: str
     engine: str                          # the engine and its version
     seed: int

@@ -15,8 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from granlab.chain.model import PLAN
-from granlab.outputs.tables import ENDED, end_reason
-from granlab.run.status import last_time
+from granlab.outputs.tables import ENDED, end_reason, last_time
 
 
 

@@ -22,6 +22,7 @@ from granlab.engines import lammps
 from granlab.engines.engine import ENGINES
 from granlab.outputs import tables as outputs, viewing
 from granlab.run import progress
+from granlab.run.provenance import made_by
 from granlab.config.chain import ChainConfig
 from granlab.errors import InstabilityError, LammpsRunError, StageOrderError, without_source
 from granlab.rundir import atomic_write_text, diff_keys, read_json, sha256_file, write_json
@@ -85,12 +86,13 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
         if changed:
             raise StageOrderError(f"--extend: stage {name} was made with different parameters: "
                                   f"{'; '.join(changed[:5])}")
-    prepare(stage, scene, parent)    # every number renders (a non-finite one is refused) before a write
+    # every number renders (a non-finite one is refused) before a write; the fresh deck names the code
+    code = made_by(cfg.numerics.engine, prepare(stage, scene, parent))
     rundir.mkdir(parents=True, exist_ok=True)
     if on_start:
         on_start()
     inputs = stage_inputs(cfg, stage)
-    resumed = None if extend_s else resume_point(rundir, stage, scene, parent, inputs)
+    resumed = None if extend_s else resume_point(rundir, stage, scene, parent, inputs, code)
     for stale in rundir.glob(f".{name}.*"):  # scratch left by a killed run of this stage
         if resumed is None or stale != resumed.work:
             shutil.rmtree(stale, ignore_errors=True)
@@ -102,7 +104,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
         started = time.time()
         status = {"stage": name, "status": "running", "started": started, "pid": os.getpid(),
                   "launch": launch.describe(cfg.numerics.engine),
-                  "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"),
+                  "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"), **code,
                   "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
                   "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}
         write_json(work / "stage.json", dict(own or {}, **status))
@@ -127,7 +129,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
             "parent_final_restart_sha256": parent.get("final_restart_sha256"),
             "inputs": stage_inputs(cfg, stage),
             "final_restart_sha256": sha256_file(work / FINAL_RESTART),
-            "granlab_version": __version__, "lammps_version": lammps.lammps_version(),
+            "granlab_version": __version__, **code, "lammps_version": lammps.lammps_version(),
             "engine": ENGINES[cfg.numerics.engine].version(),
             "seed": cfg.numerics.seed, "timestep_s": scene.dt, "timestep_source": scene.timestep.source,
             "rayleigh_time_s": scene.timestep.rayleigh_s, "contact_time_s": scene.timestep.contact_time_s,
@@ -221,17 +223,20 @@ def picture(work: Path, parent_dir: Path | None, cfg: ChainConfig, name: str) ->
         warnings.warn(f"{name}: no snapshot.png ({exc})")
 
 
-def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs: dict) -> ResumePoint | None:
+def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs: dict,
+                 code: dict) -> ResumePoint | None:
     """A killed run of this stage that can continue from its last completed phase or checkpoint.
 
     Only a run with the same inputs and parent restart qualifies; its events and history are
-    cut back to the end of the last completed phase (whatever came after is recomputed)."""
+    cut back to the end of the last completed phase (whatever came after is recomputed). One made
+    under another deck (``code``: run.provenance.made_by) is refused, not continued or removed."""
     phases = stage.phases(scene, parent)
     for work in sorted(rundir.glob(f".{stage.name}.*")):
         rec = read_json(work / "stage.json") if (work / "stage.json").exists() else {}
         if (rec.get("status") != "running" or rec.get("extend") or recorded_inputs(rec) != inputs
                 or rec.get("parent_final_restart_sha256") != parent.get("final_restart_sha256")):
             continue
+        refuse_another_deck(stage.name, work, rec, code)
         events = (work / "events.jsonl").read_text().splitlines() if (work / "events.jsonl").exists() else []
         parsed = outputs.complete_events(events)
         run = phases_run(stage, scene.cfg, phases, parsed)
@@ -256,6 +261,21 @@ def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs:
         spent = rec.get("wall_before_s", 0.0) + max(0.0, restart.stat().st_mtime - rec.get("started", 0.0))
         return ResumePoint(work, done, spent, ck)
     return None
+
+
+def refuse_another_deck(name: str, work: Path, rec: dict, code: dict) -> None:
+    """A stage interrupted under one deck is not continued under another: its restarts hold that
+    deck's state, and its result would belong to neither code. A record made before decks were
+    hashed (no deck_sha256) resumes as before."""
+    made = rec.get("deck_sha256")
+    if made is None or made == code["deck_sha256"]:
+        return
+    raise StageOrderError(
+        f"stage {name}: its interrupted run in {work} was made by another deck (commit "
+        f"{rec.get('commit') or 'unknown'}, deck {made[:12]}) than this code renders (commit "
+        f"{code['commit'] or 'unknown'}, deck {code['deck_sha256'][:12]}); resume it with the code it was "
+        f"made by (git checkout {(rec.get('commit') or '').removesuffix('+changes') or 'that commit'}), or "
+        f"remove {work} to run the stage again from its start")
 
 
 def cut_history(path: Path, t_end: float) -> None:

@@ -14,8 +14,9 @@ from granlab.engines import lammps
 from granlab.chain.model import FINAL_RESTART
 from granlab.chain.registry import CHAINS
 from granlab.errors import ConfigError
-from granlab.outputs.tables import phase_ends, simulated_s
+from granlab.outputs.tables import last_time, phase_ends, simulated_s
 from granlab.rundir import read_json, sha256_file
+from granlab.run.manifest import manifest
 
 
 COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
@@ -32,6 +33,7 @@ class StageStatus:
     warnings: list[str] = field(default_factory=list)
     ends: str = ""                 # each completed phase and how it ended
     own_s: float | None = None     # a complete stage's own simulated time (its phases' durations)
+    commit: str | None = None      # the granlab commit that made it (run.provenance); None: unknown
 
 
 def alive(pid: int | None) -> bool:
@@ -55,25 +57,9 @@ def lammps_warnings(stage_dir: Path, most: int = 3) -> list[str]:
     return seen[:most] + ([f"... {len(seen) - most} more"] if len(seen) > most else [])
 
 
-def last_time(stage_dir: Path) -> float | None:
-    """Simulated time of the last history row (a running stage's progress)."""
-    path = stage_dir / "history.txt"
-    if not path.exists():
-        return None
-    last = None
-    with path.open() as fh:
-        for line in fh:
-            if not line.startswith("#") and line.strip():
-                last = line
-    try:
-        return float(last.split()[1]) if last else None
-    except (IndexError, ValueError):
-        return None
-
-
 def stage_status(rundir: Path, name: str) -> StageStatus:
     final = rundir / name
-    man = read_json(final / "stage.json") if (final / "stage.json").exists() else None
+    man = manifest(final)
     scratch = sorted(rundir.glob(f".{name}.*"))
     if scratch:   # a stage running now, or killed
         work = scratch[-1]
@@ -89,7 +75,7 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         if state == "interrupted":
             detail = (detail + "; " if detail else "") + "run the same command again to resume"
         return StageStatus(name, state, len(events), last_time(work), None, detail, lammps_warnings(work),
-                           phase_ends([json.loads(e) for e in events if e.strip()]))
+                           phase_ends([json.loads(e) for e in events if e.strip()]), commit=rec.get("commit"))
     failed = rundir / f"{name}.failed"
     if failed.exists() and not man:
         log = failed / "log.lammps"
@@ -102,13 +88,14 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
             return StageStatus(name, "changed", len(man.get("events", [])), None, man.get("wall_time_s"),
                                f"{restart} is missing or was changed after the stage completed: its results "
                                f"and the next stage's do not stand; run 'granlab stage {name} --run {rundir}'")
-        res = man.get("results", {})
+        res = man["results"]
         detail = ", ".join(f"{k} {res[k]:.4g}" for k in ("solid_fraction", "surface_m", "delta_um", "dpi_mm")
                            if isinstance(res.get(k), (int, float)))
-        events = man.get("events", [])
+        events = man["events"]
         own = simulated_s(events) if events else None
         return StageStatus(name, "complete", len(events), res.get("t_end_s"), man.get("wall_time_s"),
-                           detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own)
+                           detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own,
+                           man["commit"])
     return StageStatus(name, "not started")
 
 
@@ -143,6 +130,7 @@ def report(rundir: Path) -> tuple[str, int]:
         if s.ends:
             lines.append(f"      phases: {s.ends}")
         lines += [f"      {w}" for w in s.warnings]
+    lines += code_lines(stages)
     keys = ("fill_height_m", "delta_um", "e_lwd_mpa", "initial_penetration_mm", "penetrations_mm", "dpi_mm")
     found = {k: summary[k] for k in keys if k in summary}
     if found:
@@ -162,6 +150,17 @@ def report(rundir: Path) -> tuple[str, int]:
     code = exit_code(stages + [s for _, states in copies for s in states])
     lines.append({COMPLETE: "complete", INCOMPLETE: "incomplete", FAILED: "failed"}[code])
     return "\n".join(lines), code
+
+
+def code_lines(stages: list[StageStatus]) -> list[str]:
+    """The commit the stages were made by: one line, or each stage's where they differ (a chain
+    whose stages come from different code)."""
+    made = {s.name: s.commit or "unknown" for s in stages if s.state not in ("not started", "failed")}
+    if not made:
+        return []
+    if len(set(made.values())) == 1:
+        return [f"  made by granlab commit {next(iter(made.values()))}"]
+    return ["  made by different code: " + ", ".join(f"{n} commit {c}" for n, c in made.items())]
 
 
 def replica_status(rundir: Path, test: str) -> list[tuple[str, list[StageStatus]]]:
