@@ -117,13 +117,14 @@ def test_status_of_a_complete_run(tiny_run):
 
 def test_status_names_the_commit_that_made_the_stages(tiny_run, tmp_path):
     rundir, _ = tiny_run
-    assert f"  made by granlab commit {source_commit()}\n" in granlab_cli("status", "--run", str(rundir)).stdout
+    made = source_commit() or "unknown"       # unknown: installed outside a checkout (CI)
+    assert f"  made by granlab commit {made}\n" in granlab_cli("status", "--run", str(rundir)).stdout
     other = tmp_path / "run"
     shutil.copytree(rundir, other)
     drop = json.loads((other / "lwd-drop" / "stage.json").read_text())
     (other / "lwd-drop" / "stage.json").write_text(json.dumps(dict(drop, commit="0123abc")))
     out = granlab_cli("status", "--run", str(other)).stdout
-    assert f"  made by different code: lwd-drop commit 0123abc, lwd-compact commit {source_commit()}, " in out
+    assert f"  made by different code: lwd-drop commit 0123abc, lwd-compact commit {made}, " in out
 
 
 def test_status_tells_how_each_phase_of_each_stage_ended(tiny_run):

@@ -29,6 +29,8 @@ def _git(*args: str) -> str | None:
 def source_commit() -> str | None:
     """The git commit granlab runs from, '+changes' when its tracked code differs from it; None
     for an installed copy outside a git checkout."""
+    if not (SOURCE_ROOT / "src" / "granlab" / "run" / "provenance.py").is_file():
+        return None   # installed into site-packages: no checkout of its own
     head = _git("rev-parse", "HEAD")
     if not head:
         return None
