@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 from granlab.engines import lammps
+from granlab.engines.engine import ENGINES
 from granlab.outputs import tables as outputs
 from granlab.studies.bare import bare_deck
 from granlab.chain.registry import CHAINS
@@ -98,7 +99,7 @@ def main() -> None:
                                              "load_after": load_after})
 
     print(f"{a.preset} {a.test.upper()} chain in {a.run}: {cfg.mixture.count} particles, dt = {scene.dt:.4g} s, "
-          f"{scene.law_used}, {launch.describe(cfg.numerics.engine)}")
+          f"{scene.law_used}, {ENGINES[cfg.numerics.engine].launched(launch)}")
     print(f"load average (1, 5, 15 min) before {', '.join(f'{x:.2f}' for x in load_before)}, after "
           f"{', '.join(f'{x:.2f}' for x in load_after)}; this call {this_call:.0f} s (stages already "
           f"complete are not rerun)")

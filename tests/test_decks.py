@@ -13,6 +13,8 @@ from granlab.config.chain import load_config
 from granlab.errors import OutputError
 from granlab.outputs.tables import EVENT_KEYS, parse_events
 from granlab.engines.plugin import plugin_path
+from granlab.engines.engine import ENGINES
+from granlab.engines.lammps import Launch
 from granlab.chain.registry import STAGES
 from granlab.chain.model import Scene
 from granlab.chain.deck import prepare
@@ -123,3 +125,9 @@ def test_an_event_without_a_key_is_refused_with_the_stage_to_rerun(tmp_path):
                                                        "settled": 1}) + "\n")
     with pytest.raises(OutputError, match="phase 1 lacks t_start_s"):
         parse_events(tmp_path)
+
+
+def test_each_engine_names_how_its_decks_are_launched():
+    assert ENGINES["lammps"].launched(Launch(np=1)) == "in-process lammps module"
+    assert ENGINES["lammps"].launched(Launch(np=2)) == "mpiexec -n 2 lmp"
+    assert ENGINES["liggghts"].launched(Launch(np=2)) == "liggghts, 1 rank"    # Debian's build is serial

@@ -19,6 +19,9 @@ class Engine(Protocol):
     def version(self) -> str:
         """The engine and its version, as stage.json records it."""
 
+    def launched(self, launch: Launch) -> str:
+        """How a deck is launched on this engine, as stage.json and the log name it."""
+
 
 class Lammps:
     """LAMMPS (the PyPI wheel): in-process on one rank, else mpiexec."""
@@ -31,6 +34,9 @@ class Lammps:
     def version(self) -> str:
         return f"LAMMPS {lammps.lammps_version()}"
 
+    def launched(self, launch: Launch) -> str:
+        return launch.describe()
+
 
 class Liggghts:
     """Debian's LIGGGHTS-PUBLIC 3.8 (one rank; the deck in its dialect: liggghts.dialect)."""
@@ -42,6 +48,9 @@ class Liggghts:
 
     def version(self) -> str:
         return liggghts.version()     # 'LIGGGHTS-PUBLIC 3.8.0'
+
+    def launched(self, launch: Launch) -> str:
+        return "liggghts, 1 rank"     # Debian's build runs serial, whatever --np says
 
 
 ENGINES: dict[str, Engine] = {e.name: e for e in (Lammps(), Liggghts())}

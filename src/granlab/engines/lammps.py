@@ -228,9 +228,8 @@ class Launch:
     np: int = 1
     in_process: bool = True
 
-    def describe(self, engine: str = "lammps") -> str:
-        if engine == "liggghts":
-            return "liggghts, 1 rank"
+    def describe(self) -> str:
+        """How LAMMPS is launched: in-process, the wheel's mpiexec, or a site's launcher and build."""
         if build().system:
             return f"{shlex.join(launcher(self.np))} {build().lmp} (LAMMPS {build().version})"
         return "in-process lammps module" if self.np == 1 and self.in_process else f"mpiexec -n {self.np} lmp"

@@ -103,7 +103,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
             shutil.copytree(final_dir, work, dirs_exist_ok=True)
         started = time.time()
         status = {"stage": name, "status": "running", "started": started, "pid": os.getpid(),
-                  "launch": launch.describe(cfg.numerics.engine),
+                  "launch": ENGINES[cfg.numerics.engine].launched(launch),
                   "inputs": inputs, "parent_final_restart_sha256": parent.get("final_restart_sha256"), **code,
                   "extend": bool(extend_s), "wall_before_s": spent, "resumed_after_phases": done,
                   "resumed_at_s": resumed.checkpoint["t_s"] if resumed.checkpoint else None}
@@ -133,7 +133,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
             "engine": ENGINES[cfg.numerics.engine].version(),
             "seed": cfg.numerics.seed, "timestep_s": scene.dt, "timestep_source": scene.timestep.source,
             "rayleigh_time_s": scene.timestep.rayleigh_s, "contact_time_s": scene.timestep.contact_time_s,
-            "launch": launch.describe(cfg.numerics.engine), "events": events, "contact_law": scene.law_used,
+            "launch": ENGINES[cfg.numerics.engine].launched(launch), "events": events, "contact_law": scene.law_used,
             "container_walls": cfg.container.walls,
             "wall_time_s": wall + ((own or {}).get("wall_time_s", 0.0) if extend_s else 0.0),
             "extensions_s": ((own or {}).get("extensions_s", []) + [extend_s]) if extend_s else [],

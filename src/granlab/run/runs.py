@@ -78,7 +78,7 @@ def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: lammps.Launch,
             progress(f"{name}: complete, skipped")
             results.append(StageResult(name, rundir / name, man, skipped=True))
             continue
-        progress(f"{name}: running ({launch.describe(cfg.numerics.engine)})")
+        progress(f"{name}: running ({ENGINES[cfg.numerics.engine].launched(launch)})")
         res = stage(rundir, name, cfg, launch, preset)
         progress(f"{name}: done in {res.manifest['wall_time_s']:.1f} s, ended by "
                  f"{', '.join(sorted(set(res.manifest['results']['end_reasons'])))}")

@@ -4,7 +4,6 @@ gravity, nothing else): the baseline of every speed figure (granlab bench, the b
 from __future__ import annotations
 
 from granlab.chain.model import Scene
-from granlab.engines import lammps
 from granlab.engines.decks import BED_SPLIT, COLUMN_SPLIT, render
 
 
@@ -16,11 +15,9 @@ def bare_deck(scene: Scene, read: str, steps: int, after: str = "", extra: str =
     ``settled``: the bed cut along its height at equal particle counts (rebalanced at the run's
     setup, if the counts differ by 5 %), the experiment of benchmarks/rank_speedup.py --split bed;
     otherwise the stages' x-y split."""
-    c = scene.common
-    return render("bare.lmp.j2", {
-        "plugin_path": plugin, "processors": BED_SPLIT if settled else COLUMN_SPLIT, "read": read,
-        "settled": settled, "steps": steps, "extra": extra, "after": after, "done_marker": lammps.DONE_MARKER,
-        "pair_style": c.pair_style if scene.moisture else "granular",
-        "pair_args": c.pair_args if scene.moisture else scene.granular_args(),
-        **{k: getattr(c, k) for k in ("dt", "skin", "neighbor_style", "comm_mode", "wall_args", "container_radius",
-                                      "gravity")}})
+    c = scene.common     # dt, skin, neighbour and comm styles, walls, gravity, done marker: the stage's
+    return render("bare.lmp.j2", dict(
+        c.as_context(), plugin_path=plugin, processors=BED_SPLIT if settled else COLUMN_SPLIT, read=read,
+        settled=settled, steps=steps, extra=extra, after=after,
+        pair_style=c.pair_style if scene.moisture else "granular",
+        pair_args=c.pair_args if scene.moisture else scene.granular_args()))

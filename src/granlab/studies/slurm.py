@@ -143,20 +143,12 @@ class SlurmSweep:
     def states(self, mems: list[Member], jobs: dict) -> tuple[dict[str, str], dict[str, str]]:
         """Each drop's and member's state: complete (its run directory), a Slurm state while queued,
         or how its last job ended."""
-        q = queued({r["job"] for kind in ("drops", "members") for r in jobs[kind].values()})
+        q = queued_jobs(jobs)
         drop = CHAINS[self.sweep.spec.test][0]
-
-        def state(record: dict | None, done: bool) -> str:
-            if done:
-                return "complete"
-            if record is None:
-                return "not submitted"
-            return q.get(record["job"]) or ended(record["job"])
-
-        drops = {m.drop_key: state(jobs["drops"].get(m.drop_key),
-                                   complete_with(self.sweep.drop_dir(m), m.cfg, drop) is not None) for m in mems}
-        members = {m.name: state(jobs["members"].get(m.name), chain_complete(self.sweep.member_dir(m), m.cfg))
-                   for m in mems}
+        drops = {m.drop_key: job_state(jobs["drops"].get(m.drop_key), q,
+                                       complete_with(self.sweep.drop_dir(m), m.cfg, drop) is not None) for m in mems}
+        members = {m.name: job_state(jobs["members"].get(m.name), q,
+                                     chain_complete(self.sweep.member_dir(m), m.cfg)) for m in mems}
         return drops, members
 
     def run(self, wait_s: float | None = None) -> pd.DataFrame | None:
@@ -247,13 +239,27 @@ def sweep_status(out: Path) -> list[str] | None:
     if not path.exists():
         return None
     jobs = read_json(path)
-    q = queued({r["job"] for kind in ("drops", "members") for r in jobs[kind].values()})
+    q = queued_jobs(jobs)
     drop = CHAINS[read_json(out / "sweep.json")["test"]][0]
     lines = []
     for kind in ("drops", "members"):
         for name, rec in sorted(jobs[kind].items()):
             rundir = out / kind / name
             done = (member_state(rundir) if kind == "members" else stage_status(rundir, drop).state) == "complete"
-            state = "complete" if done else q.get(rec["job"]) or ended(rec["job"])
-            lines.append(f"{kind[:-1]} {name}: {state} (job {rec['job']})")
+            lines.append(f"{kind[:-1]} {name}: {job_state(rec, q, done)} (job {rec['job']})")
     return lines
+
+
+def queued_jobs(jobs: dict) -> dict[str, str]:
+    """The Slurm state of each of jobs.json's jobs still in the queue."""
+    return queued({r["job"] for kind in ("drops", "members") for r in jobs[kind].values()})
+
+
+def job_state(record: dict | None, queue: dict[str, str], done: bool) -> str:
+    """A drop's or member's state: complete (its run directory says so), not submitted, its Slurm
+    state while queued, or how its last job ended."""
+    if done:
+        return "complete"
+    if record is None:
+        return "not submitted"
+    return queue.get(record["job"]) or ended(record["job"])
