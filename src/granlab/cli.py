@@ -67,10 +67,16 @@ def _launch(args):
     return Launch(np=args.np)
 
 
-def _cfg(args, test: str):
+def _cfg(args, test: str, start: tuple[Path, str] | None = None):
+    """The configuration of the command's run (--from: the other run's, changed by --config and
+    --set, its stages taken into --run), checked before anything runs."""
     sets = tuple(args.set) + ((f"numerics.engine={args.engine}",) if args.engine else ())
-    cfg = resolve_config(args.run, test, args.preset, tuple(args.config), sets)
-    check_writable(args.run)
+    if start is None:
+        cfg = resolve_config(args.run, test, args.preset, tuple(args.config), sets)
+        check_writable(args.run)
+    else:
+        check_writable(args.run)     # before the other run's stages are linked in
+        cfg = runs.start_from(args.run, start[0], start[1], test, tuple(args.config), sets, args.preset)
     if cfg.numerics.engine == "liggghts":
         if args.np != 1:   # a configuration error comes before the search for the engine
             raise ConfigError(f"--np {args.np}: granlab runs LIGGGHTS on one rank (--np 1)")
@@ -87,10 +93,25 @@ def cmd_stage(args) -> int:
     return 0
 
 
+def start_point(value: str | None) -> tuple[Path, str] | None:
+    """--from RUN/STAGE as (RUN, STAGE)."""
+    if value is None:
+        return None
+    path = Path(value.rstrip("/"))
+    if path.name not in STAGES:
+        raise ConfigError(f"--from {value}: give a run directory and one of its stages, e.g. runs/paper/lwd-plate")
+    return path.parent, path.name
+
+
 def cmd_run(args) -> int:
-    cfg = _cfg(args, args.chain)
     reps = replicas.Replicas(args.replicas, args.replica_mode, args.replicas_from,
                              args.replica_amplitude_m).check(args.chain)
+    start = start_point(args.start)
+    if start and reps.count > 1 and (reps.mode == "seeds" or
+                                     CHAINS[args.chain].index(reps.stage) <= CHAINS[args.chain].index(start[1])):
+        raise ConfigError(f"--from {args.start} with --replicas: a variant's copies share its bed; disturb a stage "
+                          f"after {start[1]} (--replica-mode disturb, --replicas-from)")
+    cfg = _cfg(args, args.chain, start)
     if reps.count > 1:
         replicas.run_replicas(args.run, cfg, reps, _launch(args), args.preset)
     else:
@@ -344,6 +365,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("chain", nargs="?", default="lwd", choices=sorted(CHAINS))
     _config_args(p)
     p.add_argument("--json", action="store_true", help="print the whole summary.json, not the results table")
+    p.add_argument("--from", dest="start", default=None, metavar="RUN/STAGE",
+                   help="take that run's stages up to STAGE (complete) and run the rest with its "
+                        "configuration and --config/--set: a variant on the same bed")
     p.add_argument("--replicas", type=int, default=1, metavar="N",
                    help="N copies of the run (itself and N - 1 more): mean and s.d. of every result")
     p.add_argument("--replica-mode", choices=("disturb", "seeds"), default="disturb",

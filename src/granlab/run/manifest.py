@@ -70,6 +70,8 @@ class StageManifest(TypedDict, total=False):
     resumed_after_phases: int
     resumed_at_s: float | None
     warnings: list[str]
+    started_from: str | None             # RUN/STAGE this stage's chain was taken from (--from), if its parent was
+    changed_from_parent: list[str]       # the inputs that differ from that parent's (what the variant changes)
     results: dict                        # the stage's key numbers (Stage.results)
 
 
@@ -79,14 +81,37 @@ def manifest(stage_dir: Path) -> StageManifest | None:
     return migrations.manifest_as_made(read_json(path)) if path.exists() else None
 
 
+CONFIG_FILE = "config.json"     # a run directory's configuration (run.runs)
+
+
+def started_from(rundir: Path) -> dict | None:
+    """Where a run directory's chain starts when it was made with --from (run.runs.start_from):
+    {"run": the other run, "stage": its last stage taken, "stages": every stage taken, "changes": the
+    keys this run's configuration changes from that run's, "old -> new"}, else None.
+    Those stages were made with the other run's configuration; the ones after them with this one's."""
+    path = rundir / CONFIG_FILE
+    return read_json(path).get("from") if path.exists() else None
+
+
+def inherited(rundir: Path, name: str) -> bool:
+    """Whether the stage was taken from another run (--from): complete as made, not with this
+    run's inputs."""
+    start = started_from(rundir)
+    return bool(start) and name in start["stages"]
+
+
 def complete_with(rundir: Path, cfg: ChainConfig, name: str) -> StageManifest | None:
-    """The stage's manifest if it is complete with the inputs this configuration gives it."""
+    """The stage's manifest if it is complete with the inputs this configuration gives it (or was
+    taken complete from another run: --from)."""
     man = manifest(rundir / name)
-    return man if man and man.get("status") == "complete" and recorded_inputs(man) == stage_inputs(cfg, STAGES[name]) else None
+    if not man or man.get("status") != "complete":
+        return None
+    return man if inherited(rundir, name) or recorded_inputs(man) == stage_inputs(cfg, STAGES[name]) else None
 
 
 def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> StageManifest:
-    """The parent's manifest, after checking it is complete, unedited and made with these inputs."""
+    """The parent's manifest, after checking it is complete, unedited and made with these inputs
+    (a parent taken from another run with --from: made with that run's)."""
     if stage.parent is None:
         return {}
     pdir = rundir / stage.parent
@@ -98,7 +123,7 @@ def check_parent(rundir: Path, stage: Stage, cfg: ChainConfig) -> StageManifest:
         raise StageOrderError(f"stage {stage.name} needs {stage.parent}, which is {man.get('status')} in "
                               f"{rundir}; {how}")
     expected = stage_inputs(cfg, STAGES[stage.parent])
-    changed = diff_keys(recorded_inputs(man), expected)
+    changed = [] if inherited(rundir, stage.parent) else diff_keys(recorded_inputs(man), expected)
     if changed:
         raise StageOrderError(f"stage {stage.name}: {stage.parent} in {rundir} was made with different "
                               f"parameters: {'; '.join(changed[:5])}; rerun {stage.parent} or use a new --run")

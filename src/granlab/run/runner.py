@@ -29,7 +29,8 @@ from granlab.rundir import atomic_write_text, diff_keys, read_json, sha256_file,
 from granlab.chain.deck import next_deck, phases_run, prepare
 from granlab.chain.model import DECK, FINAL_RESTART, Scene, Stage
 from granlab.chain.registry import STAGES
-from granlab.run.manifest import check_parent, manifest, recorded_inputs, stage_inputs, stage_scene
+from granlab.run.manifest import (check_parent, inherited, manifest, recorded_inputs, stage_inputs, stage_scene,
+                                  started_from)
 from granlab.outputs.snapshot import draw
 
 
@@ -140,6 +141,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
             "resumed_after_phases": done,
             "resumed_at_s": status["resumed_at_s"],
             "warnings": sorted({str(w.message) for w in caught}),
+            **variant_record(rundir, stage),
             "results": results,
         }
         write_json(work / "stage.json", man)
@@ -221,6 +223,14 @@ def picture(work: Path, parent_dir: Path | None, cfg: ChainConfig, name: str) ->
         draw(work, parent_dir, cfg.container.radius_m, f"{name}: cut through the cylinder's axis")
     except Exception as exc:  # noqa: BLE001 - matplotlib or a missing dump: the results stand
         warnings.warn(f"{name}: no snapshot.png ({exc})")
+
+
+def variant_record(rundir: Path, stage: Stage) -> dict:
+    """A stage whose parent was taken from another run (--from): where from, and what differs."""
+    if stage.parent is None or not inherited(rundir, stage.parent):
+        return {}
+    start = started_from(rundir)
+    return {"started_from": f"{start['run']}/{start['stage']}", "changed_from_parent": start["changes"]}
 
 
 def resume_point(rundir: Path, stage: Stage, scene: Scene, parent: dict, inputs: dict,

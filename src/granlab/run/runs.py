@@ -4,6 +4,7 @@ configuration."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 from granlab import __version__
@@ -12,16 +13,15 @@ from granlab.engines.engine import ENGINES
 from granlab.run import estimate
 from granlab.outputs import tables as outputs
 from granlab.run.progress import say
-from granlab.chain.registry import CHAINS, SUMMARIES
+from granlab.chain.registry import CHAINS, STAGES, SUMMARIES
 from granlab.config.chain import ChainConfig, as_dict, load_config, with_overrides
-from granlab.errors import ConfigError
+from granlab.errors import ConfigError, StageOrderError
 from granlab.config.migrations import CONFIG_FORMAT, config_as_made
-from granlab.rundir import read_json, write_json
+from granlab.rundir import diff_keys, link_stage, read_json, sha256_file, write_json
 from granlab.run.runner import StageResult, run_stage
-from granlab.chain.model import chain_timestep
-from granlab.run.manifest import complete_with, manifest
+from granlab.chain.model import FINAL_RESTART, chain_timestep
+from granlab.run.manifest import CONFIG_FILE, complete_with, manifest, started_from
 
-CONFIG_FILE = "config.json"
 REPLICAS_FILE = "replicas.json"   # granlab run --replicas: the replicas' results, mean and s.d. (studies/replicas.py)
 
 
@@ -46,11 +46,51 @@ def resolve_config(rundir: Path, test: str, preset: str | None, files: tuple[Pat
     return load_config(test, preset or "demo", files, sets)[0]
 
 
-def record_config(rundir: Path, cfg: ChainConfig, preset: str | None) -> None:
+def record_config(rundir: Path, cfg: ChainConfig, preset: str | None, start: dict | None = None) -> None:
+    """config.json: the test, preset and configuration, and (--from) where the chain starts."""
     path = rundir / CONFIG_FILE
-    prev = read_json(path)["preset"] if path.exists() else None
-    write_json(path, {"test": cfg.test, "preset": prev or preset or "demo", "format": CONFIG_FORMAT,
-                      "data": as_dict(cfg)})
+    prev = read_json(path) if path.exists() else {}
+    start = start or prev.get("from")
+    write_json(path, {"test": cfg.test, "preset": prev.get("preset") or preset or "demo", "format": CONFIG_FORMAT,
+                      "data": as_dict(cfg), **({"from": start} if start else {})})
+
+
+def start_from(rundir: Path, source: Path, upto: str, test: str, files: tuple[Path, ...],
+               sets: tuple[str, ...], preset: str | None) -> ChainConfig:
+    """A variant on another run's bed: its complete stages up to ``upto`` taken (hard-linked) and
+    the rest of the chain run with that run's configuration changed by ``files`` and ``sets``
+    (the same seated bed loaded under another law, time step or moisture rule; report 9.5.1)."""
+    chain = CHAINS[test]
+    if upto not in chain[:-1]:
+        raise ConfigError(f"--from {source}/{upto}: give one of the {test.upper()} chain's stages before its last "
+                          f"({', '.join(chain[:-1])})")
+    if not (source / CONFIG_FILE).exists():
+        raise ConfigError(f"--from {source}/{upto}: {source} is not a granlab run directory (no config.json)")
+    record = {"run": str(source.resolve()), "stage": upto, "stages": chain[:chain.index(upto) + 1]}
+    made = started_from(rundir)
+    if made is not None or (rundir / CONFIG_FILE).exists():
+        if made is None or {k: made[k] for k in record} != record:
+            raise ConfigError(f"--from {source}/{upto}: {rundir} was made "
+                              + (f"from {made['run']}/{made['stage']}" if made else "as a chain of its own")
+                              + "; use a new --run directory")
+        return resolve_config(rundir, test, preset, files, sets)
+    for name in record["stages"]:
+        man = manifest(source / name)
+        restart = source / name / FINAL_RESTART
+        if (not man or man.get("status") != "complete" or not restart.exists()
+                or sha256_file(restart) != man["final_restart_sha256"]):
+            raise StageOrderError(f"--from {source}/{upto}: {name} is not complete (or was changed after it "
+                                  f"completed) in {source}; finish it there first ('granlab status --run {source}')")
+    cfg = resolve_config(source, test, preset, files, sets)
+    record["changes"] = diff_keys(as_dict(resolve_config(source, test, None, (), ())), as_dict(cfg))
+    for name in record["stages"]:
+        link_stage(source, rundir, name)
+    record_config(rundir, cfg, read_json(source / CONFIG_FILE)["preset"], record)
+    taken = STAGES[chain[chain.index(upto) + 1]].sections
+    if not any(change.split(".")[0] in taken for change in record["changes"]):
+        warnings.warn(f"--from {source}/{upto}: the configuration after {upto} is that run's own; the variant "
+                      "changes nothing its later stages take (a copy of them, not a variant)")
+    return cfg
 
 
 def stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch, preset: str | None,

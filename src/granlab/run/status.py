@@ -16,7 +16,7 @@ from granlab.chain.registry import CHAINS
 from granlab.errors import ConfigError
 from granlab.outputs.tables import last_time, phase_ends, simulated_s
 from granlab.rundir import read_json, sha256_file
-from granlab.run.manifest import manifest
+from granlab.run.manifest import manifest, started_from
 
 
 COMPLETE, INCOMPLETE, FAILED = 0, 8, 9   # exit codes of 'granlab status'
@@ -119,6 +119,10 @@ def exit_code(stages: list[StageStatus]) -> int:
 def report(rundir: Path) -> tuple[str, int]:
     test, stages, summary = run_status(rundir)
     lines = [f"{rundir}: {test.upper()} chain"]
+    start = started_from(rundir)
+    if start:
+        lines.append(f"  from {start['run']}/{start['stage']}: {', '.join(start['stages'])} taken as that run made "
+                     "them, the later stages run with this run's configuration")
     for s in stages:
         # (LIGGGHTS counts each deck's time from 0: its time reached is not the chain's)
         sim = ("" if s.simulated_s is None else f"at t = {s.simulated_s:.4g} s" if s.own_s is None

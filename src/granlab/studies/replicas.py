@@ -17,7 +17,8 @@ from granlab.config.chain import ChainConfig, as_dict, merge, with_overrides
 from granlab.errors import ConfigError
 from granlab.run.progress import say
 from granlab.rundir import link_stage, read_json, write_json
-from granlab.run.runs import REPLICAS_FILE, run_chain, write_run_outputs
+from granlab.run.manifest import CONFIG_FILE, started_from
+from granlab.run.runs import REPLICAS_FILE, record_config, run_chain, write_run_outputs
 
 MODES = ("disturb", "seeds")
 # what is not a result: the run's bookkeeping in summary.json
@@ -64,10 +65,17 @@ def run_replicas(rundir: Path, cfg: ChainConfig, reps: Replicas, launch: lammps.
     configs = [reps.config(cfg, k) for k in range(1, reps.count + 1)]   # every one checked first
     chain = CHAINS[cfg.test]
     shared = chain[:chain.index(reps.stage)] if reps.mode == "disturb" else []
+    start = started_from(rundir)     # a variant (--from): its copies take the same stages as made
+    if start and reps.count > 1 and not set(start["stages"]) <= set(shared):
+        raise ConfigError(f"--replicas on a variant of {start['run']}/{start['stage']}: copies can only disturb a "
+                          f"stage after {start['stage']} (--replica-mode disturb, --replicas-from "
+                          f"{chain[chain.index(start['stage']) + 1]} or later)")
     for k, (where, rcfg) in enumerate(zip(reps.directories(rundir), configs), start=1):
         tell = (lambda msg, k=k: progress(f"replica {k}/{reps.count}: {msg}")) if reps.count > 1 else progress
         for name in shared if k > 1 else ():
             link_stage(rundir, where, name)
+        if k > 1 and start and not (where / CONFIG_FILE).exists():
+            record_config(where, rcfg, preset, start)
         run_chain(where, cfg.test, rcfg, launch, preset, progress=tell)
     stats = statistics(reps, [read_json(d / "summary.json") for d in reps.directories(rundir)])
     if reps.count > 1:
