@@ -18,7 +18,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from conftest import TINY_SWEEP
+from conftest import DATA, TINY_SWEEP
 from granlab.errors import EngineMissing
 from granlab.studies import slurm, sweep
 
@@ -153,6 +153,22 @@ def test_a_sweep_on_slurm_resubmits_a_cancelled_member_and_equals_the_local_swee
         assert without_wall_times(ours) == without_wall_times(theirs), name
     script = (out / "slurm" / "members-1.sh").read_text()
     assert script.startswith("#!/bin/sh\n") and "exec " in script and "--array-members" in script
+
+
+def test_a_sweep_of_variants_on_slurm_runs_its_base_first_then_each_member_from_it(slurm_cluster, tmp_path):
+    out = tmp_path / "variants"
+    done = subprocess.run([sys.executable, "-m", "granlab", "sweep", str(DATA / "tiny-variants.toml"), "--out", str(out),
+                           "--executor", "slurm", "--time", "10:00", "--wait", "2"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    jobs = json.loads((out / "slurm" / "jobs.json").read_text())
+    assert list(jobs["drops"]) == ["base"] and len(jobs["members"]) == 2
+    assert "--upto lwd-plate" in (out / "slurm" / "drop-base.sh").read_text()
+    status = subprocess.run([sys.executable, "-m", "granlab", "status", "--run", str(out)], capture_output=True,
+                            text=True)
+    assert status.returncode == 0 and status.stdout.count(": complete (job") == 3, status.stdout
+    for member in (out / "members").iterdir():
+        load = json.loads((member / "lwd-load" / "stage.json").read_text())
+        assert load["started_from"].endswith("drops/base/lwd-plate")
 
 
 def test_a_slurm_sweep_without_slurm_says_where_to_run_it(tmp_path):

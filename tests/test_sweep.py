@@ -3,13 +3,18 @@ interrupted and resumed, one results table, the Chapter 8 fit."""
 
 from __future__ import annotations
 
+import json
+import os
+
 import h5py
 import pandas as pd
 import pytest
 
-from conftest import TINY_SWEEP, granlab_cli
+from conftest import DATA, TINY_SWEEP, granlab_cli
 from granlab.studies import sweep as sw
 from granlab.errors import ConfigError
+
+TINY_VARIANTS = DATA / "tiny-variants.toml"
 
 
 def test_an_interrupted_sweep_stops_its_members_and_resumes_the_rest(tiny_sweep):
@@ -110,7 +115,44 @@ def test_the_built_in_table_13_and_fig_57_sweeps_list_their_members():
     assert len(f57) == 7 and len({m.drop_key for m in f57}) == 3 and len({m.drop_key for m in t13}) == 1
 
 
+def test_the_built_in_gap_sweeps_are_the_reports_differences_on_one_shared_bed():
+    """Report 9.5.1: the tangential rules, dt x 0.5 and, from the drop, when 8 % bridges form."""
+    load = sw.load_sweep(sw.resolve_sweep_file("gap-lwd-load"))
+    chain = sw.load_sweep(sw.resolve_sweep_file("gap-lwd-chain"))
+    assert (load.shared, chain.shared) == ("lwd-plate", "lwd-drop")
+    rules = [(m.cfg.contact.tangential_rule, m.cfg.numerics.timestep_s) for m in sw.members(load)]
+    assert rules == [("incremental", 0.0), ("demp", 0.0), ("memo", 5e-7)]
+    moist = [m.cfg.moisture.bridges for m in sw.members(chain) if m.cfg.moisture.model == "exponential"]
+    assert moist == ["reach", "contact"]
+
+
 def test_a_built_in_sweep_is_found_beside_its_own_output_directory(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "demo-lwd").mkdir()           # the default --out of 'granlab sweep demo-lwd'
     assert sw.resolve_sweep_file("demo-lwd").name == "demo-lwd.sweep.toml"
+
+
+def test_a_sweep_of_variants_loads_one_seated_bed_under_each_members_change(tmp_path):
+    out = tmp_path / "variants"
+    proc = granlab_cli("sweep", str(TINY_VARIANTS), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    base = out / "drops" / sw.BASE
+    assert sorted(p.name for p in base.iterdir() if (p / "stage.json").exists()) == ["lwd-compact", "lwd-drop", "lwd-plate"]
+    assert "tangential memo" in json.loads((base / "lwd-plate" / "stage.json").read_text())["contact_law"]
+    table = pd.read_csv(out / "results.csv")
+    assert sorted(table["contact.tangential_rule"]) == ["demp", "incremental"] and table["complete"].all()
+    for member in (out / "members").iterdir():
+        assert os.path.samefile(member / "lwd-plate" / "final.restart", base / "lwd-plate" / "final.restart")
+        load = json.loads((member / "lwd-load" / "stage.json").read_text())
+        rule = load["inputs"]["contact"]["tangential_rule"]
+        assert load["contact_law"].endswith(f"tangential {rule}")
+        assert load["changed_from_parent"] == [f"contact.tangential_rule ('memo' -> '{rule}')"]
+    again = granlab_cli("sweep", str(TINY_VARIANTS), "--out", str(out))
+    assert again.returncode == 0 and "2 complete, 0 to run" in again.stderr
+
+
+def test_a_sweep_shares_only_a_stage_before_the_chains_last(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('test = "lwd"\nshared = "lwd-load"\n[grid]\n"contact.tangential_rule" = ["demp"]\n')
+    with pytest.raises(ConfigError, match="before its last"):
+        sw.load_sweep(path)

@@ -107,6 +107,11 @@ def cmd_run(args) -> int:
     reps = replicas.Replicas(args.replicas, args.replica_mode, args.replicas_from,
                              args.replica_amplitude_m).check(args.chain)
     start = start_point(args.start)
+    if args.upto and args.upto not in CHAINS[args.chain]:
+        raise ConfigError(f"--upto {args.upto}: give one of the {args.chain.upper()} chain's stages "
+                          f"({', '.join(CHAINS[args.chain])})")
+    if args.upto and reps.count > 1:
+        raise ConfigError("--upto with --replicas: replicas compare whole chains; run the stages first, then the replicas")
     if start and reps.count > 1 and (reps.mode == "seeds" or
                                      CHAINS[args.chain].index(reps.stage) <= CHAINS[args.chain].index(start[1])):
         raise ConfigError(f"--from {args.start} with --replicas: a variant's copies share its bed; disturb a stage "
@@ -115,7 +120,7 @@ def cmd_run(args) -> int:
     if reps.count > 1:
         replicas.run_replicas(args.run, cfg, reps, _launch(args), args.preset)
     else:
-        runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset)
+        runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset, upto=args.upto)
     summary = runs.summary(args.run, cfg)
     print(json.dumps(summary, indent=2, default=float) if args.json else results_table(summary))
     return 0
@@ -365,6 +370,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("chain", nargs="?", default="lwd", choices=sorted(CHAINS))
     _config_args(p)
     p.add_argument("--json", action="store_true", help="print the whole summary.json, not the results table")
+    p.add_argument("--upto", default="", metavar="STAGE", help="run the chain's stages up to this one only")
     p.add_argument("--from", dest="start", default=None, metavar="RUN/STAGE",
                    help="take that run's stages up to STAGE (complete) and run the rest with its "
                         "configuration and --config/--set: a variant on the same bed")

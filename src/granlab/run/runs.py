@@ -105,11 +105,13 @@ def stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch, pres
 
 
 def run_chain(rundir: Path, chain: str, cfg: ChainConfig, launch: lammps.Launch, preset: str | None,
-              progress=say) -> list[StageResult]:
-    """Run every stage of a chain, skipping those already complete with the same inputs."""
+              progress=say, upto: str = "") -> list[StageResult]:
+    """Run every stage of a chain (``upto``: its stages up to that one), skipping those already
+    complete with the same inputs."""
     results = []
+    names = CHAINS[chain][:CHAINS[chain].index(upto) + 1] if upto else CHAINS[chain]
     # a stage's completeness depends on its own manifest only: known before any stage runs
-    done = {name: complete_with(rundir, cfg, name) for name in CHAINS[chain]}
+    done = {name: complete_with(rundir, cfg, name) for name in names}
     cost = estimate.before_run(cfg, [n for n, man in done.items() if not man], chain_timestep(cfg).dt_s, launch.np)
     if cost:
         progress(cost)

@@ -1,4 +1,4 @@
-"""Sweeps on a Slurm cluster: each shared dry drop is a job of its own, the members that use it a
+"""Sweeps on a Slurm cluster: each shared dry drop (a variants sweep's base run) is a job of its own, the members that use it a
 job array that starts after it (afterok); the job ids and scripts stay in the sweep directory
 (slurm/). The same command run again looks at each member's run directory and at Slurm, collects
 what has finished and resubmits only what ended without completing (failed, timed out, preempted,
@@ -26,7 +26,6 @@ import pandas as pd
 from granlab.chain.registry import CHAINS
 from granlab.engines import lammps
 from granlab.errors import ConfigError, EngineMissing, GranlabError
-from granlab.run.manifest import complete_with
 from granlab.rundir import atomic_write_text, read_json, write_json
 from granlab.run.status import stage_status
 from granlab.studies.sweep import Member, SweepRun, chain_complete, member_state, members
@@ -144,9 +143,8 @@ class SlurmSweep:
         """Each drop's and member's state: complete (its run directory), a Slurm state while queued,
         or how its last job ended."""
         q = queued_jobs(jobs)
-        drop = CHAINS[self.sweep.spec.test][0]
-        drops = {m.drop_key: job_state(jobs["drops"].get(m.drop_key), q,
-                                       complete_with(self.sweep.drop_dir(m), m.cfg, drop) is not None) for m in mems}
+        key = self.sweep.shared_key
+        drops = {key(m): job_state(jobs["drops"].get(key(m)), q, self.sweep.drop_complete(m)) for m in mems}
         members = {m.name: job_state(jobs["members"].get(m.name), q,
                                      chain_complete(self.sweep.member_dir(m), m.cfg)) for m in mems}
         return drops, members
@@ -173,7 +171,7 @@ class SlurmSweep:
     def submit(self, mems: list[Member], jobs: dict, drops: dict[str, str], members: dict[str, str]) -> None:
         first: dict[str, Member] = {}
         for m in mems:
-            first.setdefault(m.drop_key, m)
+            first.setdefault(self.sweep.shared_key(m), m)
         n = sum(1 for sub in jobs["submissions"] if "members" in sub)    # member arrays so far
         for key, m in first.items():
             if drops[key] == "complete" or drops[key] in QUEUED:
@@ -187,7 +185,7 @@ class SlurmSweep:
             self.sweep.progress(f"drop {key}: {drops[key]}; submitted as job {job}")
             drops[key] = "PENDING"
         for key in first:
-            todo = [m for m in mems if m.drop_key == key and members[m.name] != "complete"
+            todo = [m for m in mems if self.sweep.shared_key(m) == key and members[m.name] != "complete"
                     and members[m.name] not in QUEUED]
             if not todo:
                 continue
@@ -240,7 +238,8 @@ def sweep_status(out: Path) -> list[str] | None:
         return None
     jobs = read_json(path)
     q = queued_jobs(jobs)
-    drop = CHAINS[read_json(out / "sweep.json")["test"]][0]
+    made = read_json(out / "sweep.json")
+    drop = made.get("shared") or CHAINS[made["test"]][0]     # the shared part's last stage
     lines = []
     for kind in ("drops", "members"):
         for name, rec in sorted(jobs[kind].items()):

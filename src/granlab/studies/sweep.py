@@ -16,9 +16,11 @@ A sweep file (TOML) says what to vary:
     "moisture.tau_kpa" = 250.0         # takes every grid combination
     [[members]]
     "moisture.tau_kpa" = 27.5
+    shared = "lwd-plate"               # optional: variants on one bed (the chain up to this stage
+                                       # made once with [set], each member's rest from it: --from)
 
 Layout of the sweep directory: sweep.json (the members), drops/KEY/ (one dry drop per distinct
-drop input), members/NAME/ (a run directory each, with member.toml = its overrides and
+drop input; drops/base/ the variants' base run), members/NAME/ (a run directory each, with member.toml = its overrides and
 sweep.log), results.csv, results.h5, fit.json and the plots.
 """
 
@@ -52,7 +54,8 @@ from granlab.run.manifest import complete_with, stage_inputs
 from granlab.run.status import alive, run_status
 from granlab.physics.calibration import calibrate
 
-SWEEP_KEYS = {"test", "preset", "config", "set", "grid", "members"}
+SWEEP_KEYS = {"test", "preset", "config", "set", "grid", "members", "shared"}
+BASE = "base"            # drops/base/: the chain up to `shared`, made once with [set] (variants)
 OBSERVABLE = {"lwd": "delta_um", "dcp": "dpi_mm"}
 MAX_MEMBERS = 1000
 
@@ -66,6 +69,7 @@ class SweepSpec:
     grid: dict[str, tuple]             # dotted key -> its values
     source: Path
     listed: tuple[dict[str, Any], ...] = ({},)   # [[members]]: dotted key -> value, one per member
+    shared: str = ""                   # variants: every member starts from this stage of one base run ('' = drop)
 
     @property
     def varied(self) -> list[str]:
@@ -126,9 +130,13 @@ def load_sweep(path: Path) -> SweepSpec:
     for key in list(grid) + list(common) + [k for m in listed for k in m]:
         if len(key.split(".")) < 2:
             raise ConfigError(f"{path}: key {key!r}: write it as \"section.key\", e.g. \"moisture.tau_kpa\"")
+    shared = data.get("shared", "")
+    if shared and shared not in CHAINS[test][:-1]:
+        raise ConfigError(f"{path}: shared = {shared!r}; give one of the {test.upper()} chain's stages before its "
+                          f"last ({', '.join(CHAINS[test][:-1])}), or leave it out to share the dry drop")
     files = tuple((path.parent / f).resolve() for f in data.get("config", []))
     return SweepSpec(test, preset, files, dict(common), {k: tuple(v) for k, v in grid.items()}, path.resolve(),
-                     tuple(dict(m) for m in listed))
+                     tuple(dict(m) for m in listed), shared)
 
 
 def nested(dotted: dict[str, Any]) -> dict:
@@ -263,21 +271,36 @@ class SweepRun:
             atomic_write_text(rundir / "member.toml", text)
 
     def drops(self, mems: list[Member], pool: ThreadPoolExecutor, workers: Workers) -> None:
-        """Run each distinct dry drop once (in parallel)."""
-        drop = CHAINS[self.spec.test][0]
+        """Run each distinct shared part once (in parallel): a dry drop, or the variants' base run."""
         first = {}
         for m in mems:
-            first.setdefault(m.drop_key, m)
-        todo = {}
-        for key, m in first.items():
-            rundir = self.drop_dir(m)
-            if not complete_with(rundir, m.cfg, drop):
-                todo[key] = pool.submit(workers.run, self.drop_args(m), rundir / "sweep.log")
+            first.setdefault(self.shared_key(m), m)
+        todo = {key: pool.submit(workers.run, self.drop_args(m), self.drop_dir(m) / "sweep.log")
+                for key, m in first.items() if not self.drop_complete(m)}
         list(finished(todo.values()))
         for key, fut in todo.items():
             if fut.result() != 0:
                 raise GranlabError(f"sweep: the shared drop {key} failed; see {self.out / 'drops' / key / 'sweep.log'}")
             self.progress(f"drop {key}: done")
+
+    def shared_key(self, m: Member) -> str:
+        """The shared part a member starts from: its dry drop's key, or the variants' base run."""
+        return BASE if self.spec.shared else m.drop_key
+
+    def base(self) -> Member:
+        """The variants' base run: the chain up to ``shared`` with the sweep's [set] only."""
+        _, preset = load_config(self.spec.test, self.spec.preset, self.spec.files)
+        overrides = nested(self.spec.common)
+        return Member(BASE, {}, with_overrides(self.spec.test, merge(preset, overrides))[0], overrides)
+
+    def drop_complete(self, m: Member) -> bool:
+        """Whether the member's shared part is complete: its dry drop, or the base run's stages
+        up to ``shared``."""
+        if not self.spec.shared:
+            return complete_with(self.drop_dir(m), m.cfg, CHAINS[self.spec.test][0]) is not None
+        chain = CHAINS[self.spec.test]
+        b = self.base()
+        return all(complete_with(self.drop_dir(m), b.cfg, s) for s in chain[:chain.index(self.spec.shared) + 1])
 
     def record(self) -> list[Member]:
         """The members, written to sweep.json."""
@@ -285,7 +308,7 @@ class SweepRun:
         self.out.mkdir(parents=True, exist_ok=True)
         write_json(self.out / "sweep.json", {"source": str(self.spec.source), "test": self.spec.test,
                                              "preset": self.spec.preset, "grid": self.spec.grid,
-                                             "listed": list(self.spec.listed),
+                                             "listed": list(self.spec.listed), "shared": self.spec.shared,
                                              "set": self.spec.common, "files": [str(f) for f in self.spec.files],
                                              "members": {m.name: m.values for m in mems}})
         return mems
@@ -294,17 +317,26 @@ class SweepRun:
         return self.out / "members" / m.name
 
     def drop_dir(self, m: Member) -> Path:
-        return self.out / "drops" / m.drop_key
+        return self.out / "drops" / self.shared_key(m)
 
     def drop_args(self, m: Member) -> list[str]:
-        """granlab's command line of the member's shared dry drop (its directory prepared)."""
+        """granlab's command line of the member's shared part (its directory prepared): the dry
+        drop, or the base run up to ``shared``."""
+        if self.spec.shared:
+            b = self.base()
+            self.prepare(b, self.drop_dir(m))
+            return self.member_args(["run", self.spec.test, "--upto", self.spec.shared], self.drop_dir(m), b)
         self.prepare(m, self.drop_dir(m))
         return self.member_args(["stage", CHAINS[self.spec.test][0]], self.drop_dir(m), m)
 
     def chain_args(self, m: Member) -> list[str]:
-        """granlab's command line of the member's chain, its shared dry drop linked in (complete)."""
+        """granlab's command line of the member's chain: its shared dry drop linked in (complete),
+        or a variant from the base run's ``shared`` stage."""
         rundir = self.member_dir(m)
         self.prepare(m, rundir)
+        if self.spec.shared:
+            return self.member_args(["run", self.spec.test, "--from", f"{self.drop_dir(m)}/{self.spec.shared}"],
+                                    rundir, m)
         link_stage(self.drop_dir(m), rundir, CHAINS[self.spec.test][0])
         return self.member_args(["run", self.spec.test], rundir, m)
 
