@@ -17,9 +17,10 @@ from granlab.chain.registry import CHAINS, STAGES, SUMMARIES
 from granlab.config.chain import ChainConfig, as_dict, load_config, with_overrides
 from granlab.errors import ConfigError, StageOrderError
 from granlab.config.migrations import CONFIG_FORMAT, config_as_made
-from granlab.rundir import diff_keys, link_stage, read_json, sha256_file, write_json
+from granlab.rundir import diff_keys, link_stage, read_json, write_json
 from granlab.run.runner import StageResult, run_stage
-from granlab.chain.model import FINAL_RESTART, chain_timestep
+from granlab.chain.model import chain_timestep
+from granlab.run.status import stage_status
 from granlab.run.manifest import CONFIG_FILE, complete_with, manifest, started_from
 
 REPLICAS_FILE = "replicas.json"   # granlab run --replicas: the replicas' results, mean and s.d. (studies/replicas.py)
@@ -75,10 +76,7 @@ def start_from(rundir: Path, source: Path, upto: str, test: str, files: tuple[Pa
                               + "; use a new --run directory")
         return resolve_config(rundir, test, preset, files, sets)
     for name in record["stages"]:
-        man = manifest(source / name)
-        restart = source / name / FINAL_RESTART
-        if (not man or man.get("status") != "complete" or not restart.exists()
-                or sha256_file(restart) != man["final_restart_sha256"]):
+        if stage_status(source, name).state != "complete":     # complete, its final restart unedited
             raise StageOrderError(f"--from {source}/{upto}: {name} is not complete (or was changed after it "
                                   f"completed) in {source}; finish it there first ('granlab status --run {source}')")
     cfg = resolve_config(source, test, preset, files, sets)
