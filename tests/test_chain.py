@@ -241,7 +241,7 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
 
 
 def test_per_type_ghosts_on_two_ranks_give_the_forces_of_one_rank(tiny_run, tmp_path):
-    """Issue 7: on 2 ranks a bed of several size classes sends each type's ghosts only as far as
+    """On 2 ranks a bed of several size classes sends each type's ghosts only as far as
     its own largest touching distance (comm_modify mode multi); no contact across the cut is
     lost: every particle's force and torque equal those on one rank (no ghosts) to round-off.
     (The paper DCP bed, 17476 particles: 4.3e-15 N of 22 N.)"""

@@ -60,7 +60,7 @@ def test_the_kernel_reads_the_same_bed_and_moves_it_as_lammps(tmp_path):
 
 
 def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_the_kernel(tmp_path):
-    """Issue 5: granlab's plate (fix granlab/body) and the kernel's disc, from the same seated
+    """The cross-check of DESIGN 6: granlab's plate (fix granlab/body) and the kernel's disc, from the same seated
     state under the same pulse: the peak deflection within 1 % under the same tangential rules."""
     from conftest import tiny_plates
     plates, load = tiny_plates(tmp_path, ("lammps", "kernel-lammps-rules"))
@@ -106,7 +106,7 @@ def test_the_kernel_cone_rod_has_granlab_bodys_profile():
 
 
 def test_one_cone_blow_on_a_small_bed_sinks_alike_on_lammps_and_the_kernel(tmp_path):
-    """Issue 5: granlab's cone-rod (fix granlab/body cone) and the kernel's, one triangular blow
+    """The cross-check of DESIGN 6: granlab's cone-rod (fix granlab/body cone) and the kernel's, one triangular blow
     (105 kN, 50 + 50 us) from the same seated state on the tiny DCP bed: the sink within 2 %
     under the same tangential rules (measured -0.87 % with a 1.2 s settle, 0.3 s seat)."""
     import dataclasses

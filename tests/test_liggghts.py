@@ -123,7 +123,7 @@ def test_a_liggghts_body_falls_under_gravity_and_its_load_like_the_equation_of_m
 
 @needs_liggghts
 def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_liggghts(tmp_path):
-    """Issue 8: the LWD plate as a LIGGGHTS body, from the same seated state under the same
+    """The second engine: the LWD plate as a LIGGGHTS body, from the same seated state under the same
     pulse as granlab's fix granlab/body on LAMMPS: measured +0.57 % peak deflection on the tiny
     bed (the demo bed: -15 %, half of it LIGGGHTS's incremental tangential spring, README)."""
     from conftest import tiny_plates
@@ -136,7 +136,7 @@ def test_the_plate_loaded_on_a_small_bed_deflects_alike_on_lammps_and_liggghts(t
 
 @needs_liggghts
 def test_the_lwd_chain_runs_on_liggghts_from_the_same_stage_files(tmp_path):
-    """Issue 8: `granlab run lwd --engine liggghts` on the tiny scene: every stage complete with
+    """The second engine: `granlab run lwd --engine liggghts` on the tiny scene: every stage complete with
     the engine recorded, the same engine-neutral outputs (histories, summary, Delta and E_LWD)."""
     import json
     from conftest import TINY
@@ -175,7 +175,7 @@ def test_what_liggghts_cannot_do_is_refused_before_anything_runs(tmp_path, args,
 
 @needs_liggghts
 def test_a_liggghts_chain_killed_inside_compaction_and_a_load_pulse_resumes_to_completion(tmp_path):
-    """Issue 7 on LIGGGHTS: killed into the second lid impact and into the second load pulse, the
+    """Resume on LIGGGHTS: killed into the second lid impact and into the second load pulse, the
     same command resumes from the last impact's restart (the lid's mesh placed again, the plate's
     restored from the restart) and completes with every phase once."""
     import json

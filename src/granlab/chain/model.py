@@ -459,7 +459,7 @@ def triangle(peak: float, rise: float, fall: float, t0: str, z0: str) -> Pulse:
 
 
 def neighbour_lists(atom_types: int, held_bridges: bool) -> dict:
-    """LAMMPS neighbour and ghost style (issues 7, 4). A bed of several size classes bins its
+    """LAMMPS neighbour and ghost style (DESIGN 5, parallel runs). A bed of several size classes bins its
     neighbours and sends its ghosts per atom type ('neighbor multi', 'comm_modify mode multi'): a
     small particle's ghost layer is its own largest touching distance, not the largest
     particle's (paper DCP bed, 2 ranks: 2434 ghosts per rank instead of 3538), and a list with
