@@ -24,9 +24,10 @@ from granlab.engines import lammps
 from granlab.engines.engine import ENGINES
 from granlab.outputs import tables as outputs
 from granlab.studies.bare import bare_deck
-from granlab.chain.registry import CHAINS
+from granlab.chain.registry import CHAINS, STAGES
 from granlab.engines.plugin import plugin_path
 from granlab.rundir import read_json, write_json
+from granlab.run.manifest import stage_scene
 from granlab.run.runs import resolve_config, run_chain
 from granlab.chain.model import Scene
 
@@ -45,8 +46,9 @@ def stage_row(name: str, man: dict, particles: int, dt: float) -> dict:
 
 def bare_window(rundir: Path, name: str, man: dict, scene: Scene, window_s: float, launch: lammps.Launch,
                 kept: dict) -> dict:
-    """Bare LAMMPS for window_s from the stage's starting state (measured once per parent restart)."""
-    key = f"{name}:{man.get('parent_final_restart_sha256') or 'data'}:{window_s!r}:{launch.np}"
+    """Bare LAMMPS for window_s from the stage's starting state at the stage's own time step (a DCP
+    blow's is half the chain's), measured once per parent restart and step."""
+    key = f"{name}:{man.get('parent_final_restart_sha256') or 'data'}:{window_s!r}:{launch.np}:{scene.dt!r}"
     if key not in kept:
         work = rundir / f"bare-{name}"
         work.mkdir(exist_ok=True)
@@ -83,14 +85,16 @@ def main() -> None:
     this_call = time.time() - start
     load_after = os.getloadavg()
 
-    scene = Scene(cfg)
+    scene = Scene(cfg)     # the chain's; each stage's own below (its time step)
     kept_path = a.run / BARE_FILE
     kept = json.loads(kept_path.read_text()) if kept_path.exists() else {}
     rows = []
     for name in CHAINS[a.test]:
         man = read_json(a.run / name / "stage.json")
-        row = stage_row(name, man, cfg.mixture.count, scene.dt)
-        row.update(bare_window(a.run, name, man, scene, a.bare_s, launch, kept))
+        own = stage_scene(STAGES[name], cfg, a.run)
+        row = stage_row(name, man, cfg.mixture.count, own.dt)
+        row["dt_s"] = own.dt
+        row.update(bare_window(a.run, name, man, own, a.bare_s, launch, kept))
         write_json(kept_path, kept)
         rows.append(row)
     write_json(a.run / "paper_chain.json", {"test": a.test, "np": a.np, "particles": cfg.mixture.count,
