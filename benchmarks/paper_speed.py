@@ -28,6 +28,7 @@ from granlab.engines import lammps
 from granlab.studies.bare import bare_deck
 from granlab.config.chain import load_config
 from granlab.run.runs import resolve_config, stage
+from granlab.chain.bed import skipped_fall_s
 from granlab.chain.model import Scene
 
 
@@ -42,7 +43,9 @@ def main() -> None:
     t = args.sim_time
     test = args.test
     section = "compact" if test == "lwd" else "surcharge"
-    disc = (f"{section}.impacts=1", f"{section}.impact_time_s={t}", f"{section}.settle_time_s={t / 10}")
+    # the disc's drop steps t seconds after the part of its fall that is not stepped
+    impact = skipped_fall_s(load_config(test, "paper")[0].compaction()) + t
+    disc = (f"{section}.impacts=1", f"{section}.impact_time_s={impact!r}", f"{section}.settle_time_s={t / 10}")
     cone = (f"cone.min_time_s={t}", f"cone.max_time_s={t}")   # runs exactly t (caps clip the minimum)
     measured = [(f"{test}-drop", "read_data particles.data"),
                 (f"{test}-compact", f"read_restart ../{test}-drop/final.restart")]

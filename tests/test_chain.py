@@ -61,6 +61,24 @@ def test_histories_in_csv_and_hdf5_agree(tiny_run):
                                                          ["max_deflections_um"]), rel_tol=1e-9)
 
 
+def test_the_lid_falls_as_if_let_go_from_the_lift_height(tiny_run):
+    """Report 4.2.2: the lid falls compact.lid_lift_m onto the bed. It is let go 1 mm above the
+    bed at the speed of that fall (the fall above is not stepped): until it touches the bed,
+    every sample has v^2 = v0^2 + 2 g h, h its depth below the point the lift height above its
+    release (energy of a free fall)."""
+    rundir, cfg = tiny_run
+    c = cfg.compaction()
+    h = read_hdf5(rundir / "history.h5")["lwd-compact"]
+    events = [json.loads(line) for line in (rundir / "lwd-compact" / "events.jsonl").read_text().splitlines()]
+    for e in events[:c.impacts]:
+        drop = h[h["phase"] == e["phase"]]
+        free = drop.iloc[:int((drop["body_force_n"] != 0).to_numpy().argmax())]
+        assert len(free) >= 2, e["tag"]
+        origin = e["body_z_start_m"] + c.lift_m - 0.001
+        energy = free["body_vz_m_s"] ** 2 - 2.0 * 9.81 * (origin - free["body_z_m"])
+        assert np.allclose(energy, c.initial_speed_m_s**2, atol=1e-6), e["tag"]
+
+
 def test_the_peak_deflection_is_the_largest_during_loading(tiny_run):
     """Report eq. 6: Delta averages "the peak deflection during loading": each impact's peak is
     the largest deflection from its start until the first sample after its load has gone,
@@ -174,7 +192,7 @@ def test_stage_with_changed_upstream_parameters_is_refused(tiny_run):
 def fixed_parents(tmp_path_factory):
     """Drop and one lid impact with the report's fixed durations (no settling criterion)."""
     sets = ("settle.fixed_durations=true", "drop.max_time_s=0.3", "compact.impacts=1", "compact.max_impacts=1",
-            "compact.impact_time_s=0.05", "compact.settle_time_s=0.01")
+            "compact.impact_time_s=0.07", "compact.settle_time_s=0.01")
     rundir = tmp_path_factory.mktemp("fixed")
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets)
     for name in ("lwd-drop", "lwd-compact"):
@@ -230,7 +248,7 @@ def test_two_mpi_ranks_split_the_cylinder_across_x_y(tmp_path):
     bed's neighbour lists and ghosts per atom type (the golden decks hold one rank's: one bin size)."""
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=("drop.max_time_s=0.05", "drop.min_time_s=0.01",
                                                   "compact.impacts=1", "compact.max_impacts=1",
-                                                  "compact.impact_time_s=0.05"))
+                                                  "compact.impact_time_s=0.07"))
     two = lammps.Launch(np=2)
     for name in ("lwd-drop", "lwd-compact"):
         res = stage(tmp_path, name, cfg, two, None)

@@ -9,9 +9,15 @@ import warnings
 
 from granlab.outputs.tables import Event
 from granlab.physics import analysis, settling
-from granlab.config.chain import ChainConfig
-from granlab.physics.numerics import free_fall_time
+from granlab.config.chain import ChainConfig, Compaction
+from granlab.physics.numerics import GRAVITY, FreeFall
 from granlab.chain.model import FINAL_RESTART, Phase, Riders, Scene
+
+# The disc is let go this far above where it lands, at the speed of its fall from the lift
+# height (report 4.2.2, 4.3.2: cp_lidz_lift, cp_lidv_initial): the fall above touches nothing and
+# is free fall to round-off, so the bed is not stepped through it (DESIGN 5, model only what a
+# scene needs). As the plate's release gap (plate.release_gap_m).
+RELEASE_GAP_M = 0.001
 
 
 def drop_phases(scene: Scene, parent: dict) -> list[Phase]:
@@ -28,19 +34,24 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = No
     run)."""
     c = scene.cfg.compaction()
     check = scene.check_steps * scene.dt
-    # the disc needs to fall the lift height and rebound before settling can be judged
-    min_time = 2.0 * free_fall_time(c.lift_m) + 2.0 * check
+    fall = FreeFall(c.initial_speed_m_s)
+    gap = min(RELEASE_GAP_M, c.lift_m)
+    skipped = skipped_fall_s(c)     # the drop's clock starts this far into the fall
+    release_vz = -fall.speed_after(c.lift_m - gap)
+    # the disc needs to fall the lift height and rebound (up and down again at its landing
+    # speed) before settling can be judged
+    min_time = fall.time_to(c.lift_m) + fall.speed_after(c.lift_m) / GRAVITY + 2.0 * check - skipped
     phases = []
     rider_top = f"{scene.body_ref(c.name, 'z')}+{c.thickness_m!r}"  # the disc's top face
     for i in range(1, c.max_impacts + 1):
         start = "c_surface" if i == 1 else scene.body_ref(c.name, "z")
         p = scene.phase(i, f"impact{i}", f"{c.name} drop {i} (report 4.2.2, 4.3.2)", min_time,
-                        c.impact_time_s, [f"impact_{i}.restart"])
-        p.body_on = scene.disc(c, f"$({start}+{c.lift_m!r})", roles, placement=f"impact{i}")
+                        c.impact_time_s - skipped, [f"impact_{i}.restart"])
+        p.body_on = scene.disc(c, f"$({start}+{gap!r})", roles, placement=f"impact{i}", vz=release_vz)
         if i > 1:
-            # particles that came to rest on the disc's top face (splashes) rise with it: lifted
-            # through them, the disc would enclose them (the paper DCP bed, impact 5)
-            p.riders = Riders(rider_top, c.lift_m)
+            # particles that came to rest on the disc's top face (splashes) rise and fall with it:
+            # lifted through them, the disc would enclose them (the paper DCP bed, impact 5)
+            p.riders = Riders(rider_top, gap, release_vz)
         phases.append(p)
     n = c.max_impacts
     if not c.stays:
@@ -57,6 +68,12 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = No
     phases.append(scene.phase(len(phases) + 1, "settle", what, 2.0 * check, max(c.settle_time_s, 2.0 * check),
                               ["settled.restart", FINAL_RESTART], terms=settling.BED_AT_REST + (settling.BODY,)))
     return phases
+
+
+def skipped_fall_s(c: Compaction) -> float:
+    """The part of each disc drop not stepped: its free fall from the lift height down to
+    RELEASE_GAP_M above the bed."""
+    return FreeFall(c.initial_speed_m_s).time_to(c.lift_m - min(RELEASE_GAP_M, c.lift_m))
 
 
 def compaction_most_s(cfg: ChainConfig) -> float:

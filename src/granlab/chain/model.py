@@ -151,11 +151,12 @@ class FineHistory:
 
 @dataclass(frozen=True)
 class Riders:
-    """Particles at rest on a disc's top face (above ``top``): lifted with it by ``lift`` m, or
-    taken off with it (lift None)."""
+    """Particles at rest on a disc's top face (above ``top``): lifted with it by ``lift`` m and
+    let go at its vertical speed ``vz`` (m/s), or taken off with it (lift None)."""
 
     top: str
     lift: float | None
+    vz: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -423,11 +424,13 @@ class Scene:
     def particle_types(self) -> int:
         return self.atom_types or len(self.cfg.mixture.radii_m)
 
-    def disc(self, comp: Compaction, z: str, roles: dict[str, str] | None = None, placement: str = "") -> Body:
-        """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder."""
+    def disc(self, comp: Compaction, z: str, roles: dict[str, str] | None = None, placement: str = "",
+             vz: float | None = None) -> Body:
+        """The compaction disc (LWD lid, DCP surcharge), as wide as the cylinder, placed at z with
+        vertical speed vz (default: its initial speed, downward)."""
         shape = bodies.Disc(self.cfg.container.radius_m, comp.thickness_m)
-        return self.body(comp.name, shape, comp.mass_kg, z, -comp.initial_speed_m_s, material=comp.material,
-                         roles=roles, placement=placement)
+        return self.body(comp.name, shape, comp.mass_kg, z, -comp.initial_speed_m_s if vz is None else vz,
+                         material=comp.material, roles=roles, placement=placement)
 
 
 def body_sums(scene: Scene, active: list[str]) -> dict[str, str]:

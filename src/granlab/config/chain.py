@@ -20,6 +20,7 @@ from typing import Any, ClassVar, get_type_hints
 from granlab.physics.contact import Material
 from granlab.errors import ConfigError
 from granlab.physics.mixture import MAX_CLASSES, class_counts
+from granlab.physics.numerics import FreeFall
 
 INF = math.inf
 
@@ -409,6 +410,11 @@ class ChainConfig:
         if c.max_impacts < c.impacts:
             raise ConfigError(f"{c.section}.max_impacts = {c.max_impacts} must be >= "
                               f"{c.section}.impacts = {c.impacts}")
+        landing = FreeFall(c.initial_speed_m_s).time_to(c.lift_m)
+        if c.impact_time_s <= landing:
+            raise ConfigError(f"{c.section}.impact_time_s = {c.impact_time_s} s ends before the {c.name}, let go "
+                              f"{c.lift_m} m above the bed, lands on it ({landing:.3g} s): give a longer "
+                              f"{c.section}.impact_time_s or a smaller lift")
         rc = self.container.radius_m
         if self.mixture.max_radius_m * 2.0 >= rc:
             raise ConfigError(f"mixture.radii_m: the largest particle (radius {self.mixture.max_radius_m:.4g} m "

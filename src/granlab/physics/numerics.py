@@ -68,6 +68,20 @@ def free_fall_time(height: float) -> float:
     return math.sqrt(2.0 * max(height, 0.0) / GRAVITY)
 
 
+@dataclass(frozen=True)
+class FreeFall:
+    """A body let go with downward speed ``v0`` (m/s; negative: upward) under gravity alone:
+    v^2 = v0^2 + 2 g h after falling h, reached (v - v0) / g later (constant acceleration)."""
+
+    v0: float = 0.0
+
+    def speed_after(self, drop: float) -> float:
+        return math.sqrt(self.v0 * self.v0 + 2.0 * GRAVITY * max(drop, 0.0))
+
+    def time_to(self, drop: float) -> float:
+        return (self.speed_after(drop) - self.v0) / GRAVITY
+
+
 def hertz_oscillation_period(meff: float, kn: float, overlap: float) -> float:
     """Period of small oscillations about a Hertz overlap d: stiffness dF/dd = 1.5 kn d^(1/2)."""
     return 2.0 * math.pi * math.sqrt(meff / (1.5 * kn * math.sqrt(overlap)))
