@@ -89,8 +89,9 @@ def test_applied_load_moves_the_plate_down(tmp_path, plugin):
 
 def test_a_particle_resting_on_a_lifted_compaction_disc_rises_with_it(tmp_path, plugin):
     """Report 4.3.2: the surcharge is lifted before each drop. A splash that came to rest on its
-    top face rides up with it (the riders macro of the chained decks); lifted through it, the
-    disc would enclose it and the overlap guard stops the run (the paper DCP bed, impact 5)."""
+    top face rides up with it and is let go at the disc's speed (the riders macro of the chained
+    decks: the disc is let go falling); lifted through it, the disc would enclose it and the
+    overlap guard stops the run (the paper DCP bed, impact 5)."""
     from granlab.engines.decks import environment
     riders = environment().get_template("macros.lmp.j2").module.riders
     lift = 0.015    # less than the disc's thickness: lifted through it, the disc encloses the rider
@@ -98,19 +99,22 @@ def test_a_particle_resting_on_a_lifted_compaction_disc_rises_with_it(tmp_path, 
     deck = scene(plugin, particle_gravity=True, floor=True, plate_mass=2.0, plate_z=0.0101,
                  extra="guard 0.1").replace("create_atoms 1 region layer",
                                             "create_atoms 1 region layer\ncreate_atoms 1 single 0.0 0.0 0.0251 units box")
-    respec = (f"fix plate all granlab/body disc 0.04 0.01 mass 2.0 z $(f_plate[1]+{lift}) hertz "
+    vz = -0.3      # m/s: let go falling, as a compaction disc is near the bed
+    respec = (f"fix plate all granlab/body disc 0.04 0.01 mass 2.0 z $(f_plate[1]+{lift}) vz {vz} hertz "
               f"{EEFF} {GEFF} 0.07 0.3 gravity 9.81 guard 0.1\n")
     for sub in ("through", "riding"):
         (tmp_path / sub).mkdir()
     with pytest.raises(Exception, match="unstable"):
         run_lammps(deck + "run 200\n" + respec + "run 10\n", tmp_path / "through")
-    lmp = run_lammps(deck + "run 200\n" + riders({"top": "f_plate[1]+0.01", "lift": lift}) + "\n" + respec
+    lmp = run_lammps(deck + "run 200\n" + riders({"top": "f_plate[1]+0.01", "lift": lift, "vz": vz}) + "\n" + respec
                      + "run 10\n", tmp_path / "riding")
-    z = np.array(lmp.numpy.extract_atom("x"), dtype=float)[:, 2]
-    plate_z = lmp.extract_fix("plate", 0, 1, 0)
+    z = np.array(lmp.numpy.extract_atom("x"), dtype=float)[: lmp.get_natoms(), 2]
+    rider_vz = np.array(lmp.numpy.extract_atom("v"), dtype=float)[int(z.argmax()), 2]
+    plate_z, plate_vz = lmp.extract_fix("plate", 0, 1, 0), lmp.extract_fix("plate", 0, 1, 1)
     lmp.close()
     assert z.max() == pytest.approx(0.0251 + lift, abs=2e-4)    # the rider, still on the face
     assert z.max() - 0.005 >= plate_z + 0.01 - 1e-4
+    assert rider_vz == pytest.approx(plate_vz, abs=1e-3) and plate_vz < vz    # falling together
 
 
 def test_a_particle_resting_on_the_removed_lid_leaves_the_bed_with_it(tmp_path, plugin):

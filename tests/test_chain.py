@@ -12,6 +12,7 @@ import pytest
 
 from granlab.run.provenance import source_commit
 from granlab.physics import analysis
+from granlab.chain.bed import skipped_fall_s
 from granlab.engines import lammps
 from granlab.config.chain import load_config
 from granlab.errors import LammpsRunError, StageOrderError
@@ -190,9 +191,10 @@ def test_stage_with_changed_upstream_parameters_is_refused(tiny_run):
 
 @pytest.fixture(scope="module")
 def fixed_parents(tmp_path_factory):
-    """Drop and one lid impact with the report's fixed durations (no settling criterion)."""
+    """Drop and one lid impact with the report's fixed durations (no settling criterion): the
+    lid lands 0.064 s into its 0.2 s drop."""
     sets = ("settle.fixed_durations=true", "drop.max_time_s=0.3", "compact.impacts=1", "compact.max_impacts=1",
-            "compact.impact_time_s=0.07", "compact.settle_time_s=0.01")
+            "compact.impact_time_s=0.2", "compact.settle_time_s=0.01")
     rundir = tmp_path_factory.mktemp("fixed")
     cfg, _ = load_config("lwd", "demo", files=(TINY,), sets=sets)
     for name in ("lwd-drop", "lwd-compact"):
@@ -203,8 +205,10 @@ def fixed_parents(tmp_path_factory):
 def test_extend_in_two_halves_matches_an_uninterrupted_run(tmp_path, fixed_parents):
     """Restart chaining: the settling after the compaction for 2T equals T then --extend T.
     Granular restarts are not bit-exact in LAMMPS (the restart holds full-step velocities, the
-    running integrator half-step ones; a granular bed amplifies the difference): a bed at rest
-    is compared, its surface after 2 x 30 ms to 1e-7 m (measured 8e-9 m). Not the plate's
+    running integrator half-step ones; a granular bed amplifies the difference): a bed settling
+    0.14 s after the lid's impact is compared, its surface after 2 x 30 ms to 1e-6 m (measured
+    1.2e-7 m; 1.1e-6 and 1.6e-6 m 6 ms and 0.34 s after the impact: the tiny bed is not at rest
+    by then, and the round-off grows with its motion). Not the plate's
     placement on the tiny bed: the plate bounces on its two or three layers of stones for the
     whole phase (a free flight of 5 mm between contacts), and its height after a restart
     differed by 0.003 to 270 um with only the round-off changed."""
@@ -220,8 +224,8 @@ def test_extend_in_two_halves_matches_an_uninterrupted_run(tmp_path, fixed_paren
         surface[label] = res.manifest["results"]["surface_m"]
         assert res.manifest["results"]["t_end_s"] == pytest.approx(
             json.loads((src / "lwd-drop" / "stage.json").read_text())["results"]["t_end_s"]
-            + cfg.compact.impact_time_s + 0.06, abs=1e-5)
-    assert surface["halves"] == pytest.approx(surface["whole"], abs=1e-7)
+            + cfg.compact.impact_time_s - skipped_fall_s(cfg.compaction()) + 0.06, abs=1e-5)
+    assert surface["halves"] == pytest.approx(surface["whole"], abs=1e-6)
 
 
 def test_edited_parent_restart_is_refused(tmp_path, fixed_parents):

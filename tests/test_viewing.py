@@ -23,7 +23,7 @@ def compacted_with_dumps(tiny_run, tmp_path_factory):
     run = tmp_path_factory.mktemp("viewing") / "run"
     shutil.copytree(rundir / "lwd-drop", run / "lwd-drop")
     shutil.copy(rundir / "config.json", run / "config.json")
-    proc = granlab_cli("stage", "lwd-compact", "--run", str(run), "--set", "output.dump_interval_s=0.02")
+    proc = granlab_cli("stage", "lwd-compact", "--run", str(run), "--set", "output.dump_interval_s=0.008")
     assert proc.returncode == 0, proc.stderr
     return run / "lwd-compact"
 
