@@ -35,7 +35,7 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = No
     c = scene.cfg.compaction()
     check = scene.check_steps * scene.dt
     fall = FreeFall(c.initial_speed_m_s)
-    gap = min(RELEASE_GAP_M, c.lift_m)
+    gap = release_gap_m(c)
     skipped = skipped_fall_s(c)     # the drop's clock starts this far into the fall
     release_vz = -fall.speed_after(c.lift_m - gap)
     # the disc needs to fall the lift height and rebound (up and down again at its landing
@@ -70,10 +70,15 @@ def compact_phases(scene: Scene, parent: dict, roles: dict[str, str] | None = No
     return phases
 
 
+def release_gap_m(c: Compaction) -> float:
+    """How far above the bed the disc is let go: RELEASE_GAP_M, or its lift if that is less."""
+    return min(RELEASE_GAP_M, c.lift_m)
+
+
 def skipped_fall_s(c: Compaction) -> float:
-    """The part of each disc drop not stepped: its free fall from the lift height down to
-    RELEASE_GAP_M above the bed."""
-    return FreeFall(c.initial_speed_m_s).time_to(c.lift_m - min(RELEASE_GAP_M, c.lift_m))
+    """The part of each disc drop not stepped: its free fall from the lift height down to its
+    release gap."""
+    return FreeFall(c.initial_speed_m_s).time_to(c.lift_m - release_gap_m(c))
 
 
 def compaction_most_s(cfg: ChainConfig) -> float:
