@@ -1,5 +1,6 @@
 """Time-step study of the DCP blows (DESIGN 5): the same prepared bed, loaded at dt,
-dt/2, dt/4 ... (dt = the blow time step granlab chooses).
+dt/2, dt/4 ... for the whole blow (dt = the pulse's time step granlab chooses), and as granlab
+runs it by default: dt while the force acts, the chain's time step after it.
 
 Copies dcp-drop, dcp-compact and dcp-cone of a run directory (for example the demo:
 `granlab run dcp --preset demo --run runs/dcp-demo`) and runs dcp-load once per time step.
@@ -35,6 +36,23 @@ def early_penetrations(history, blows: int) -> list[list[float]]:
     return out
 
 
+def member(parent: Path, work: Path, sets: tuple[str, ...], np_: int) -> tuple[dict, object]:
+    """dcp-load on a copy of parent's prepared bed with ``sets``; an earlier call's result with
+    the same settings is reused."""
+    done = work / "dcp-load" / "stage.json"
+    if done.exists() and json.loads((work / "sets.json").read_text()) == list(sets):
+        return json.loads(done.read_text()), resolve_config(work, "dcp", None, (), ())
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    for name in ("dcp-drop", "dcp-compact", "dcp-cone"):
+        shutil.copytree(parent / name, work / name)
+    shutil.copy(parent / "config.json", work / "config.json")
+    cfg = resolve_config(work, "dcp", None, (), sets)
+    man = stage(work, "dcp-load", cfg, lammps.Launch(np=np_), None).manifest
+    (work / "sets.json").write_text(json.dumps(list(sets)))
+    return man, cfg
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--parent", type=Path, required=True, help="run directory with dcp-cone complete")
@@ -44,34 +62,25 @@ def main() -> None:
     args = ap.parse_args()
     base = json.loads((args.parent / "dcp-cone" / "stage.json").read_text())
     cfg0 = resolve_config(args.parent, "dcp", None, (), ())
-    from granlab.chain.dcp import load_timestep
-    dt = load_timestep(cfg0).dt_s
+    from granlab.chain.dcp import pulse_timestep
+    dt = pulse_timestep(cfg0).dt_s
+    # the whole blow at dt x f, then the default: dt during the force, the chain's after it
+    members = [(f"dt x {f:g}", f"dt-{f:g}", (f"blows.timestep_s={dt * f!r}", "blows.after_pulse_timestep='pulse'"))
+               for f in args.factors] + [("after pulse at the chain's dt", "after-chain", ())]
     rows = []
-    for f in args.factors:
-        work = args.run / f"dt-{f:g}"
-        done = work / "dcp-load" / "stage.json"
-        if done.exists() and json.loads(done.read_text())["timestep_s"] == dt * f:
-            man = json.loads(done.read_text())  # measured by an earlier call: reused
-            cfg = resolve_config(work, "dcp", None, (), ())
-        else:
-            shutil.rmtree(work, ignore_errors=True)
-            work.mkdir(parents=True)
-            for name in ("dcp-drop", "dcp-compact", "dcp-cone"):
-                shutil.copytree(args.parent / name, work / name)
-            shutil.copy(args.parent / "config.json", work / "config.json")
-            cfg = resolve_config(work, "dcp", None, (), (f"blows.timestep_s={dt * f!r}",))
-            man = stage(work, "dcp-load", cfg, lammps.Launch(np=args.np), None).manifest
+    for label, sub, sets in members:
+        man, cfg = member(args.parent, args.run / sub, sets, args.np)
         r = man["results"]
-        early = early_penetrations(read_hdf5(work / "history.h5")["dcp-load"], cfg.blows.blows)
-        rows.append({"factor": f, "dt_s": dt * f, "penetrations_mm": r["penetrations_mm"], "dpi_mm": r["dpi_mm"],
-                     "early_mm": early, "wall_s": man["wall_time_s"],
-                     "end_reasons": r["end_reasons"]})
+        early = early_penetrations(read_hdf5(args.run / sub / "history.h5")["dcp-load"], cfg.blows.blows)
+        rows.append({"member": label, "dt_s": man["timestep_s"], "pulse_dt_s": man.get("pulse_timestep_s", man["timestep_s"]),
+                     "penetrations_mm": r["penetrations_mm"], "dpi_mm": r["dpi_mm"], "early_mm": early,
+                     "wall_s": man["wall_time_s"], "end_reasons": r["end_reasons"]})
     print(f"DCP blow time-step study on {args.parent} (initial penetration "
-          f"{base['results']['initial_penetration_mm']:.2f} mm), chosen dt = {dt:.4g} s")
+          f"{base['results']['initial_penetration_mm']:.2f} mm), chosen dt of the pulse = {dt:.4g} s")
     for r in rows:
         pens = " ".join(f"{p:7.3f}" for p in r["penetrations_mm"])
-        print(f"dt x {r['factor']:<5g} ({r['dt_s']:.3g} s): blows {pens} mm, DPI {r['dpi_mm']:.3f} mm, "
-              f"wall {r['wall_s']:.0f} s, ended by {','.join(r['end_reasons'])}")
+        print(f"{r['member']} ({r['pulse_dt_s']:.3g} s, after the pulse {r['dt_s']:.3g} s): blows {pens} mm, "
+              f"DPI {r['dpi_mm']:.3f} mm, wall {r['wall_s']:.0f} s, ended by {','.join(r['end_reasons'])}")
         for blow, e in enumerate(r["early_mm"], start=1):
             print(f"    blow {blow}: " + ", ".join(f"{ms:g} ms {v:.4f} mm" for ms, v in zip(EARLY_MS, e)))
     ref = rows[0]
@@ -79,7 +88,8 @@ def main() -> None:
         d_dpi = r["dpi_mm"] / ref["dpi_mm"] - 1.0
         d_early = max(abs(a / b - 1.0) for ea, eb in zip(r["early_mm"], ref["early_mm"])
                       for a, b in zip(ea, eb) if abs(b) > 1e-3)
-        print(f"dt x {r['factor']:g} against dt: DPI {d_dpi:+.1%}; largest early-penetration difference {d_early:.2%}")
+        print(f"{r['member']} against {ref['member']}: DPI {d_dpi:+.1%}; largest early-penetration difference "
+              f"{d_early:.2%}")
     (args.run / "dt_study.json").write_text(json.dumps(rows, indent=2))
 
 

@@ -110,12 +110,20 @@ def test_the_pulse_is_sampled_finely_and_its_impulse_is_the_triangle(tiny_dcp):
     assert max(res["peak_force_n"]) == pytest.approx(b.peak_force_n, rel=0.01)
 
 
-def test_blow_timestep_is_chosen_below_the_chain_timestep(tiny_dcp):
-    rundir, _ = tiny_dcp
+def test_the_pulse_runs_below_the_chain_timestep_and_the_rest_of_the_blow_at_it(tiny_dcp):
+    rundir, cfg = tiny_dcp
     load = json.loads((rundir / "dcp-load" / "stage.json").read_text())
     cone = json.loads((rundir / "dcp-cone" / "stage.json").read_text())
-    assert load["timestep_s"] < cone["timestep_s"]
+    assert load["pulse_timestep_s"] < cone["timestep_s"]
+    assert load["timestep_s"] == cone["timestep_s"]
     assert load["timestep_source"] == "auto"
+    # the history's steps: every step of the pulse at its own dt, then rows at the chain's interval
+    h = read_hdf5(rundir / "history.h5")["dcp-load"]
+    t = h[h["phase"] == 1]["time_s"].to_numpy()
+    steps = np.diff(t)
+    assert steps[:50] == pytest.approx(load["pulse_timestep_s"], rel=1e-3)
+    every = round(cfg.numerics.history_interval_s / load["timestep_s"]) * load["timestep_s"]
+    assert steps[-10:] == pytest.approx(every, rel=1e-3)
 
 
 def test_a_blow_with_a_far_too_large_timestep_is_stopped_as_unstable(tmp_path, tiny_dcp):
@@ -140,25 +148,49 @@ def blow_path(rundir) -> tuple[np.ndarray, np.ndarray]:
     return h["time_s"].to_numpy(), h["penetration_mm"].to_numpy()
 
 
-def test_one_blow_converges_in_the_timestep(tmp_path, tiny_dcp):
+EARLY_S = 0.008   # the first 8 ms of a blow: the pulse and the push into the bed
+
+
+@pytest.fixture(scope="module")
+def early_blows(tmp_path_factory, tiny_dcp):
+    """The first 8 ms of the tiny bed's first blow with the whole blow at the pulse's dt, and at
+    half of it."""
+    src, _ = tiny_dcp
+    dt = json.loads((src / "dcp-load" / "stage.json").read_text())["pulse_timestep_s"]
+    path = {}
+    for label, step in (("dt", dt), ("half", dt / 2)):
+        work = tmp_path_factory.mktemp(f"early-{label}")
+        copy_to_cone(src, work)
+        sets = ("blows.blows=1", f"blows.blow_time_s={EARLY_S!r}", f"blows.min_time_s={EARLY_S!r}",
+                f"blows.timestep_s={step!r}", "blows.after_pulse_timestep='pulse'")
+        c, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=sets)
+        stage(work, "dcp-load", c, LAUNCH, None)
+        path[label] = blow_path(work)
+    return path
+
+
+def test_one_blow_converges_in_the_timestep(early_blows):
     """The cone tip's path over the first 8 ms of a blow (the pulse and the push into the bed) at
     dt and dt/2 agrees within 3 % of its travel (measured on the tiny bed: 0.5 % of 6.0 mm; dt
     against dt/4 0.6 %). Later in a blow the tip's path through a few particles is chaotic: over
     12 ms, where the tip meets a particle and rebounds, dt, dt/2 and dt/4 part by 3-12 % without a
     trend, so the end-of-blow value of one trajectory is not a dt test (benchmarks/dcp_timestep.py)."""
-    src, cfg = tiny_dcp
-    dt = json.loads((src / "dcp-load" / "stage.json").read_text())["timestep_s"]
-    path = {}
-    for label, step in (("dt", dt), ("half", dt / 2)):
-        copy_to_cone(src, tmp_path / label)
-        sets = ("blows.blows=1", "blows.blow_time_s=0.008", "blows.min_time_s=0.008", f"blows.timestep_s={step!r}")
-        c, _ = load_config("dcp", "demo", files=(TINY_DCP,), sets=sets)
-        stage(tmp_path / label, "dcp-load", c, LAUNCH, None)
-        path[label] = blow_path(tmp_path / label)
-    t, pen = path["dt"]
+    t, pen = early_blows["dt"]
     travel = pen.max() - pen.min()
     assert travel > 1.0
-    assert np.abs(np.interp(t, *path["half"]) - pen).max() < 0.03 * travel
+    assert np.abs(np.interp(t, *early_blows["half"]) - pen).max() < 0.03 * travel
+
+
+def test_a_blow_at_the_chain_timestep_after_its_pulse_follows_one_at_the_pulse_timestep(early_blows, tiny_dcp):
+    """The default blow (the pulse at its own dt, the rest at the chain's, here twice it) against
+    the whole blow at the pulse's dt over the same first 8 ms: within the 3 % of the dt test above
+    (measured on the tiny bed: 0.9 % of 6.0 mm, against 0.5 % for dt/2 throughout)."""
+    rundir, _ = tiny_dcp
+    t, pen = blow_path(rundir)
+    ref_t, ref = early_blows["dt"]
+    first = t <= ref_t[-1]
+    travel = ref.max() - ref.min()
+    assert np.abs(np.interp(t[first], ref_t, ref) - pen[first]).max() < 0.03 * travel
 
 
 def test_hammer_blow_reports_its_force_history(tmp_path, tiny_dcp):

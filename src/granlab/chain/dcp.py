@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
 
 from granlab.outputs.tables import Event
 from granlab.physics import analysis
@@ -88,12 +90,26 @@ def blow_speed(cfg: DcpConfig) -> float:
     return 0.5 * b.peak_force_n * (b.rise_time_s + b.fall_time_s) / m
 
 
-def load_timestep(cfg: DcpConfig) -> TimestepChoice:
+def pulse_timestep(cfg: DcpConfig) -> TimestepChoice:
+    """dt while the blow's force acts (the triangle's pulse, the hammer on the anvil): its stiffest
+    contacts resolved (physics/numerics.blow_timestep; blows.timestep_s)."""
     b = cfg.blows
     rise = b.rise_time_s if b.model == "triangle" else hammer_window(cfg) / 6.0
     return blow_timestep(cfg.mixture.min_radius_m, cfg.particle.material(), cfg.wall.material(),
                          cfg.cone.tip_radius_m, cfg.numerics.max_overlap_fraction, blow_speed(cfg), rise,
                          cfg.numerics.steps_per_contact, chain_timestep(cfg).dt_s, b.timestep_s)
+
+
+def load_timestep(cfg: DcpConfig) -> TimestepChoice:
+    """dt of the blows once the force has gone (blows.after_pulse_timestep): the chain's, whose
+    criteria (DESIGN 5: Rayleigh time, the Hertz contact at the column's fall speed, far above the
+    cone-rod's after a blow) then hold as in the cone stage, or the pulse's throughout; never finer
+    than the pulse's."""
+    pulse = pulse_timestep(cfg)
+    chain = chain_timestep(cfg)
+    if cfg.blows.after_pulse_timestep == "pulse" or pulse.dt_s >= chain.dt_s:
+        return pulse
+    return dataclasses.replace(chain, source=pulse.source)
 
 
 def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> Pulse | None:
@@ -113,9 +129,7 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
         restarts = [f"blow_{i}.restart"] + ([FINAL_RESTART] if i == b.blows else [])
         p = scene.phase(i, f"blow{i}", f"DCP blow {i} ({b.model}, report 4.3.4)", window + b.min_time_s,
                         b.blow_time_s, restarts)
-        # every step of the pulse (and two beyond) is recorded: the trapezoid rule on the history
-        # then integrates the piecewise-linear load exactly
-        p.fine = FineHistory(scene.steps(window) + 2)
+        p.fine = fine_history(scene, window, pulse_timestep(cfg).dt_s)
         if b.model == "hammer":
             p.hammer = Hammer("cone", scene.body_ref("cone", "load"),
                               f"{b.hammer_mass_kg!r} {b.hammer_face_radius_m!r} "
@@ -125,6 +139,16 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
             p.load = pulse(scene, "$(time:%.12g)")
         phases.append(p)
     return phases
+
+
+def fine_history(scene: Scene, window: float, pulse_dt: float) -> FineHistory:
+    """The blow's force window (and two steps beyond) at the pulse's dt, every step recorded: the
+    trapezoid rule on the history then integrates the piecewise-linear load exactly."""
+    if pulse_dt == scene.dt:
+        steps = scene.steps(window) + 2
+        return FineHistory(steps, steps)
+    steps = math.ceil(window / pulse_dt - 1e-9) + 2
+    return FineHistory(steps, scene.steps(steps * pulse_dt), dt=pulse_dt)
 
 
 def compact_results_dcp(cfg: DcpConfig, events: list[Event], history) -> dict:
@@ -197,6 +221,7 @@ STAGES = (
           most_s=lambda cfg: cfg.cone.max_time_s),
     Stage("dcp-load", "dcp-cone", BASE_SECTIONS + ("moisture", "surcharge", "cone", "blows"), load_phases,
           bodies_at_end=cone_at_end, inherits_bodies=True, results=load_results, timestep=load_timestep,
+          pulse_timestep=pulse_timestep,
           timestep_key="blows.timestep_s", pulse=pulse, impact_restart="blow", stage_vars=release_vars,
           most_s=lambda cfg: cfg.blows.blows * cfg.blows.blow_time_s, restarts_kept=lambda cfg: cfg.blows.blows + 1),
 )

@@ -59,6 +59,7 @@ class Stage:
                                                                 + cfg.compaction().lift_m)
     timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # own dt (DCP blows)
     timestep_key: str = "numerics.timestep_s"                           # the key that sets it
+    pulse_timestep: Callable[[ChainConfig], TimestepChoice] | None = None   # dt while a blow's force acts
     # the most simulated time the stage may take (every phase to its cap), and the restart files
     # it keeps (one per phase and its final one, a checkpoint while it runs): run/estimate.py
     most_s: Callable[[ChainConfig], float] = lambda cfg: cfg.drop.max_time_s
@@ -143,10 +144,14 @@ class Hammer:
 
 @dataclass(frozen=True)
 class FineHistory:
-    """History rows every ``every`` steps for the first ``steps`` of a phase (a blow's pulse)."""
+    """History rows every ``every`` steps for the first ``steps`` of a phase (a blow's pulse), at
+    time step ``dt`` (0: the scene's); ``covers``: the scene's steps that stretch of time stands
+    for in the phase's minimum and cap."""
 
     steps: int
+    covers: int
     every: int = 1
+    dt: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -376,7 +376,9 @@ class BlowSection:
     hammer_drop_m: float = spec(0.575, 0, 10.0, open_low=True, units="m")
     hammer_face_radius_m: float = spec(0.01, 0, 10.0, open_low=True, units="m",
                                        doc="curvature of the hammer-anvil Hertz contact")
-    timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="0 = chosen for the blow (DESIGN 5)")
+    timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="dt while the force acts; 0 = chosen for the blow (DESIGN 5)")
+    after_pulse_timestep: str = spec("chain", units="-", choices=("chain", "pulse"),
+                                     doc="dt once the force has gone: the chain's, or the pulse's throughout")
 
 
 def check_pulse(section: str, rise: float, fall: float, cap_key: str, cap: float) -> None:

@@ -11,7 +11,8 @@ so a stage made before the key existed matches a configuration that states it. T
 max_timestep_s 0 (no cap: the demo's; the paper's 1 us cap changes its dt, so older paper stages
 are rerun); settle.window_s the default (stages settled by the single-check test before it are
 kept, later ones settle over the window); container.walls LAMMPS's walls; contact.pair_style pair
-granular when dry; moisture.bridge_count each near pair once; the others their only behaviour
+granular when dry; moisture.bridge_count each near pair once; blows.after_pulse_timestep the
+pulse's dt for the whole blow; the others their only behaviour
 before the key.
 
 Stage records (stage.json) made before a field existed, read through manifest_as_made: a drop's
@@ -28,7 +29,7 @@ from __future__ import annotations
 CONFIG_FORMAT = 2
 DROP_ATOM_TYPES = 1   # a drop recorded before its results named its atom types
 
-ADDED_KEYS = {"contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
+ADDED_KEYS = {"blows": {"after_pulse_timestep": "pulse"}, "contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
               "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net",
                            "bridge_count": "pairs"},
               "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}

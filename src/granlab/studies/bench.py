@@ -28,7 +28,7 @@ from granlab.run.manifest import stage_scene
 from granlab.studies.bare import bare_deck
 from granlab.studies.sweep import OBSERVABLE, Member, SweepRun, SweepSpec, nested
 from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes
-from granlab.chain.dcp import load_timestep
+from granlab.chain.dcp import pulse_timestep
 from granlab.figures import pyplot, save_png
 
 DT_FACTORS = (1.0, 0.5, 0.25)
@@ -144,7 +144,7 @@ def same_bed(test: str, out: Path, preset: str = "demo", files: tuple[Path, ...]
 def load_timestep_key(test: str, cfg) -> tuple[str, float]:
     """The key that sets the load stage's time step and its default value."""
     if test == "dcp":
-        return "blows.timestep_s", load_timestep(cfg).dt_s
+        return "blows.timestep_s", pulse_timestep(cfg).dt_s
     return "numerics.timestep_s", chain_timestep(cfg).dt_s
 
 
