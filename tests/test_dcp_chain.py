@@ -15,7 +15,8 @@ from granlab.config.chain import load_config
 from granlab.run.status import FAILED, report
 from granlab.errors import ConfigError, InstabilityError, StageOrderError
 from granlab.outputs.tables import read_hdf5
-from granlab.run.runs import stage
+from granlab.run.runs import resolve_config, stage
+from granlab.chain.dcp import load_timestep, pulse_timestep
 from conftest import TINY_DCP, granlab_cli, run_tiny_chain
 
 LAUNCH = lammps.Launch()
@@ -124,6 +125,21 @@ def test_the_pulse_runs_below_the_chain_timestep_and_the_rest_of_the_blow_at_it(
     assert steps[:50] == pytest.approx(load["pulse_timestep_s"], rel=1e-3)
     every = round(cfg.numerics.history_interval_s / load["timestep_s"]) * load["timestep_s"]
     assert steps[-10:] == pytest.approx(every, rel=1e-3)
+
+
+def test_a_run_made_before_the_switch_after_the_pulse_keeps_the_pulse_timestep_for_the_whole_blow(tmp_path, tiny_dcp):
+    """A DCP run recorded without blows.after_pulse_timestep ran its blows at the pulse's dt
+    throughout; its later stages and copies do the same (config/migrations.py)."""
+    src, _ = tiny_dcp
+    copy_to_cone(src, tmp_path)
+    rec = json.loads((tmp_path / "config.json").read_text())
+    del rec["data"]["blows"]["after_pulse_timestep"]
+    (tmp_path / "config.json").write_text(json.dumps(rec))
+    old = resolve_config(tmp_path, "dcp", None, (), ())
+    assert old.blows.after_pulse_timestep == "pulse"
+    assert load_timestep(old) == pulse_timestep(old)
+    now = resolve_config(src, "dcp", None, (), ())
+    assert load_timestep(now).dt_s > pulse_timestep(now).dt_s
 
 
 def test_a_blow_with_a_far_too_large_timestep_is_stopped_as_unstable(tmp_path, tiny_dcp):
