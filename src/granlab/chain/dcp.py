@@ -10,7 +10,7 @@ from granlab.physics import analysis
 from granlab.engines import bodies
 from granlab.config.chain import DcpConfig
 from granlab.physics.contact import effective_modulus
-from granlab.physics.numerics import TimestepChoice, blow_timestep, free_fall_speed, hertz_contact_time
+from granlab.physics.numerics import TimestepChoice, FreeFall, blow_timestep, hertz_contact_time
 from granlab.chain.model import (BASE_SECTIONS, BODY_Z_NOW, FINAL_RESTART, Body, FineHistory, Hammer, Phase, Pulse,
                                  Scene, Stage, chain_timestep, triangle)
 from granlab.chain.bed import compact_closing, compact_phases, compact_results, compaction_most_s, compaction_restarts, drop_phases, drop_results, drop_summary, more_disc_impacts
@@ -70,7 +70,7 @@ def release_vars(scene: Scene, man: dict) -> list:
 
 def hammer_speed(cfg: DcpConfig) -> float:
     """Speed of the hammer reaching the anvil after its free fall (report 4.3.4: 8 kg, 575 mm)."""
-    return free_fall_speed(cfg.blows.hammer_drop_m)
+    return FreeFall().speed_after(cfg.blows.hammer_drop_m)
 
 
 def hammer_window(cfg: DcpConfig) -> float:

@@ -9,7 +9,7 @@ from granlab.outputs.tables import Event
 from granlab.physics import analysis
 from granlab.engines import bodies
 from granlab.config.chain import LwdConfig
-from granlab.physics.numerics import free_fall_time
+from granlab.physics.numerics import FreeFall
 from granlab.chain.model import BODY_Z_NOW, BASE_SECTIONS, FINAL_RESTART, Body, Phase, Pulse, Scene, Stage, triangle
 from granlab.chain.bed import compact_closing, compact_phases, compaction_most_s, compaction_restarts, compact_results, more_disc_impacts, drop_phases, drop_results, drop_summary
 
@@ -29,7 +29,7 @@ def plate_phases(scene: Scene, parent: dict) -> list[Phase]:
     wedge_warning(scene.cfg)
     check = scene.check_steps * scene.dt
     p = scene.phase(1, "plate", "plate released from rest on the surface (report 4.2.3)",
-                    2.0 * free_fall_time(c.release_gap_m) + 2.0 * check, c.max_time_s, [FINAL_RESTART])
+                    2.0 * FreeFall().time_to(c.release_gap_m) + 2.0 * check, c.max_time_s, [FINAL_RESTART])
     p.body_on = plate(scene, f"$(c_surface+{c.release_gap_m!r})")
     return [p]
 

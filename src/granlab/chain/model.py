@@ -22,7 +22,7 @@ from granlab.physics.contact import Material, effective_modulus, effective_shear
 from granlab.errors import ConfigError, StageOrderError
 from granlab.physics.mixture import column_height, sample_radii
 from granlab.physics.moisture import PairMoisture, pair_moisture
-from granlab.physics.numerics import GRAVITY, TimestepChoice, choose_timestep, free_fall_speed
+from granlab.physics.numerics import GRAVITY, TimestepChoice, choose_timestep, FreeFall
 from granlab.engines.liggghts import MeshBody, tracker_id
 
 
@@ -98,7 +98,7 @@ def chain_timestep(cfg: ChainConfig) -> TimestepChoice:
     comp = cfg.compaction()
     column = cfg.mixture.count * cfg.mixture.mean_volume_m3() / (
         cfg.drop.suspended_solid_fraction * math.pi * cfg.container.radius_m**2)
-    impact_speed = max(free_fall_speed(column), free_fall_speed(comp.lift_m) + comp.initial_speed_m_s)
+    impact_speed = max(FreeFall().speed_after(column), FreeFall().speed_after(comp.lift_m) + comp.initial_speed_m_s)
     n = cfg.numerics
     return choose_timestep(cfg.mixture.min_radius_m, cfg.particle.material(), cfg.wall.material(),
                            impact_speed, n.rayleigh_fraction, n.steps_per_contact, n.timestep_s, n.max_timestep_s)

@@ -60,14 +60,6 @@ def choose_timestep(r_min: float, particle: Material, wall: Material, impact_spe
     return TimestepChoice(auto, tr, tc, speed, "auto")
 
 
-def free_fall_speed(height: float) -> float:
-    return math.sqrt(2.0 * GRAVITY * max(height, 0.0))
-
-
-def free_fall_time(height: float) -> float:
-    return math.sqrt(2.0 * max(height, 0.0) / GRAVITY)
-
-
 @dataclass(frozen=True)
 class FreeFall:
     """A body let go with downward speed ``v0`` (m/s; negative: upward) under gravity alone:
