@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from granlab.physics.contact import Material, effective_modulus, effective_shear_modulus, lammps_coeffs
-from conftest import run_lammps
+from conftest import run_lammps, run_lmp
 
 GRANITE = Material(29e9, 0.15, 2650.0)
 STEEL = Material(210e9, 0.3, 7850.0)
@@ -214,3 +214,29 @@ def test_the_body_fix_vector_is_named_once_as_the_cpp_returns_it():
     assert [int(n) for n, _ in cases] == list(range(len(BODY_VECTOR)))
     assert tuple(name for _, name in cases) == BODY_VECTOR
     assert index("z") == 1 and index("potential_energy") == 14
+
+
+def test_a_body_looking_at_the_particles_near_it_moves_them_as_one_looking_at_every_particle(tmp_path, plugin):
+    """fix granlab/body looks each step at the particles found within its reach plus two
+    neighbour skins at the last list build ('near yes', the default), not at every particle
+    ('near no'): a plate dropped at 1 m/s on a layer in a cylinder on a base, 2 ranks, 3000 steps
+    with list builds and particles crossing between the ranks, ends the same to the last bit."""
+    law = f"hertz {EEFF!r} {GEFF!r} 0.07 0.3"
+    dumps = {}
+    for near in ("yes", "no"):
+        work = tmp_path / near
+        work.mkdir()
+        deck = (scene(plugin, True, False, 2.0, 0.0103, extra=f"vz -1.0 near {near}")
+                .replace("boundary f f f", "boundary f f f\nprocessors 2 1 1")
+                + f"fix base all granlab/body plane z 0.0 {law} near {near}\n"
+                + f"fix side all granlab/body cylinder 0.036 z 0.0 {law} near {near}\n"
+                + "neighbor 0.0005 bin\nthermo 3000\nthermo_style custom step f_plate[1] nbuild\nrun 3000\n"
+                + "write_dump all custom final.dump id x y z vx vy vz omegax omegay omegaz modify sort id format float %.17g\n")
+        run_lmp(work, deck, ranks=2)
+        dumps[near] = (work / "final.dump").read_text()
+        log = (work / "log.lammps").read_text()
+    builds = int(log.split("Neighbor list builds =")[1].split()[0])
+    assert builds > 10
+    rows = np.array([line.split() for line in dumps["yes"].splitlines()[9:]], dtype=float)
+    assert np.abs(rows[:, 4:7]).max() > 0.1          # the plate's blow set the layer moving
+    assert dumps["yes"] == dumps["no"]

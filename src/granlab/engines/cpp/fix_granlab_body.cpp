@@ -3,7 +3,7 @@
    fix ID group granlab/body disc R H | cone Rrod apex_deg Rtip | plane | cylinder Rc
        mass M z Z [vz V] [axis X Y] hertz Eeff Geff alpha mu gravity g
        [load v_name] [fixed yes|no] [guard F] [floor Zf] [tangential memo|incremental|demp]
-       [geometry memo|lammps] [coulomb signed|absolute] [moisture none|pair]
+       [geometry memo|lammps] [coulomb signed|absolute] [moisture none|pair] [near yes|no]
    fix_modify ID hammer M Rface Eh alpha speed | hammer off
 
    z is the bottom face of a disc, the lowest point of the cone's tip, the
@@ -25,7 +25,10 @@
    moisture pair: the body's contacts take pair granlab/hill's moisture term
    (its form, reach, bridges and Coulomb rule), as the report's PFC3D macros
    give the moisture parameters to every contact, ball-wall included
-   (report Appendix C, memo Table 1); none (default): dry. */
+   (report Appendix C, memo Table 1); none (default): dry.
+   near yes (default): each step the body looks only at the particles found within its reach
+   plus two neighbour skins at the last list build; no: at every particle (the same motion to
+   the last bit, tests/test_bodies.py). */
 
 #include "fix_granlab_body.h"
 #include "granlab_tangential.h"
@@ -37,6 +40,7 @@
 #include "force.h"
 #include "input.h"
 #include "memory.h"
+#include "neighbor.h"
 #include "update.h"
 #include "utils.h"
 #include "variable.h"
@@ -67,7 +71,7 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     alpha(-1.0), mu(-1.0), tangential(granlab::MEMO), arm_shift(0.5), coulomb_absolute(0), moist(0), hill(nullptr), fixed(0), load_var(nullptr), load_ivar(-1), hist(nullptr), fload(0.0),
     ncontact(0.0), maxoverlap(0.0), maxfraction(0.0), guard(0.0), floor(0.0), has_floor(0), work(0.0), load_start(0.0),
     dt(0.0), hammer_on(0),
-    hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0)
+    hmass(0.0), hkn(0.0), halpha(0.0), hgap(0.0), hvz(0.0), near_built(-1), near_nlocal(-1), near_z(0.0), every_particle(false)
 {
   int have_z = 0;
   int iarg = 3;
@@ -163,6 +167,9 @@ FixGranlabBody::FixGranlabBody(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "moisture") == 0) {
       moist = either("none", "pair", "none (dry body contacts) or pair (pair granlab/hill's moisture term on "
                                      "them too)");
+    } else if (strcmp(arg[iarg], "near") == 0) {
+      every_particle = !either("no", "yes", "yes (the particles within reach + 2 skins at each list build) or no "
+                                            "(every particle at every step)");
     } else if (strcmp(arg[iarg], "fixed") == 0) {
       need(1);
       fixed = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -251,6 +258,7 @@ void FixGranlabBody::init()
 
 void FixGranlabBody::setup(int vflag)
 {
+  near_built = -1;    // a run's setup may follow moved, added or removed particles
   post_force(vflag);
 }
 
@@ -446,13 +454,39 @@ void FixGranlabBody::attract(int i, const double *nout, double fm, double *fsum)
   }
 }
 
+// Between two neighbour-list builds no particle moves more than a skin from where it was at a
+// build in between (half a skin from the last build, LAMMPS's 'check yes'), and the body is
+// followed to half a skin: a particle beyond reach + 2 skins of the body when the list is made
+// cannot touch it before the next one, nor hold a bridge to it. Its history is zeroed once, here,
+// as the loop over every particle would zero it at each step (memo eq. 11).
+void FixGranlabBody::find_near()
+{
+  double **x = atom->x, *radius = atom->radius;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double margin = 2.0 * neighbor->skin;
+  near.clear();
+  for (int i = 0; i < nlocal; i++) {
+    const double r = radius[i];
+    const double reach = hill ? hill->body_moisture_reach(r) : 0.0;
+    if ((mask[i] & groupbit) && (every_particle || !out_of_reach(x[i], r + reach + margin))) {
+      near.push_back(i);
+    } else {
+      double *h = hist[i];
+      h[0] = h[1] = h[2] = h[3] = 0.0;
+    }
+  }
+  near_built = neighbor->lastcall;
+  near_nlocal = nlocal;
+  near_z = zbody;
+}
+
 void FixGranlabBody::contact_forces()
 {
   double **x = atom->x, **v = atom->v, **f = atom->f;
   double **omega = atom->omega, **torque = atom->torque;
   double *radius = atom->radius, *rmass = atom->rmass;
   int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
 
   double fsum[3] = {0.0, 0.0, 0.0};
   double count = 0.0, dmax[2] = {0.0, 0.0};
@@ -460,7 +494,10 @@ void FixGranlabBody::contact_forces()
   // history by a step (as pair granular and fix wall/gran do): every 'run' would add one
   const bool advance = !update->setupflag;
 
-  for (int i = 0; i < nlocal; i++) {
+  if (near_built < 0 || near_built != neighbor->lastcall || near_nlocal != atom->nlocal ||
+      fabs(zbody - near_z) > 0.5 * neighbor->skin)
+    find_near();
+  for (const int i : near) {
     double *h = hist[i];
     const double r = radius[i];
     const double reach = hill ? hill->body_moisture_reach(r) : 0.0;

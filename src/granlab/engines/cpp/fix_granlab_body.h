@@ -19,6 +19,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixGranlabBody : public Fix {
@@ -92,6 +94,16 @@ class FixGranlabBody : public Fix {
   // in Hertz contact with the body; gap = hammer face - anvil top
   int hammer_on;
   double hmass, hkn, halpha, hgap, hvz;
+
+  // the particles that can reach the body before the next list build (the others are beyond
+  // reach + 2 skins of it): rebuilt at each neighbour-list build, when the atoms changed, or when
+  // the body has moved half a skin since
+  std::vector<int> near;
+  bigint near_built;                 // the neighbour build it follows (-1: none yet)
+  int near_nlocal;
+  double near_z;
+  bool every_particle;               // near no: every particle at every step
+  void find_near();
 
   double surface(const double *x, double *nout, double &rbody) const;
   double disc_surface(const double *p, double rho, double *nout) const;
