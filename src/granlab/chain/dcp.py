@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from granlab.outputs.tables import Event
@@ -109,7 +108,7 @@ def load_timestep(cfg: DcpConfig) -> TimestepChoice:
     chain = chain_timestep(cfg)
     if cfg.blows.after_pulse_timestep == "pulse" or pulse.dt_s >= chain.dt_s:
         return pulse
-    return dataclasses.replace(chain, source=pulse.source)
+    return chain
 
 
 def pulse(scene: Scene, t0: str, z0: str = BODY_Z_NOW) -> Pulse | None:
