@@ -39,8 +39,8 @@ def early_penetrations(history, blows: int) -> list[list[float]]:
 def member(parent: Path, work: Path, sets: tuple[str, ...], np_: int) -> tuple[dict, object]:
     """dcp-load on a copy of parent's prepared bed with ``sets``; an earlier call's result with
     the same settings is reused."""
-    done = work / "dcp-load" / "stage.json"
-    if done.exists() and json.loads((work / "sets.json").read_text()) == list(sets):
+    done, asked = work / "dcp-load" / "stage.json", work / "sets.json"
+    if done.exists() and asked.exists() and json.loads(asked.read_text()) == list(sets):
         return json.loads(done.read_text()), resolve_config(work, "dcp", None, (), ())
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
@@ -49,7 +49,7 @@ def member(parent: Path, work: Path, sets: tuple[str, ...], np_: int) -> tuple[d
     shutil.copy(parent / "config.json", work / "config.json")
     cfg = resolve_config(work, "dcp", None, (), sets)
     man = stage(work, "dcp-load", cfg, lammps.Launch(np=np_), None).manifest
-    (work / "sets.json").write_text(json.dumps(list(sets)))
+    asked.write_text(json.dumps(list(sets)))
     return man, cfg
 
 

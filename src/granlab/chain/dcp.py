@@ -143,10 +143,9 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
 def fine_history(scene: Scene, window: float, pulse_dt: float) -> FineHistory:
     """The blow's force window (and two steps beyond) at the pulse's dt, every step recorded: the
     trapezoid rule on the history then integrates the piecewise-linear load exactly."""
-    if pulse_dt == scene.dt:
-        steps = scene.steps(window) + 2
-        return FineHistory(steps, steps)
     steps = math.ceil(window / pulse_dt - 1e-9) + 2
+    if pulse_dt == scene.dt:
+        return FineHistory(steps, steps)
     return FineHistory(steps, scene.steps(steps * pulse_dt), dt=pulse_dt)
 
 
