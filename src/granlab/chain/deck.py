@@ -35,7 +35,7 @@ def prepare(stage: Stage, scene: Scene, parent: dict, extend_s: float = 0.0,
     files: dict[str, str] = {}
     ctx = dict(scene.common.as_context(), stage=stage.name, plugin_path=str(plugin_path()),
                surface_radius=stage.surface_radius(cfg), surface_band=stage.surface_band(cfg),
-               surface_passes=surface_passes(SURFACE_PASSES),
+               surface_passes=SURFACE_PASSES,
                history_mode="append" if extend_s or resume or checkpoint else "file",
                # a deck that continues the stage adds its frames to the stage's dump
                dump_append=" append yes" if extend_s or resume or checkpoint else "")
@@ -155,12 +155,17 @@ def ending_at(phases: list[Phase], upto: int) -> list[Phase]:
 
 def engine_context(scene: Scene, fresh_drop: bool, zcap: float) -> dict:
     """What the deck templates take from the engine: its base template and body macros, the
-    group of the particles and their contact count (LAMMPS: granlab/guard's), the MPI
-    decomposition (a falling column or a settled bed; LIGGGHTS runs on one rank)."""
+    group of the particles, the names its bed monitors go by (LAMMPS: the plugin's compute
+    granlab/bed; LIGGGHTS: atom-style variables over its contact count), the MPI decomposition
+    (a falling column or a settled bed; LIGGGHTS runs on one rank)."""
     if scene.engine == "liggghts":
-        return stage_context(scene.cfg, scene.particle_types, fresh_drop, 0.5 * zcap)
+        return dict(stage_context(scene.cfg, scene.particle_types, fresh_drop, 0.5 * zcap),
+                    surface_pass_list=liggghts.surface_passes(SURFACE_PASSES))
     return {"base_template": "base.lmp.j2", "body_macros": "macros.lmp.j2", "particles": "all",
-            "contacts": "f_guard", "radius": "radius", "dump_time": " time yes", "restart_keeps_store_state": True,
+            "dump_time": " time yes", "restart_keeps_store_state": True,
+            # the bed's monitors in one pass of the plugin's compute granlab/bed (its surface_rest
+            # a variable, its flying volume an element)
+            "zref_default": "v_surface_rest", "volflying": "v_volflying",
             # every stage split across the cylinder (x-y): the height split of a settled bed is
             # faster on bare LAMMPS (benchmarks/rank_speedup.py --split bed) but a 2-rank chain
             # split that way expanded its bed during compaction (not found why; decks.BED_SPLIT)
@@ -245,10 +250,3 @@ def suspended_particles(cfg: ChainConfig, half_width: float) -> tuple[str, float
     box = ((-half_width, half_width), (-half_width, half_width), (-2.0 * rmax, zhi))
     return formats.sphere_data(title, box, len(m.radii_m), types.tolist(), [2.0 * r for r in s.radius.tolist()],
                                cfg.particle.density_kg_m3, s.position.tolist(), s.velocity.tolist()), s.column_height_m
-
-
-def surface_passes(n: int) -> list[tuple[int, str, str]]:
-    """(pass, the surface it starts from, its compute) of the bed-surface search; the last is
-    c_surface."""
-    return [(k, "v_surface_rest" if k == 1 else f"v_surface{k - 1}", "surface" if k == n else f"surface{k}")
-            for k in range(1, n + 1)]

@@ -260,6 +260,8 @@ def stage_context(cfg, types: int, create_tracker: bool, park_z: float) -> dict:
     particles' IDs, created by the drop stage and parked at park_z outside the cylinder."""
     return {"base_template": "base.lig.j2", "body_macros": "macros.lig.j2", "particles": "particles",
             "contacts": "c_contacts", "radius": "c_radius", "dump_time": "", "restart_keeps_store_state": False,
+            # the bed's monitors as atom-style variables (no plugin): the surface search's passes
+            "zref_default": "c_surface_rest", "volflying": "c_volflying",
             # a full setup before each settling check: after a body's mesh is placed again, LIGGGHTS
             # 3.8 loses the new mesh's elements in a 'run pre no' (measured on the demo lid)
             "check_pre": "",
@@ -298,3 +300,10 @@ def place_meshes(phases: list, persistent: list) -> dict[str, str]:
             current.pop(p.body_off.id, None)
             p.walls_after_off = tuple(current.values())
     return files
+
+
+def surface_passes(n: int) -> list[tuple[int, str, str]]:
+    """(pass, the surface it starts from, its compute) of the bed-surface search (base.lig.j2);
+    the last is c_surface."""
+    return [(k, "v_surface_rest" if k == 1 else f"v_surface{k - 1}", "surface" if k == n else f"surface{k}")
+            for k in range(1, n + 1)]
