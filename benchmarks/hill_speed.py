@@ -127,6 +127,9 @@ def main() -> None:
                     help="another build of granlab's plugin (an earlier version's granlab.so): its "
                          "granlab/hill variants run too, interleaved, for before/after in one run "
                          "(repeat for several builds; each is named by its file name)")
+    ap.add_argument("--skins", type=float, nargs="*", default=[], metavar="F",
+                    help="the suction on its own bed also with the neighbour skin at F x the default "
+                         "(20 %% of the smallest radius): rattlers in the suction's wells rebuild the list")
     a = ap.parse_args()
     base, _ = load_config(a.test, a.preset)
     keep = tempfile.TemporaryDirectory()
@@ -143,8 +146,11 @@ def main() -> None:
     if moist_restart:
         own = Path(keep.name) / "moist"
         own.mkdir()
-        variants.append(("hill suction 250 kPa, its own bed", suction,
-                         typed_bed(moist_restart, base.mixture.radii_m, own)))
+        own_bed = typed_bed(moist_restart, base.mixture.radii_m, own)
+        variants.append(("hill suction 250 kPa, its own bed", suction, own_bed))
+        skin = 0.2 * base.mixture.min_radius_m     # numerics.neighbor_skin_m = 0: the default
+        variants += [(f"hill suction 250 kPa, its own bed, skin x{f:g}",
+                      {**suction, "numerics": {"neighbor_skin_m": f * skin}}, own_bed) for f in a.skins]
     decks = {}
     for name, change, bed_file in variants:
         if a.only and name != "granular (dry)" and not any(w in name for w in a.only):
