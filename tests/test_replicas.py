@@ -61,6 +61,25 @@ def test_status_shows_each_replica_and_the_spread(replicated):
     assert "over the replicas: " in proc.stdout and "delta_um" in proc.stdout
 
 
+def test_status_shows_each_complete_copys_results_and_their_spread_before_the_last_is_in(replicated, tmp_path):
+    rundir = tmp_path / "run"
+    shutil.copytree(replicated[0], rundir, symlinks=True)
+    # the third copy's load not finished (its scratch directory): no final statistics yet
+    (rundir / "replicas" / "r03" / "lwd-load").rename(rundir / "replicas" / "r03" / ".lwd-load.abcd1234")
+    (rundir / "replicas.json").unlink()
+    summary = json.loads((rundir / "summary.json").read_text())
+    summary.pop("replicas")
+    (rundir / "summary.json").write_text(json.dumps(summary))
+    proc = granlab_cli("status", "--run", str(rundir))
+    deltas = [summary["delta_um"], json.loads((rundir / "replicas" / "r02" / "summary.json").read_text())["delta_um"]]
+    assert f"lwd-load complete; fill_height_m" in proc.stdout and f"delta_um {deltas[1]:.4g}" in proc.stdout
+    r03 = next(line for line in proc.stdout.splitlines() if line.startswith("  replica r03:"))
+    assert r03.startswith("  replica r03: lwd-drop complete, lwd-compact complete, lwd-plate complete, lwd-load ")
+    assert "complete" not in r03.split("lwd-load ")[1] and ";" not in r03     # no results while it runs
+    assert (f"so far, over the run and its complete copies: fill_height_m" in proc.stdout
+            and f"delta_um {np.mean(deltas):.4g} +- {np.std(deltas, ddof=1):.2g} (n 2)" in proc.stdout)
+
+
 def test_a_replica_that_is_complete_is_not_run_again(replicated):
     rundir, summary = replicated
     proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "3", "--json")

@@ -145,12 +145,18 @@ def report(rundir: Path) -> tuple[str, int]:
                  else f"results from before {again[0]} was started again" if again else "results")
         lines.append(f"  {label}: " + json.dumps(found, default=float))
     copies = replica_status(rundir, test)
+    done = [found] if found and all(s.state == "complete" for s in stages) else []
     for name, states in copies:
-        lines.append(f"  replica {name}: " + ", ".join(f"{s.name} {s.state}" for s in states))
+        own = copy_results(rundir / "replicas" / name, states, keys)
+        done += [own] if own else []
+        lines.append(f"  replica {name}: " + ", ".join(f"{s.name} {s.state}" for s in states)
+                     + (f"; {', '.join(f'{k} {v:.4g}' for k, v in own.items())}" if own else ""))
     spread = summary.get("replicas", {}).get("results", {})
     shown = {k: f"{spread[k]['mean']:.4g} +- {spread[k]['sd']:.2g} (n {spread[k]['n']})" for k in keys if k in spread}
     if shown:
         lines.append("  over the replicas: " + ", ".join(f"{k} {v}" for k, v in shown.items()))
+    elif copies and len(done) > 1:
+        lines.append("  so far, over the run and its complete copies: " + spread_so_far(done))
     code = exit_code(stages + [s for _, states in copies for s in states])
     lines.append({COMPLETE: "complete", INCOMPLETE: "incomplete", FAILED: "failed"}[code])
     return "\n".join(lines), code
@@ -165,6 +171,28 @@ def code_lines(stages: list[StageStatus]) -> list[str]:
     if len(set(made.values())) == 1:
         return [f"  made by granlab commit {next(iter(made.values()))}"]
     return ["  made by different code: " + ", ".join(f"{n} commit {c}" for n, c in made.items())]
+
+
+def copy_results(copy: Path, states: list[StageStatus], keys: tuple[str, ...]) -> dict[str, float]:
+    """A complete replica's headline numbers (its summary.json); none while any stage is not done."""
+    path = copy / "summary.json"
+    if not path.exists() or any(s.state != "complete" for s in states):
+        return {}
+    summary = read_json(path)
+    return {k: float(summary[k]) for k in keys if isinstance(summary.get(k), (int, float))}
+
+
+def spread_so_far(results: list[dict[str, float]]) -> str:
+    """Mean and sample s.d. of each number the complete members share, before the last copy is in
+    (the final ones: studies/replicas.py, in summary.json)."""
+    shared = [k for k in results[0] if all(k in r for r in results)]
+    parts = []
+    for k in shared:
+        values = [r[k] for r in results]
+        mean = sum(values) / len(values)
+        sd = (sum((v - mean) ** 2 for v in values) / (len(values) - 1)) ** 0.5
+        parts.append(f"{k} {mean:.4g} +- {sd:.2g} (n {len(values)})")
+    return ", ".join(parts)
 
 
 def replica_status(rundir: Path, test: str) -> list[tuple[str, list[StageStatus]]]:
