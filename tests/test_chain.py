@@ -127,6 +127,22 @@ def test_the_lwd_load_work_is_the_integral_of_the_load_over_the_plate_path(tiny_
         assert abs(work) > 0.1 and work == pytest.approx(descent, rel=0.02)
 
 
+def window_checks(deck: str) -> list[int]:
+    """Each settling phase's window in a rendered deck (macros.lmp.j2's comment)."""
+    return [int(n) for n in re.findall(r"hold over the last (\d+) checks", deck)]
+
+
+def test_the_rest_after_each_pulse_is_judged_over_its_own_window(tiny_run):
+    # the tiny scene: checks every 4 ms, settle.window_s 0.02 s = 5 checks
+    rundir, _ = tiny_run
+    default = granlab_cli("render", "lwd-load", "--run", str(rundir))
+    own = granlab_cli("render", "lwd-load", "--run", str(rundir), "--set", "load.rest_window_s=0.012")
+    plate = granlab_cli("render", "lwd-plate", "--run", str(rundir), "--set", "load.rest_window_s=0.012")
+    assert default.returncode == own.returncode == plate.returncode == 0, own.stderr
+    assert set(window_checks(default.stdout)) == {5} and set(window_checks(own.stdout)) == {3}
+    assert set(window_checks(plate.stdout)) == {5}     # only the load stage's rests
+
+
 def test_status_of_a_complete_run(tiny_run):
     rundir, _ = tiny_run
     proc = granlab_cli("status", "--run", str(rundir))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -91,6 +92,15 @@ def test_dpi_is_the_mean_penetration_per_blow():
     pen = analysis.penetrations_mm(events)
     assert pen == pytest.approx([20.0, 10.0])
     assert analysis.dpi_mm(pen) == pytest.approx(15.0)
+
+
+def test_the_rest_after_each_blow_is_judged_over_its_own_window(tiny_dcp):
+    rundir, cfg = tiny_dcp
+    checks = round(cfg.settle.window_s / cfg.numerics.check_interval_s)
+    decks = [granlab_cli("render", "dcp-load", "--run", str(rundir), *more).stdout
+             for more in ((), ("--set", f"blows.rest_window_s={cfg.settle.window_s / 2}"))]
+    found = [{int(n) for n in re.findall(r"hold over the last (\d+) checks", d)} for d in decks]
+    assert found == [{checks}, {round(checks / 2)}] and checks >= 4
 
 
 def test_each_blow_leaves_a_restart(tiny_dcp):

@@ -129,6 +129,7 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
         p = scene.phase(i, f"blow{i}", f"DCP blow {i} ({b.model}, report 4.3.4)", window + b.min_time_s,
                         b.blow_time_s, restarts)
         p.fine = fine_history(scene, window, pulse_timestep(cfg).dt_s)
+        p.window_s = b.rest_window_s    # the rest after the blow (0: settle.window_s)
         if b.model == "hammer":
             p.hammer = Hammer("cone", scene.body_ref("cone", "load"),
                               f"{b.hammer_mass_kg!r} {b.hammer_face_radius_m!r} "

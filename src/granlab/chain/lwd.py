@@ -74,6 +74,7 @@ def load_phases(scene: Scene, parent: dict) -> list[Phase]:
         p = scene.phase(i, f"impact{i}", f"LWD load pulse {i} (report 4.2.4)", c.rise_time_s + c.fall_time_s,
                         c.impact_time_s, [f"impact_{i}.restart"])
         p.load = pulse(scene, "$(time:%.12g)")
+        p.window_s = c.rest_window_s    # the rest after the pulse (0: settle.window_s)
         phases.append(p)
     return phases
 

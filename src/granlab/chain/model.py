@@ -200,6 +200,7 @@ class Phase:
     riders: Riders | None = None         # what rests on a disc's top face (lid drops)
     carried_off: Riders | None = None    # what leaves with the lid
     opening_run: bool = True             # a setup before its first step
+    window_s: float = 0.0                # its settling window's span; 0: settle.window_s
     window: object = None                # its settling window (settling.Window)
     window_state: dict | None = None     # a resumed window's values
     sums: dict = field(default_factory=dict)     # the bodies' energies summed (the audit)
@@ -371,14 +372,13 @@ class Scene:
                      self.steps(min_time), self.steps(cap), max(0, math.ceil((cap - min_time) / check - 1e-9)),
                      restarts, terms=terms)
 
-    @property
-    def window_checks(self) -> int:
-        """Checks in the settling window (settle.window_s), at least 2."""
-        return max(2, round(self.cfg.settle.window_s / (self.check_steps * self.dt)))
+    def window_checks(self, span_s: float = 0.0) -> int:
+        """Checks in a settling window of span_s (0: settle.window_s), at least 2."""
+        return max(2, round((span_s or self.cfg.settle.window_s) / (self.check_steps * self.dt)))
 
-    def window(self, terms: tuple[str, ...], bodies: list[str]) -> settling.Window:
+    def window(self, terms: tuple[str, ...], bodies: list[str], span_s: float = 0.0) -> settling.Window:
         s = self.cfg.settle
-        return settling.window(self.window_checks, self.check_steps * self.dt, terms,
+        return settling.window(self.window_checks(span_s), self.check_steps * self.dt, terms,
                                [self.body_ref(b, "z") for b in bodies],
                                settling.Thresholds(s.height_rate_m_s, s.velocity_rate_m_s2, s.body_speed_m_s))
 
@@ -453,7 +453,7 @@ def mark_active_bodies(scene: Scene, phases: list[Phase], persistent: list[Body]
             active.append(p.body_on.id)
         p.sums = body_sums(scene, active)
         p.bodies = list(active)
-        p.window = scene.window(p.terms, active)
+        p.window = scene.window(p.terms, active, p.window_s)
         if p.body_off:
             active.remove(p.body_off.id)
 

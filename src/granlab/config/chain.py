@@ -320,6 +320,8 @@ class LoadSection:
     # 4.2.4: "no significant change in the deflection from loading round to the next")
     steady_tolerance: float = spec(0.05, 0.0, 10.0, units="-",
                                    doc="steady: each of the last N peaks within this fraction of their mean")
+    rest_window_s: float = spec(0.0, 0.0, 10.0, units="s",
+                                doc="each pulse's rest is judged over this span of checks; 0 = settle.window_s")
     soil_poisson_ratio: float = spec(0.35, 0.0, 0.5, units="-", doc="nu_s of eq. 6")
     plate_rigidity_factor: float = spec(0.79, 0, 10.0, open_low=True, units="-", doc="D of eq. 6")
 
@@ -379,6 +381,8 @@ class BlowSection:
     timestep_s: float = spec(0.0, 0.0, 1e-3, units="s", doc="dt while the force acts; 0 = chosen for the blow (DESIGN 5)")
     after_pulse_timestep: str = spec("chain", units="-", choices=("chain", "pulse"),
                                      doc="dt once the force has gone: the chain's, or the pulse's throughout")
+    rest_window_s: float = spec(0.0, 0.0, 10.0, units="s",
+                                doc="each blow's rest is judged over this span of checks; 0 = settle.window_s")
 
 
 def check_pulse(section: str, rise: float, fall: float, cap_key: str, cap: float) -> None:

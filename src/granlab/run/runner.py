@@ -52,10 +52,17 @@ def stage_results(stage: Stage, cfg: ChainConfig, events: list[Event], history) 
            "at_rest": not capped, "ended_by_cap": [e["tag"] for e in capped]}
     for e in capped:
         warnings.warn(f"{stage.name}: phase {e['tag']} ended by its cap at t = {e['t_end_s']:.4g} s before the "
-                      f"report's settling conditions held over the last {cfg.settle.window_s:g} s"
+                      f"report's settling conditions held over the last {window_span(stage, cfg):g} s"
                       f"{settling.describe_rates(e.get('rates'))}; what follows it is not at rest: raise "
                       f"{settling.cap_key(stage.name, e['tag'], cfg.compaction().section)}")
     return dict(res, **stage.results(cfg, events, history))
+
+
+def window_span(stage: Stage, cfg: ChainConfig) -> float:
+    """The span of the settling window a stage's phases were judged over (a load stage's rests
+    may have their own: load.rest_window_s, blows.rest_window_s)."""
+    own = {"lwd-load": lambda: cfg.load.rest_window_s, "dcp-load": lambda: cfg.blows.rest_window_s}.get(stage.name)
+    return (own() if own else 0.0) or cfg.settle.window_s
 
 
 def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch, extend_s: float = 0.0,
