@@ -30,7 +30,7 @@ from granlab.engines import lammps
 from granlab.config.chain import as_dict, load_config, with_overrides
 from granlab.engines.decks import preamble
 from granlab.engines.plugin import plugin_path
-from granlab.chain.model import Scene, size_class
+from granlab.chain.model import Scene, neighbour_skin, size_class
 
 # every variant on LAMMPS's walls (fix wall/gran) but the last: the pair styles compared alike
 WALLS = {"container": {"walls": "granular"}}
@@ -148,7 +148,7 @@ def main() -> None:
         own.mkdir()
         own_bed = typed_bed(moist_restart, base.mixture.radii_m, own)
         variants.append(("hill suction 250 kPa, its own bed", suction, own_bed))
-        skin = 0.2 * base.mixture.min_radius_m     # numerics.neighbor_skin_m = 0: the default
+        skin = neighbour_skin(base)
         variants += [(f"hill suction 250 kPa, its own bed, skin x{f:g}",
                       {**suction, "numerics": {"neighbor_skin_m": f * skin}}, own_bed) for f in a.skins]
     decks = {}

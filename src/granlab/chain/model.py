@@ -276,7 +276,7 @@ class Scene:
             dt=self.dt,
             # a bed of one size class has one atom type: granlab/hill then uses a size-based list
             # and needs the moisture reach in the skin; with several, per-type cut-offs hold it
-            skin=(n.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m) + (reach if self.particle_types == 1 else 0.0),
+            skin=neighbour_skin(cfg) + (reach if self.particle_types == 1 else 0.0),
             **neighbour_lists(self.particle_types, bool(self.moisture and self.moisture.held)),
             pair_style=pair_style,
             pair_args=pair_args,
@@ -443,6 +443,13 @@ def body_sums(scene: Scene, active: list[str]) -> dict[str, str]:
     def total(quantity: str) -> str:
         return "+".join(scene.body_ref(b, quantity) for b in active) or "0"
     return {"body_ke": total("kinetic_energy"), "body_pe": total("potential_energy")}
+
+
+def neighbour_skin(cfg: ChainConfig) -> float:
+    """The list's skin before any moisture reach: numerics.neighbor_skin_m, or 20 % of the
+    smallest radius (docs/performance.md: the fastest of half, once and twice that on the paper
+    beds, dry and with the suction)."""
+    return cfg.numerics.neighbor_skin_m or 0.2 * cfg.mixture.min_radius_m
 
 
 def mark_active_bodies(scene: Scene, phases: list[Phase], persistent: list[Body]) -> None:

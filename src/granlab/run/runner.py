@@ -59,10 +59,9 @@ def stage_results(stage: Stage, cfg: ChainConfig, events: list[Event], history) 
 
 
 def window_span(stage: Stage, cfg: ChainConfig) -> float:
-    """The span of the settling window a stage's phases were judged over (a load stage's rests
-    may have their own: load.rest_window_s, blows.rest_window_s)."""
-    own = {"lwd-load": lambda: cfg.load.rest_window_s, "dcp-load": lambda: cfg.blows.rest_window_s}.get(stage.name)
-    return (own() if own else 0.0) or cfg.settle.window_s
+    """The span of the settling window a stage's phases were judged over: a load stage's rests
+    take their own section's rest_window_s (load, blows) when set."""
+    return getattr(getattr(cfg, stage.sections[-1]), "rest_window_s", 0.0) or cfg.settle.window_s
 
 
 def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch, extend_s: float = 0.0,

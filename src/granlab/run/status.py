@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -186,13 +187,8 @@ def spread_so_far(results: list[dict[str, float]]) -> str:
     """Mean and sample s.d. of each number the complete members share, before the last copy is in
     (the final ones: studies/replicas.py, in summary.json)."""
     shared = [k for k in results[0] if all(k in r for r in results)]
-    parts = []
-    for k in shared:
-        values = [r[k] for r in results]
-        mean = sum(values) / len(values)
-        sd = (sum((v - mean) ** 2 for v in values) / (len(values) - 1)) ** 0.5
-        parts.append(f"{k} {mean:.4g} +- {sd:.2g} (n {len(values)})")
-    return ", ".join(parts)
+    return ", ".join(f"{k} {statistics.mean(v):.4g} +- {statistics.stdev(v):.2g} (n {len(v)})"
+                     for k, v in ((k, [r[k] for r in results]) for k in shared))
 
 
 def replica_status(rundir: Path, test: str) -> list[tuple[str, list[StageStatus]]]:
