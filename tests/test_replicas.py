@@ -80,6 +80,43 @@ def test_status_shows_each_complete_copys_results_and_their_spread_before_the_la
             and f"delta_um {np.mean(deltas):.4g} +- {np.std(deltas, ddof=1):.2g} (n 2)" in proc.stdout)
 
 
+def row(text: str, label: str) -> str:
+    return next(line for line in text.splitlines() if line.startswith(f"| {label}"))
+
+
+def test_compare_sets_the_copies_mean_and_floor_beside_the_reports_table13(replicated):
+    rundir, summary = replicated
+    proc = granlab_cli("compare", str(rundir))
+    assert proc.returncode == 0, proc.stderr
+    spread = summary["replicas"]["results"]["delta_um"]
+    delta = row(proc.stdout, "Delta (um)")
+    assert f"| {spread['mean']:.4g} +- {spread['sd']:.2g} (n 3) | 137 | 590 |" in delta and " the floor (p " in delta
+    # the copies share the compaction: its numbers have no floor to be judged by
+    assert "no floor: its copies share the stage" in row(proc.stdout, "fill height after compaction")
+
+
+def test_compare_finds_a_run_against_itself_within_the_floor(replicated):
+    rundir, _ = replicated
+    proc = granlab_cli("compare", str(rundir), str(rundir))
+    assert proc.returncode == 0, proc.stderr
+    assert row(proc.stdout, "delta_um").endswith("| +0 | within the floor (p 1) |")
+    assert "Table 13" not in proc.stdout
+
+
+def test_compare_refuses_the_other_tests_table_and_a_moist_run_without_its_column(replicated, tmp_path):
+    rundir, _ = replicated
+    proc = granlab_cli("compare", str(rundir), "--table", "14")
+    assert proc.returncode == 2 and "give --table 13" in proc.stderr
+    moist = tmp_path / "run"
+    shutil.copytree(rundir, moist, symlinks=True)
+    config = json.loads((moist / "config.json").read_text())
+    config["data"]["moisture"]["model"] = "suction"
+    (moist / "config.json").write_text(json.dumps(config))
+    proc = granlab_cli("compare", str(moist))
+    assert proc.returncode == 2 and "--column (dry, 5, 8)" in proc.stderr
+    assert granlab_cli("compare", str(moist), "--column", "8").returncode == 0
+
+
 def test_a_replica_that_is_complete_is_not_run_again(replicated):
     rundir, summary = replicated
     proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "3", "--json")

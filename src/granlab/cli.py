@@ -38,6 +38,7 @@ from granlab.studies.crosscheck import runners as cc_run, scenes as cc_scenes, t
 from granlab.studies import scenes
 from granlab.studies import slurm, sweep as sw
 from granlab.studies import bench
+from granlab.studies import compare
 from granlab.report.html import write_report
 from granlab.chain.registry import CHAINS
 
@@ -203,6 +204,17 @@ def cmd_status(args) -> int:
     text, code = report(args.run)
     print(text)
     return code
+
+
+def cmd_compare(args) -> int:
+    """Runs side by side, or a run beside the report's table, against the chaos floor."""
+    if len(args.runs) > 2:
+        raise ConfigError("granlab compare takes one run (beside the report's table) or two (side by side)")
+    lines = compare.runs_table(*args.runs, every=args.all) if len(args.runs) == 2 else []
+    if len(args.runs) == 1 or args.table:
+        lines += [""] * bool(lines) + compare.published_table(args.runs[0], args.table, args.column)
+    print("\n".join(lines))
+    return 0
 
 
 def cmd_crosscheck(args) -> int:
@@ -400,6 +412,16 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("status", help="where a run stands: stages, progress, results, warnings")
     p.add_argument("--run", required=True, type=Path, help="the run directory")
     p.set_defaults(func=cmd_status)
+
+    p = sub.add_parser("compare", help="runs side by side, or a run beside report Table 13/14, against "
+                                       "the chaos floor of their copies (--replicas)")
+    p.add_argument("runs", nargs="+", type=Path, metavar="RUN", help="one run directory, or two")
+    p.add_argument("--table", choices=["13", "14"], default=None,
+                   help="the report's table to set the (first) run beside (default with one run: its test's)")
+    p.add_argument("--column", default=None,
+                   help="the table's column: dry, 5, 8 (Table 13), dry, 6, 12 (Table 14); default dry for a dry run")
+    p.add_argument("--all", action="store_true", help="every numeric result, not only the headline ones")
+    p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("crosscheck", help="two-body scenes on LAMMPS and the reference kernel, several dt")
     p.add_argument("--out", type=Path, default=Path("crosscheck"), help="directory for the CSV and PNG")
