@@ -156,3 +156,21 @@ def test_replicas_on_seeds_take_the_next_seeds():
     reps = replicas.Replicas(3, "seeds").check("lwd")
     assert [reps.config(cfg, k).numerics.seed for k in (1, 2, 3)] == [cfg.numerics.seed + i for i in range(3)]
     assert reps.config(cfg, 2).replica.stage == "none"
+
+
+def test_copies_of_the_compaction_made_upto_it_give_the_floor_of_its_results(tiny_run, tmp_path):
+    rundir = tmp_path / "run"
+    shutil.copytree(tiny_run[0], rundir)
+    proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "3",
+                       "--replicas-from", "lwd-compact", "--upto", "lwd-compact", "--json")
+    assert proc.returncode == 0, proc.stderr
+    for copy in ("r02", "r03"):
+        assert (rundir / "replicas" / copy / "lwd-compact" / "stage.json").exists()
+        assert not (rundir / "replicas" / copy / "lwd-plate").exists()
+    fill = json.loads(proc.stdout)["replicas"]["results"]["fill_height_m"]
+    assert fill["n"] == 3 and fill["sd"] > 0.0     # each copy compacted its own disturbed drop
+    shown = row(granlab_cli("compare", str(rundir)).stdout, "fill height after compaction")
+    assert "(n 3)" in shown and "the floor (p " in shown
+    proc = granlab_cli("run", "lwd", "--run", str(rundir), "--config", str(TINY), "--replicas", "2",
+                       "--upto", "lwd-plate")
+    assert proc.returncode == 2 and "stop before their disturbed stage lwd-load" in proc.stderr

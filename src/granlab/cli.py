@@ -111,15 +111,16 @@ def cmd_run(args) -> int:
     if args.upto and args.upto not in CHAINS[args.chain]:
         raise ConfigError(f"--upto {args.upto}: give one of the {args.chain.upper()} chain's stages "
                           f"({', '.join(CHAINS[args.chain])})")
-    if args.upto and reps.count > 1:
-        raise ConfigError("--upto with --replicas: replicas compare whole chains; run the stages first, then the replicas")
+    if args.upto and reps.count > 1 and CHAINS[args.chain].index(args.upto) < CHAINS[args.chain].index(reps.stage):
+        raise ConfigError(f"--upto {args.upto} with --replicas: the copies would stop before their disturbed stage "
+                          f"{reps.stage}; give --upto {reps.stage} or later (or --replicas-from an earlier stage)")
     if start and reps.count > 1 and (reps.mode == "seeds" or
                                      CHAINS[args.chain].index(reps.stage) <= CHAINS[args.chain].index(start[1])):
         raise ConfigError(f"--from {args.start} with --replicas: a variant's copies share its bed; disturb a stage "
                           f"after {start[1]} (--replica-mode disturb, --replicas-from)")
     cfg = _cfg(args, args.chain, start)
     if reps.count > 1:
-        replicas.run_replicas(args.run, cfg, reps, _launch(args), args.preset)
+        replicas.run_replicas(args.run, cfg, reps, _launch(args), args.preset, upto=args.upto)
     else:
         runs.run_chain(args.run, args.chain, cfg, _launch(args), args.preset, upto=args.upto)
     summary = runs.summary(args.run, cfg)

@@ -111,6 +111,14 @@ def run_status(rundir: Path) -> tuple[str, list[StageStatus], dict]:
     return test, [stage_status(rundir, n) for n in CHAINS[test]], summary
 
 
+def settled(stages: list[StageStatus]) -> bool:
+    """Whether a run's results stand as they are: its stages complete from the first on and the
+    rest not started (a run or copy made --upto a stage), none running, interrupted or failed."""
+    states = [s.state for s in stages]
+    done = next((k for k, st in enumerate(states) if st != "complete"), len(states))
+    return done > 0 and all(st == "not started" for st in states[done:])
+
+
 def exit_code(stages: list[StageStatus]) -> int:
     if any(s.state == "failed" for s in stages):
         return FAILED
@@ -146,7 +154,7 @@ def report(rundir: Path) -> tuple[str, int]:
                  else f"results from before {again[0]} was started again" if again else "results")
         lines.append(f"  {label}: " + json.dumps(found, default=float))
     copies = replica_status(rundir, test)
-    done = [found] if found and all(s.state == "complete" for s in stages) else []
+    done = [found] if found and settled(stages) else []
     for name, states in copies:
         own = copy_results(rundir / "replicas" / name, states, keys)
         done += [own] if own else []
@@ -175,9 +183,9 @@ def code_lines(stages: list[StageStatus]) -> list[str]:
 
 
 def copy_results(copy: Path, states: list[StageStatus], keys: tuple[str, ...]) -> dict[str, float]:
-    """A complete replica's headline numbers (its summary.json); none while any stage is not done."""
+    """A settled replica's headline numbers (its summary.json); none while a stage is under way."""
     path = copy / "summary.json"
-    if not path.exists() or any(s.state != "complete" for s in states):
+    if not path.exists() or not settled(states):
         return {}
     summary = read_json(path)
     return {k: float(summary[k]) for k in keys if isinstance(summary.get(k), (int, float))}

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from granlab.errors import ConfigError
-from granlab.run.status import replica_status, run_status
+from granlab.run.status import replica_status, run_status, settled
 from granlab.rundir import read_json
 from granlab.studies.floor import Sample, difference, nearer
 from granlab.studies.published import TABLES, Table
@@ -19,17 +19,13 @@ HEADLINE = {"lwd": ("fill_height_m", "solid_fraction.after_compaction", "solid_f
 DEFAULT_TABLE = {"lwd": "13", "dcp": "14"}
 
 
-def _complete(states) -> bool:
-    return all(s.state == "complete" for s in states)
-
-
 def run_samples(rundir: Path) -> tuple[str, dict[str, Sample]]:
-    """The run's test and each result over the run and its complete copies."""
+    """The run's test and each result over the run and its settled copies (run/status.settled)."""
     test, stages, summary = run_status(rundir)
-    summaries = [summary] if summary and _complete(stages) else []
+    summaries = [summary] if summary and settled(stages) else []
     for name, states in replica_status(rundir, test):
         copy = rundir / "replicas" / name / "summary.json"
-        if _complete(states) and copy.exists():
+        if settled(states) and copy.exists():
             summaries.append(read_json(copy))
     if not summaries:
         raise ConfigError(f"{rundir}: no complete results yet; 'granlab status --run {rundir}' shows where it stands")

@@ -59,8 +59,9 @@ class Replicas:
 
 
 def run_replicas(rundir: Path, cfg: ChainConfig, reps: Replicas, launch: lammps.Launch, preset: str | None,
-                 progress=say) -> dict:
-    """Run (or resume) the replicas after the run itself, then write and return their statistics."""
+                 progress=say, upto: str = "") -> dict:
+    """Run (or resume) the replicas after the run itself, then write and return their statistics
+    (``upto``: each copy's stages up to that one: the floor of the results made by then)."""
     reps = reps.check(cfg.test)
     configs = [reps.config(cfg, k) for k in range(1, reps.count + 1)]   # every one checked first
     chain = CHAINS[cfg.test]
@@ -76,7 +77,7 @@ def run_replicas(rundir: Path, cfg: ChainConfig, reps: Replicas, launch: lammps.
             link_stage(rundir, where, name)
         if k > 1 and start and not (where / CONFIG_FILE).exists():
             record_config(where, rcfg, preset, start)
-        run_chain(where, cfg.test, rcfg, launch, preset, progress=tell)
+        run_chain(where, cfg.test, rcfg, launch, preset, progress=tell, upto=upto)
     stats = statistics(reps, [read_json(d / "summary.json") for d in reps.directories(rundir)])
     if reps.count > 1:
         write_json(rundir / REPLICAS_FILE, stats)
