@@ -66,6 +66,8 @@ def test_the_report_gives_its_results_with_units_and_each_phase_by_its_name(tiny
     assert "solid fraction after the last lid drop" in page and "solid fraction after the bed settled" in page
     assert "images shown" not in page and "impacts / blows" not in page
     assert "lid_off after its fixed time" in page
+    # beside report Table 13 (granlab compare): a single run, so no floor to judge by
+    assert "<td>Delta (um)</td>" in page and "<td>137</td><td>590</td>" in page and "no floor: a single run" in page
 
 
 def test_a_plot_names_each_phase_as_the_stage_does():

@@ -211,9 +211,9 @@ def cmd_compare(args) -> int:
     """Runs side by side, or a run beside the report's table, against the chaos floor."""
     if len(args.runs) > 2:
         raise ConfigError("granlab compare takes one run (beside the report's table) or two (side by side)")
-    lines = compare.runs_table(*args.runs, every=args.all) if len(args.runs) == 2 else []
+    lines = compare.runs_table(*args.runs, every=args.all).markdown() if len(args.runs) == 2 else []
     if len(args.runs) == 1 or args.table:
-        lines += [""] * bool(lines) + compare.published_table(args.runs[0], args.table, args.column)
+        lines += [""] * bool(lines) + compare.published_table(args.runs[0], args.table, args.column).markdown()
     print("\n".join(lines))
     return 0
 

@@ -20,6 +20,7 @@ from granlab.errors import ConfigError
 from granlab.outputs.tables import headline
 from granlab.rundir import atomic_write_text, read_json
 from granlab.run.status import run_status
+from granlab.studies import compare
 from granlab.studies.sweep import flatten
 from granlab.studies.sweep import OBSERVABLE, fit_text
 from granlab.physics.translation import Maps, Scale
@@ -76,6 +77,16 @@ def results_html(summary: dict) -> str:
                       for label, shown, unit in headline(summary)) + "</table>")
 
 
+def published_html(rundir: Path) -> str:
+    """The run beside the report's Table 13 or 14 with the floor's verdicts (granlab compare)."""
+    try:
+        cmp = compare.published_table(rundir)
+    except ConfigError as exc:     # no complete results yet, or a moist run that must name its column
+        return f"<p>{esc(exc)}</p>"
+    return (f"<p>{esc(cmp.title)}</p><table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in cmp.head) + "</tr>"
+            + "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in cmp.rows) + "</table>")
+
+
 def run_page(rundir: Path) -> str:
     test, stages, summary = run_status(rundir)
     rec = read_json(rundir / "config.json")
@@ -89,6 +100,7 @@ def run_page(rundir: Path) -> str:
             "<h2>Stages</h2><table><tr><th>stage</th><th>state</th><th>phases</th><th>simulated (s)</th>"
             f"<th>to t (s)</th><th>wall (s)</th><th>how each phase ended</th><th>detail</th></tr>{rows}</table>",
             "<h2>Results</h2>" + results_html(summary),
+            "<h2>Beside the report's two codes</h2>" + published_html(rundir),
             "<details><summary>every number of summary.json</summary>"
             + kv_table(flatten(summary) | {k: v for k, v in summary.items() if isinstance(v, list)}) + "</details>",
             "<h2>Warnings</h2>" + warnings_html(stages), "<h2>Plots</h2>"]

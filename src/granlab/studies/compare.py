@@ -4,6 +4,7 @@ beside the report's two codes (Tables 13 and 14), each difference judged against
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from granlab.errors import ConfigError
@@ -34,11 +35,20 @@ def run_samples(rundir: Path) -> tuple[str, dict[str, Sample]]:
     return test, {k: Sample(tuple(f[k] for f in flats if k in f)) for k in keys}
 
 
-def _table(head: list[str], rows: list[list[str]]) -> list[str]:
-    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows]
+@dataclass(frozen=True)
+class Comparison:
+    """A comparison as a table: its title, column heads and rows of text."""
+
+    title: str
+    head: list[str]
+    rows: list[list[str]]
+
+    def markdown(self) -> list[str]:
+        return ([self.title, "", "| " + " | ".join(self.head) + " |", "|" + "---|" * len(self.head)]
+                + ["| " + " | ".join(r) + " |" for r in self.rows])
 
 
-def runs_table(a: Path, b: Path, every: bool = False) -> list[str]:
+def runs_table(a: Path, b: Path, every: bool = False) -> Comparison:
     """Two runs' results side by side, B - A, and whether it is beyond the floor."""
     (test_a, sa), (test_b, sb) = run_samples(a), run_samples(b)
     if test_a != test_b:
@@ -46,7 +56,7 @@ def runs_table(a: Path, b: Path, every: bool = False) -> list[str]:
     keys = [k for k in (sa if every else HEADLINE[test_a]) if k in sa and k in sb]
     rows = [[k, sa[k].text(), sb[k].text(), f"{sb[k].mean - sa[k].mean:+.3g}", difference(sa[k], sb[k]).text()]
             for k in keys]
-    return [f"A = {a}, B = {b}", ""] + _table(["result", "A", "B", "B - A", "the floor"], rows)
+    return Comparison(f"A = {a}, B = {b}", ["result", "A", "B", "B - A", "the floor"], rows)
 
 
 def column_of(rundir: Path, table: Table) -> str:
@@ -58,7 +68,7 @@ def column_of(rundir: Path, table: Table) -> str:
     return "dry"
 
 
-def published_table(rundir: Path, table_name: str | None = None, column: str | None = None) -> list[str]:
+def published_table(rundir: Path, table_name: str | None = None, column: str | None = None) -> Comparison:
     """A run beside the report's two codes, quantity by quantity: which it is nearer to as a ratio,
     and whether that is beyond the floor."""
     test, samples = run_samples(rundir)
@@ -79,5 +89,4 @@ def published_table(rundir: Path, table_name: str | None = None, column: str | N
         rows.append([q.label, mine.text()] + [f"{v:g}" for v in theirs.values()] + [nearer(mine, theirs).text()])
     title = (f"{rundir} beside report {table.name} ({column}; nearer: as a ratio; the floor: the mean "
              "against the two codes' geometric midpoint)")
-    return ([title, ""]
-            + _table(["quantity", "granlab", *next(iter(codes.values())).keys(), "nearer"], rows))
+    return Comparison(title, ["quantity", "granlab", *next(iter(codes.values())).keys(), "nearer"], rows)
