@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +14,10 @@ import pytest
 
 from granlab.engines import lammps
 from granlab.engines.plugin import plugin_path
+
+# the tests' stages record their rates and simulated times in a file of their own, not in this
+# machine's record that a user's estimates draw on (run/estimate.py)
+os.environ.setdefault("GRANLAB_RATES", str(Path(tempfile.mkdtemp(prefix="granlab-rates-")) / "rates.json"))
 
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny.toml"
