@@ -12,6 +12,7 @@ import pytest
 
 from granlab.run.provenance import source_commit
 from granlab.physics import analysis
+from granlab.chain import lwd
 from granlab.chain.bed import skipped_fall_s
 from granlab.engines import lammps
 from granlab.config.chain import load_config
@@ -364,6 +365,8 @@ def test_loading_goes_on_until_the_peak_deflection_is_steady(tiny_run, tmp_path,
     assert all(m > 0 for m in out["max_deflections_um"])
     assert out["delta_um"] == pytest.approx(np.mean(out["peak_deflections_um"][-2:]))
     events = res.manifest["events"]
+    # each pulse's set: how far below its start the plate ended it
+    assert out["set_per_pulse_um"] == pytest.approx([(e["body_z_start_m"] - e["body_z_m"]) * 1e6 for e in events])
     assert [e["phase"] for e in events] == list(range(1, impacts + 1))
     assert all(b["t_start_s"] >= a["t_end_s"] - 1e-12 for a, b in zip(events, events[1:]))
     for i in range(1, impacts + 1):
@@ -476,3 +479,19 @@ def test_a_finished_run_prints_its_results_with_units_and_json_on_request(tiny_r
     assert len(table.stdout.splitlines()) < 12
     full = granlab_cli("run", "lwd", "--run", str(rundir), "--json")
     assert json.loads(full.stdout)["delta_um"] > 0.0
+
+
+def test_steady_peaks_of_a_plate_still_sinking_are_not_a_seated_plate():
+    """The paper bed's fourth copy (runs/paper-chain/replicas/r04) stopped at pulse 12 on peaks
+    708, 800, 753, 783 um steady within 5 % while each pulse left the plate 1.0-1.1 mm lower: a
+    plate pushed on into the bed. The run itself seated: its last pulses 291, 264, 263 um
+    left it 163, 109, 147 um lower (it sprang back)."""
+    cfg, _ = load_config("lwd", "paper", sets=("load.seated_set_fraction=1.0",))
+    r04_peaks, r04_sets = [708.0, 800.0, 753.0, 783.0], [996.0, 1138.0, 1039.0, 1096.0]
+    assert analysis.steady(r04_peaks, 3, cfg.load.steady_tolerance)
+    assert not analysis.seated(r04_peaks, r04_sets, 3, 1.0)
+    assert not lwd.settled_plate(cfg, r04_peaks, r04_sets)
+    assert analysis.seated([291.0, 264.0, 263.0], [163.0, 109.0, 147.0], 3, 1.0)
+    # by default the report's rule alone: the peaks' steadiness
+    default, _ = load_config("lwd", "paper")
+    assert lwd.settled_plate(default, r04_peaks, r04_sets)

@@ -88,7 +88,16 @@ def more_impacts(cfg: LwdConfig, events: list[Event], history) -> int:
     if done >= c.max_impacts:
         return 0
     peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
-    return 0 if analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance) else 1
+    return 0 if settled_plate(cfg, peaks, analysis.pulse_sets_um(events)) else 1
+
+
+def settled_plate(cfg: LwdConfig, peaks: list[float], sets: list[float]) -> bool:
+    """The stopping rule: the last N peaks steady (report 4.2 step 2(b)) and, where
+    load.seated_set_fraction asks it, the plate seated under each of those N pulses."""
+    c = cfg.load
+    return (analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance)
+            and (c.seated_set_fraction == 0.0
+                 or analysis.seated(peaks, sets, c.averaged_impacts, c.seated_set_fraction)))
 
 
 def plate_results(cfg: LwdConfig, events: list[Event], history) -> dict:
@@ -106,15 +115,24 @@ def load_results(cfg: LwdConfig, events: list[Event], history) -> dict:
     e_lwd = analysis.e_lwd_mpa(delta, cfg.plate.radius_m, cfg.plate_stress_pa / 1e6, c.soil_poisson_ratio,
                                c.plate_rigidity_factor)
     steady = analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance)
+    sets = analysis.pulse_sets_um(events)
+    # seated: each of the last N pulses left the plate lower by less than its peak (it sprang back)
+    seated = analysis.seated(peaks, sets, c.averaged_impacts, c.seated_set_fraction or 1.0)
     if not steady:
         warnings.warn(f"lwd-load: the last {c.averaged_impacts} peak deflections "
                       f"{', '.join(f'{p:.1f}' for p in peaks[-c.averaged_impacts:])} um are not within "
                       f"{c.steady_tolerance:.0%} of their mean after {len(peaks)} impacts "
                       f"(load.max_impacts = {c.max_impacts}); Delta is their mean")
+    if not seated:
+        warnings.warn(f"lwd-load: the last {c.averaged_impacts} pulses left the plate lower by "
+                      f"{', '.join(f'{s:.0f}' for s in sets[-c.averaged_impacts:])} um, more than "
+                      f"{c.seated_set_fraction or 1.0:g} x their peaks: the plate is still being pushed into the "
+                      "bed, and Delta is not that of a seated plate (load.seated_set_fraction asks for one)")
     work = ({"load_work_j": [analysis.phase_change(history, p, "load_work_j") for p in phases]}
             if cfg.numerics.engine == "lammps" else {})
     return dict(plate_results(cfg, events, history), peak_deflections_um=peaks, delta_um=delta,
-                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady, peak_window_s=pulse_s,
+                e_lwd_mpa=e_lwd, impacts=len(peaks), steady=steady, set_per_pulse_um=sets, seated=seated,
+                peak_window_s=pulse_s,
                 max_deflections_um=analysis.peak_deflections_um(history, phases), **work)
 
 
@@ -135,8 +153,9 @@ def summary(res: dict, cfg: LwdConfig) -> dict:
         for k in ("peak_deflections_um", "delta_um", "e_lwd_mpa"):
             out[k] = res["lwd-load"][k]
         # manifests from before the steadiness rule lack impacts and steady; those from before
-        # the peak during loading lack the last two (their peaks are over the whole impact phase)
-        for k in ("impacts", "steady", "peak_window_s", "max_deflections_um"):
+        # the peak during loading lack peak_window_s and max_deflections_um (their peaks are over
+        # the whole impact phase); those from before the seating check its sets and seated
+        for k in ("impacts", "steady", "peak_window_s", "max_deflections_um", "set_per_pulse_um", "seated"):
             if k in res["lwd-load"]:
                 out[k] = res["lwd-load"][k]
         out["plate_stress_mpa"] = cfg.plate_stress_pa / 1e6

@@ -322,6 +322,9 @@ class LoadSection:
                                    doc="steady: each of the last N peaks within this fraction of their mean")
     rest_window_s: float = spec(0.0, 0.0, 10.0, units="s",
                                 doc="each pulse's rest is judged over this span of checks; 0 = settle.window_s")
+    seated_set_fraction: float = spec(0.0, 0.0, 10.0, units="-",
+                                      doc="steady also needs each of the last N pulses to leave the plate lower by at "
+                                          "most this fraction of its peak; 0 = not asked (the report's rule)")
     soil_poisson_ratio: float = spec(0.35, 0.0, 0.5, units="-", doc="nu_s of eq. 6")
     plate_rigidity_factor: float = spec(0.79, 0, 10.0, open_low=True, units="-", doc="D of eq. 6")
 

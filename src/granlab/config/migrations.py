@@ -13,7 +13,7 @@ are rerun); settle.window_s the default (stages settled by the single-check test
 kept, later ones settle over the window); container.walls LAMMPS's walls; contact.pair_style pair
 granular when dry; moisture.bridge_count each near pair once; blows.after_pulse_timestep the
 pulse's dt for the whole blow; load.rest_window_s and blows.rest_window_s 0 (the rests over
-settle.window_s); the others their only behaviour
+settle.window_s); load.seated_set_fraction 0 (the peaks' steadiness alone); the others their only behaviour
 before the key.
 
 Stage records (stage.json) made before a field existed, read through manifest_as_made: a drop's
@@ -30,7 +30,7 @@ from __future__ import annotations
 CONFIG_FORMAT = 2
 DROP_ATOM_TYPES = 1   # a drop recorded before its results named its atom types
 
-ADDED_KEYS = {"blows": {"after_pulse_timestep": "pulse", "rest_window_s": 0.0}, "load": {"rest_window_s": 0.0}, "contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
+ADDED_KEYS = {"blows": {"after_pulse_timestep": "pulse", "rest_window_s": 0.0}, "load": {"rest_window_s": 0.0, "seated_set_fraction": 0.0}, "contact": {"pair_style": "granular", "tangential_rule": "memo"}, "container": {"walls": "granular"},
               "moisture": {"bridges": "reach", "added": "after_drop", "friction_force": "net",
                            "bridge_count": "pairs"},
               "numerics": {"engine": "lammps", "max_timestep_s": 0.0}, "settle": {"window_s": 0.1}}

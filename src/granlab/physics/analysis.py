@@ -55,6 +55,20 @@ def compacted(solid_fractions: list[float], tolerance: float) -> bool:
     return len(solid_fractions) >= 2 and solid_fractions[-1] - solid_fractions[-2] < tolerance
 
 
+def pulse_sets_um(events: list[dict]) -> list[float]:
+    """Per impact, how far the plate ended its pulse and rest below where it began (um): the
+    deflection that stays (report Fig. 86: the bed's restoration, or not, after each impact)."""
+    return [(e["body_z_start_m"] - e["body_z_m"]) * 1e6 for e in events]
+
+
+def seated(peaks: list[float], sets: list[float], last: int, fraction: float) -> bool:
+    """Each of the last ``last`` impacts left the plate lower by at most ``fraction`` of its peak:
+    the plate springs back from its peak rather than being pushed on into the bed."""
+    if len(peaks) < last or len(sets) < last:
+        return False
+    return all(s <= fraction * p for p, s in zip(peaks[-last:], sets[-last:]))
+
+
 def e_lwd_mpa(delta: float, plate_radius_m: float, stress_mpa: float, soil_poisson: float,
               rigidity: float) -> float:
     """E_LWD = 2 r sigma (1 - nu_s^2) 1e6 D / Delta, MPa with Delta in um (report eq. 6, Davich et al.)."""
