@@ -21,10 +21,10 @@ def test_the_t_tail_on_one_and_two_degrees_of_freedom_is_the_closed_form(t):
     assert floor.t_two_sided(t, 2) == pytest.approx(1.0 - t / math.sqrt(2.0 + t * t), rel=1e-12)
 
 
-@pytest.mark.parametrize("df, t975", [(1, 12.7062), (4, 2.7764), (8, 2.3060), (30, 2.0423), (1e7, 1.9600)])
-def test_the_5_percent_critical_t_is_the_tables(df, t975):
+@pytest.mark.parametrize("df, t975", [(1, 12.7062), (4, 2.77645), (8, 2.30600), (30, 2.04227), (1e7, 1.95996)])
+def test_the_tail_beyond_the_tables_5_percent_points_is_5_percent(df, t975):
     # Student's t table, two-sided 5 % (e.g. Abramowitz and Stegun Table 26.10)
-    assert floor.t_critical(df) == pytest.approx(t975, abs=6e-5)
+    assert floor.t_two_sided(t975, df) == pytest.approx(0.05, abs=2e-6)
 
 
 def test_two_runs_with_copies_are_compared_by_welchs_t():

@@ -54,15 +54,6 @@ def t_two_sided(t: float, df: float) -> float:
     return incomplete_beta(df / (df + t * t), 0.5 * df, 0.5)
 
 
-def t_critical(df: float, level: float = LEVEL) -> float:
-    """The t beyond which a two-sided test at this level rejects (bisection of t_two_sided)."""
-    lo, hi = 0.0, 1e6
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if t_two_sided(mid, df) > level else (lo, mid)
-    return 0.5 * (lo + hi)
-
-
 @dataclass(frozen=True)
 class Sample:
     """One result over a run and its copies."""
@@ -123,8 +114,8 @@ def _verdict(t: float, df: float) -> Verdict:
 def difference(a: Sample, b: Sample) -> Verdict:
     """Whether the means of a and b differ beyond the floor: Welch's t (Welch 1947) with the
     Welch-Satterthwaite degrees of freedom when both have a spread; a single run (or copies that
-    all share its value) against the other's copies by the prediction interval of one more copy, t = (x - mean) / (s sqrt(1 + 1/n)),
-    df = n - 1 (the floor taken as a property of the bed, the same for both)."""
+    all share its value) against the other's copies by the prediction interval of one more copy,
+    t = (x - mean) / (s sqrt(1 + 1/n)), df = n - 1 (the floor a property of the bed, one for both)."""
     if a.floor and b.floor:
         va, vb = a.sd ** 2 / a.n, b.sd ** 2 / b.n
         df = (va + vb) ** 2 / (va ** 2 / (a.n - 1) + vb ** 2 / (b.n - 1))
