@@ -175,6 +175,16 @@ def test_status_tells_how_each_phase_of_each_stage_ended(tiny_run):
         assert f"{own:.4g} s simulated (to t = " in out
 
 
+def test_status_gives_each_pulses_peak_and_the_set_it_left(tiny_run):
+    rundir, _ = tiny_run
+    out = granlab_cli("status", "--run", str(rundir)).stdout
+    summary = json.loads((rundir / "summary.json").read_text())
+    man = json.loads((rundir / "lwd-load" / "stage.json").read_text())
+    sets = [(e["body_z_start_m"] - e["body_z_m"]) * 1e6 for e in man["events"]]
+    shown = ", ".join(f"{p:.0f}/{s:.0f}" for p, s in zip(summary["peak_deflections_um"], sets))
+    assert f"      pulses (peak / set, um): {shown}\n" in out
+
+
 def test_status_of_a_run_whose_restart_was_changed_after_it_completed(tiny_run, tmp_path):
     rundir = tmp_path / "edited"
     shutil.copytree(tiny_run[0], rundir)

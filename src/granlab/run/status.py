@@ -14,8 +14,9 @@ from pathlib import Path
 from granlab.engines import lammps
 from granlab.chain.model import FINAL_RESTART
 from granlab.chain.registry import CHAINS
-from granlab.errors import ConfigError
-from granlab.outputs.tables import last_time, phase_ends, simulated_s
+from granlab.errors import ConfigError, OutputError
+from granlab.outputs.tables import last_time, parse_history, phase_ends, simulated_s
+from granlab.physics import analysis
 from granlab.rundir import read_json, sha256_file
 from granlab.run.manifest import manifest, started_from
 
@@ -35,6 +36,7 @@ class StageStatus:
     ends: str = ""                 # each completed phase and how it ended
     own_s: float | None = None     # a complete stage's own simulated time (its phases' durations)
     commit: str | None = None      # the granlab commit that made it (run.provenance); None: unknown
+    pulses: str = ""               # an LWD load's pulses so far: each peak and set
 
 
 def alive(pid: int | None) -> bool:
@@ -58,6 +60,20 @@ def lammps_warnings(stage_dir: Path, most: int = 3) -> list[str]:
     return seen[:most] + ([f"... {len(seen) - most} more"] if len(seen) > most else [])
 
 
+def pulse_line(stage_dir: Path, events: list[dict]) -> str:
+    """An LWD load's pulses so far, each peak deflection during loading and the set it left (um):
+    whether the plate is seating (set below peak) or still being pushed into the bed."""
+    if not events:
+        return ""
+    try:
+        history = parse_history(stage_dir, "lwd")
+    except (OutputError, OSError, ValueError):
+        return ""
+    peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
+    sets = analysis.pulse_sets_um(events)
+    return "pulses (peak / set, um): " + ", ".join(f"{p:.0f}/{s:.0f}" for p, s in zip(peaks, sets))
+
+
 def stage_status(rundir: Path, name: str) -> StageStatus:
     final = rundir / name
     man = manifest(final)
@@ -75,8 +91,10 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         detail = f"checkpoint at {ck['t_s']:.4g} s" if ck else ""
         if state == "interrupted":
             detail = (detail + "; " if detail else "") + "run the same command again to resume"
+        done = [json.loads(e) for e in events if e.strip()]
         return StageStatus(name, state, len(events), last_time(work), None, detail, lammps_warnings(work),
-                           phase_ends([json.loads(e) for e in events if e.strip()]), commit=rec.get("commit"))
+                           phase_ends(done), commit=rec.get("commit"),
+                           pulses=pulse_line(work, done) if name == "lwd-load" else "")
     failed = rundir / f"{name}.failed"
     if failed.exists() and not man:
         log = failed / "log.lammps"
@@ -96,7 +114,7 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         own = simulated_s(events) if events else None
         return StageStatus(name, "complete", len(events), res.get("t_end_s"), man.get("wall_time_s"),
                            detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own,
-                           man["commit"])
+                           man["commit"], pulse_line(final, events) if name == "lwd-load" else "")
     return StageStatus(name, "not started")
 
 
@@ -142,6 +160,8 @@ def report(rundir: Path) -> tuple[str, int]:
         lines.append(f"  {s.name:12s} {s.state:12s} {'; '.join(parts)}")
         if s.ends:
             lines.append(f"      phases: {s.ends}")
+        if s.pulses:
+            lines.append(f"      {s.pulses}")
         lines += [f"      {w}" for w in s.warnings]
     lines += code_lines(stages)
     keys = ("fill_height_m", "delta_um", "e_lwd_mpa", "initial_penetration_mm", "penetrations_mm", "dpi_mm")
@@ -160,6 +180,7 @@ def report(rundir: Path) -> tuple[str, int]:
         done += [own] if own else []
         lines.append(f"  replica {name}: " + ", ".join(f"{s.name} {s.state}" for s in states)
                      + (f"; {', '.join(f'{k} {v:.4g}' for k, v in own.items())}" if own else ""))
+        lines += [f"      {s.pulses}" for s in states if s.pulses]
     spread = summary.get("replicas", {}).get("results", {})
     shown = {k: f"{spread[k]['mean']:.4g} +- {spread[k]['sd']:.2g} (n {spread[k]['n']})" for k in keys if k in spread}
     if shown:
