@@ -1,6 +1,7 @@
 """Two sweeps of the same members side by side: each stage's simulated and wall time, and the
 results (fill height, solid fraction, Delta and E_LWD or DPI) with their mean and s.d. over the
-members: a change is a result only where it exceeds that spread.
+members and, member by member, whether the change exceeds the spread of its pairwise differences
+(studies/floor.paired): a change is a result only where it does.
 
     python benchmarks/sweep_compare.py runs/lidskip-new runs/window-005
 """
@@ -13,6 +14,7 @@ import statistics
 from pathlib import Path
 
 from granlab.chain.registry import CHAINS
+from granlab.studies.floor import Sample, paired
 
 RESULTS = ("fill_height_m", "delta_um", "e_lwd_mpa", "dpi_mm", "initial_penetration_mm")
 
@@ -69,7 +71,8 @@ def main() -> None:
         before = [r[key] for r in found["before"]]
         after = [r.get(key, float("nan")) for r in found["after"]]
         print(f"{key:32s} {' '.join(f'{v:.4g}' for v in before)} ({spread(before)}) -> "
-              f"{' '.join(f'{v:.4g}' for v in after)} ({spread(after)})")
+              f"{' '.join(f'{v:.4g}' for v in after)} ({spread(after)}); pair by pair: "
+              f"{paired(Sample(tuple(before)), Sample(tuple(after))).text().replace('floor', 'spread')}")
 
 
 if __name__ == "__main__":

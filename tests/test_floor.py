@@ -44,6 +44,14 @@ def test_a_single_run_is_judged_by_the_prediction_interval_of_one_more_copy():
     assert not difference(Sample((4.0,)), copies).beyond
 
 
+def test_two_ways_of_running_the_same_beds_are_compared_pair_by_pair():
+    # differences 1, 2, 3: mean 2, s.d. 1, t = 2 sqrt(3), df 2, p = 1 - t / sqrt(2 + t^2)
+    v = floor.paired(Sample((10.0, 20.0, 30.0)), Sample((11.0, 22.0, 33.0)))
+    t = 2.0 * math.sqrt(3.0)
+    assert v.t == pytest.approx(t) and v.df == 2 and v.p == pytest.approx(1.0 - t / math.sqrt(2.0 + t * t))
+    assert floor.paired(Sample((1.0,)), Sample((2.0,))).p is None
+
+
 def test_without_copies_that_differ_there_is_no_verdict():
     shared = Sample((0.17, 0.17, 0.17))
     v = difference(shared, Sample((0.18,)))

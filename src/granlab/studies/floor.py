@@ -127,6 +127,18 @@ def difference(a: Sample, b: Sample) -> Verdict:
     return _verdict(sign * (one.mean - copies.mean) / (copies.sd * math.sqrt(1.0 + 1.0 / copies.n)), copies.n - 1)
 
 
+def paired(a: Sample, b: Sample) -> Verdict:
+    """Whether b differs from a beyond the spread of their pairwise differences (the same beds or
+    seeds run two ways: a sweep's members before and after a change): Student's paired t,
+    df = n - 1."""
+    if a.n != b.n or a.n < 2:
+        return Verdict(why_not=f"paired samples of {a.n} and {b.n}: give two or more pairs")
+    d = Sample(tuple(y - x for x, y in zip(a.values, b.values)))
+    if not d.floor:
+        return Verdict(why_not="every pair differs alike")
+    return _verdict(d.mean / (d.sd / math.sqrt(d.n)), d.n - 1)
+
+
 @dataclass(frozen=True)
 class Nearer:
     """Which of two published values a sample is nearer to, on the ratio scale."""
