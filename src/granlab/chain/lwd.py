@@ -116,8 +116,10 @@ def load_results(cfg: LwdConfig, events: list[Event], history) -> dict:
                                c.plate_rigidity_factor)
     steady = analysis.steady(peaks, c.averaged_impacts, c.steady_tolerance)
     sets = analysis.pulse_sets_um(events)
-    # seated: each of the last N pulses left the plate lower by less than its peak (it sprang back)
-    seated = analysis.seated(peaks, sets, c.averaged_impacts, c.seated_set_fraction or 1.0)
+    # seated: each of the last N pulses left the plate lower by less than its peak (it sprang
+    # back), or by less than the fraction load.seated_set_fraction asks
+    fraction = c.seated_set_fraction or 1.0
+    seated = analysis.seated(peaks, sets, c.averaged_impacts, fraction)
     if not steady:
         warnings.warn(f"lwd-load: the last {c.averaged_impacts} peak deflections "
                       f"{', '.join(f'{p:.1f}' for p in peaks[-c.averaged_impacts:])} um are not within "
@@ -126,7 +128,7 @@ def load_results(cfg: LwdConfig, events: list[Event], history) -> dict:
     if not seated:
         warnings.warn(f"lwd-load: the last {c.averaged_impacts} pulses left the plate lower by "
                       f"{', '.join(f'{s:.0f}' for s in sets[-c.averaged_impacts:])} um, more than "
-                      f"{c.seated_set_fraction or 1.0:g} x their peaks: the plate is still being pushed into the "
+                      f"{fraction:g} x their peaks: the plate is still being pushed into the "
                       "bed, and Delta is not that of a seated plate (load.seated_set_fraction asks for one)")
     work = ({"load_work_j": [analysis.phase_change(history, p, "load_work_j") for p in phases]}
             if cfg.numerics.engine == "lammps" else {})

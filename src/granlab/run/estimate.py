@@ -31,8 +31,12 @@ def rates_path() -> Path:
     return Path(os.environ.get("GRANLAB_RATES") or cache_root() / RATES)
 
 
+def _wetness(cfg: ChainConfig) -> str:
+    return "moist" if cfg.moisture.model != "none" else "dry"
+
+
 def _kind(cfg: ChainConfig, ranks: int) -> str:
-    return f"{cfg.numerics.engine}, {ranks} rank(s), {'moist' if cfg.moisture.model != 'none' else 'dry'}"
+    return f"{cfg.numerics.engine}, {ranks} rank(s), {_wetness(cfg)}"
 
 
 def rate_key(cfg: ChainConfig, ranks: int) -> str:
@@ -53,7 +57,7 @@ def measured_rate(record: dict, cfg: ChainConfig, ranks: int) -> dict | None:
 
 
 def duration_key(cfg: ChainConfig, stage: str) -> str:
-    return f"{stage}, {cfg.mixture.count} particles, {'moist' if cfg.moisture.model != 'none' else 'dry'}"
+    return f"{stage}, {cfg.mixture.count} particles, {_wetness(cfg)}"
 
 
 def record_rate(cfg: ChainConfig, ranks: int, man: dict) -> None:

@@ -60,16 +60,18 @@ def lammps_warnings(stage_dir: Path, most: int = 3) -> list[str]:
     return seen[:most] + ([f"... {len(seen) - most} more"] if len(seen) > most else [])
 
 
-def pulse_line(stage_dir: Path, events: list[dict]) -> str:
+def pulse_line(stage_dir: Path, events: list[dict], peaks: list[float] | None = None) -> str:
     """An LWD load's pulses so far, each peak deflection during loading and the set it left (um):
-    whether the plate is seating (set below peak) or still being pushed into the bed."""
+    whether the plate is seating (set below peak) or still being pushed into the bed. A complete
+    stage gives its recorded peaks; a running one's come from its history so far."""
     if not events:
         return ""
-    try:
-        history = parse_history(stage_dir, "lwd")
-    except (OutputError, OSError, ValueError):
-        return ""
-    peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
+    if peaks is None:
+        try:
+            history = parse_history(stage_dir, "lwd")
+        except (OutputError, OSError, ValueError):
+            return ""
+        peaks = analysis.pulse_peak_deflections_um(history, [e["phase"] for e in events])
     sets = analysis.pulse_sets_um(events)
     return "pulses (peak / set, um): " + ", ".join(f"{p:.0f}/{s:.0f}" for p, s in zip(peaks, sets))
 
@@ -114,7 +116,8 @@ def stage_status(rundir: Path, name: str) -> StageStatus:
         own = simulated_s(events) if events else None
         return StageStatus(name, "complete", len(events), res.get("t_end_s"), man.get("wall_time_s"),
                            detail, man.get("warnings", []) + lammps_warnings(final), phase_ends(events), own,
-                           man["commit"], pulse_line(final, events) if name == "lwd-load" else "")
+                           man["commit"],
+                           pulse_line(final, events, res.get("peak_deflections_um")) if name == "lwd-load" else "")
     return StageStatus(name, "not started")
 
 
