@@ -141,3 +141,38 @@ def test_a_read_only_run_directory_is_refused_with_a_message_and_left_as_it_was(
     assert proc.returncode == 10, proc.stderr
     assert f"cannot write in {run}" in proc.stderr and "Traceback" not in proc.stderr
     assert checksums(run) == before
+
+
+def test_a_run_directory_in_use_by_another_granlab_is_refused_and_left_as_it_was(tmp_path):
+    from granlab.rundir import hold_run
+    run = tmp_path / "busy"
+    run.mkdir()
+    with hold_run(run, "lwd-drop"):
+        before = checksums(run)
+        proc = granlab_cli("run", "lwd", "--run", str(run), "--config", str(DATA / "tiny.toml"))
+        assert checksums(run) == before     # no config.json, no stage, no scratch
+    assert proc.returncode == 11, proc.stderr
+    assert f"{run} is in use: granlab pid {os.getpid()} running stage lwd-drop" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_a_killed_run_leaves_no_lock_behind(tmp_path):
+    import signal
+    import sys
+
+    from granlab.errors import RunBusyError
+    from granlab.rundir import hold_run
+    script = ("import sys, time; from pathlib import Path; from granlab.rundir import hold_run\n"
+              "with hold_run(Path(sys.argv[1]), 'lwd-load'):\n"
+              "    print('held', flush=True); time.sleep(120)")
+    holder = subprocess.Popen([sys.executable, "-c", script, str(tmp_path)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(RunBusyError, match=f"granlab pid {holder.pid} running stage lwd-load"), \
+                hold_run(tmp_path, "lwd-load"):
+            pass
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait()
+    with hold_run(tmp_path, "lwd-load"):
+        assert f"granlab pid {os.getpid()}" in (tmp_path / ".granlab.lock").read_text()

@@ -61,3 +61,9 @@ class RunDirError(GranlabError):
     """The run directory cannot be written (read-only file system, no permission, disk full)."""
 
     exit_code = 10
+
+
+class RunBusyError(GranlabError):
+    """Another granlab process is running a stage in the same run directory (nothing was run)."""
+
+    exit_code = 11

@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import os
 import shutil
+import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
-from granlab.errors import RunDirError
+from granlab.errors import RunBusyError, RunDirError
+
+LOCK_FILE = ".granlab.lock"   # who runs a stage in this run directory (held with flock while it runs)
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -48,6 +54,28 @@ def cannot_write(path: Path, exc: OSError) -> str:
     """What to tell the user when a run directory cannot be written."""
     return (f"cannot write in {path}: {exc.strerror or exc}; make it writable (or free disk space), "
             f"or copy the run elsewhere (cp -a {path} NEW) and give --run NEW")
+
+
+@contextlib.contextmanager
+def hold_run(rundir: Path, stage: str):
+    """Hold the run directory for this process while it runs ``stage``: a second granlab started
+    on the same directory (two shells, a queue script and a resume) would clear the first one's
+    scratch and write over its stages, so it is refused before it touches anything. The lock is
+    the kernel's (flock), so a killed process leaves none behind; the file only says who held it."""
+    with open(rundir / LOCK_FILE, "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            held = fh.read().strip() or "another granlab process"
+            raise RunBusyError(f"{rundir} is in use: {held}; wait for it to end ('granlab status --run "
+                               f"{rundir}') or stop it, then run the same command again") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"granlab pid {os.getpid()} running stage {stage} since "
+                 f"{time.strftime('%Y-%m-%d %H:%M:%S')} ({' '.join(['granlab', *sys.argv[1:]])})\n")
+        fh.flush()
+        yield    # closing the file at the block's end lets the lock go
 
 
 def atomic_write_text(path: Path, text: str) -> None:

@@ -5,6 +5,7 @@ completed phase or checkpoint, a failed one leaves the previous outputs and rest
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -25,7 +26,7 @@ from granlab.run import progress
 from granlab.run.provenance import made_by
 from granlab.config.chain import ChainConfig
 from granlab.errors import InstabilityError, LammpsRunError, StageOrderError, without_source
-from granlab.rundir import atomic_write_text, diff_keys, read_json, sha256_file, write_json
+from granlab.rundir import atomic_write_text, diff_keys, hold_run, read_json, sha256_file, write_json
 from granlab.chain.deck import next_deck, phases_run, prepare
 from granlab.chain.model import DECK, FINAL_RESTART, Scene, Stage
 from granlab.chain.registry import STAGES
@@ -71,16 +72,16 @@ def run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch, 
     its decks render, before anything is written into the run directory."""
     caught: list = []
     try:
-        with warnings.catch_warnings(record=True) as caught:
+        with warnings.catch_warnings(record=True) as caught, contextlib.ExitStack() as held:
             warnings.simplefilter("always")
-            return _run_stage(rundir, name, cfg, launch, extend_s, caught, on_start)
+            return _run_stage(rundir, name, cfg, launch, extend_s, caught, held, on_start)
     finally:   # outside the catch: shown as usual
         for w in caught:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch, extend_s: float,
-               caught: list, on_start=None) -> StageResult:
+               caught: list, held: contextlib.ExitStack, on_start=None) -> StageResult:
     stage = STAGES[name]
     parent = check_parent(rundir, stage, cfg)
     scene = stage_scene(stage, cfg, rundir)
@@ -96,6 +97,7 @@ def _run_stage(rundir: Path, name: str, cfg: ChainConfig, launch: lammps.Launch,
     # every number renders (a non-finite one is refused) before a write; the fresh deck names the code
     code = made_by(cfg.numerics.engine, prepare(stage, scene, parent))
     rundir.mkdir(parents=True, exist_ok=True)
+    held.enter_context(hold_run(rundir, name))   # until the stage ends: no second process in this run
     if on_start:
         on_start()
     inputs = stage_inputs(cfg, stage)
