@@ -1,5 +1,6 @@
 """Where the plate's set goes (granlab.physics.plate_flow): each zone's mean move and the volume
-balance, against beds moved by hand, and on the tiny chain's load."""
+balance, against beds moved by hand, and on the tiny chain's load (benchmarks/plate_flow.py;
+the report page's table: tests/test_report.py)."""
 
 from __future__ import annotations
 

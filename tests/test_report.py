@@ -68,6 +68,9 @@ def test_the_report_gives_its_results_with_units_and_each_phase_by_its_name(tiny
     assert "lid_off after its fixed time" in page
     # beside report Table 13 (granlab compare): a single run, so no floor to judge by
     assert "<td>Delta (um)</td>" in page and "<td>137</td><td>590</td>" in page and "no floor: a single run" in page
+    # where the plate's set went (granlab.physics.plate_flow): every particle in one of six zones
+    assert "<h2>Where the plate's set went</h2>" in page and "of the swept volume at solid fraction" in page
+    assert page.count("<tr><td>under</td>") == 3 and page.count("<tr><td>beside</td>") == 3
 
 
 def test_a_plot_names_each_phase_as_the_stage_does():

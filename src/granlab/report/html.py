@@ -17,6 +17,7 @@ from granlab import __version__
 from granlab.engines import lammps
 from granlab.report import plots
 from granlab.errors import ConfigError
+from granlab.studies.flow import load_flow, summary_line, zone_rows
 from granlab.outputs.tables import headline
 from granlab.rundir import atomic_write_text, read_json
 from granlab.run.status import run_status
@@ -87,6 +88,17 @@ def published_html(rundir: Path) -> str:
             + "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in cmp.rows) + "</table>")
 
 
+def flow_html(rundir: Path) -> str:
+    """Where the plate's set went over the load (granlab.physics.plate_flow)."""
+    flow = load_flow(rundir)
+    if flow is None:
+        return "<p>no complete load yet</p>"
+    return (f"<p>{esc(summary_line(flow))}</p><table><tr><th>zone</th><th>depth below the plate's base (cm)</th>"
+            "<th>particles</th><th>mean dz (mm)</th><th>mean dr (mm)</th></tr>"
+            + "".join(f"<tr><td>{esc(side)}</td><td>{esc(depth)}</td><td>{n}</td><td>{dz:+.2f}</td><td>{dr:+.2f}</td></tr>"
+                      for side, depth, n, dz, dr in zone_rows(flow)) + "</table>")
+
+
 def run_page(rundir: Path) -> str:
     test, stages, summary = run_status(rundir)
     rec = read_json(rundir / "config.json")
@@ -101,6 +113,7 @@ def run_page(rundir: Path) -> str:
             f"<th>to t (s)</th><th>wall (s)</th><th>how each phase ended</th><th>detail</th></tr>{rows}</table>",
             "<h2>Results</h2>" + results_html(summary),
             "<h2>Beside the report's two codes</h2>" + published_html(rundir),
+            *(["<h2>Where the plate's set went</h2>" + flow_html(rundir)] if test == "lwd" else []),
             "<details><summary>every number of summary.json</summary>"
             + kv_table(flatten(summary) | {k: v for k, v in summary.items() if isinstance(v, list)}) + "</details>",
             "<h2>Warnings</h2>" + warnings_html(stages), "<h2>Plots</h2>"]
