@@ -92,7 +92,7 @@ def flow_html(rundir: Path) -> str:
     """Where the plate's set went over the load (granlab.physics.plate_flow)."""
     flow = load_flow(rundir)
     if flow is None:
-        return "<p>no complete load yet</p>"
+        return "<p>no complete load with its beds (bed.dump of the plate and the load) yet</p>"
     return (f"<p>{esc(summary_line(flow))}</p><table><tr><th>zone</th><th>depth below the plate's base (cm)</th>"
             "<th>particles</th><th>mean dz (mm)</th><th>mean dr (mm)</th></tr>"
             + "".join(f"<tr><td>{esc(side)}</td><td>{esc(depth)}</td><td>{n}</td><td>{dz:+.2f}</td><td>{dr:+.2f}</td></tr>"

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from granlab.outputs.snapshot import read_dump
 from granlab.physics.plate_flow import PlateFlow, plate_flow
-from granlab.rundir import read_json
 from granlab.run.manifest import manifest
+from granlab.rundir import read_json
 
 
 @dataclass(frozen=True)
@@ -22,15 +22,15 @@ class LoadFlow:
 
 
 def load_flow(rundir: Path) -> LoadFlow | None:
-    """The flow of a run's complete LWD load (None when it has none)."""
+    """The flow of a run's complete LWD load (None when it has none, or its stages no bed.dump)."""
     plate, load = manifest(rundir / "lwd-plate"), manifest(rundir / "lwd-load")
-    if not all(m and m.get("status") == "complete" for m in (plate, load)):
+    dumps = [rundir / name / "bed.dump" for name in ("lwd-plate", "lwd-load")]
+    if not all(m and m.get("status") == "complete" for m in (plate, load)) or not all(p.exists() for p in dumps):
         return None
     impacts = [e for e in load["events"] if str(e.get("tag", "")).startswith("impact")]
     set_m = impacts[0]["body_z_start_m"] - impacts[-1]["body_z_m"]
     radius = read_json(rundir / "config.json")["data"]["plate"]["radius_m"]
-    flow = plate_flow(read_dump(rundir / "lwd-plate" / "bed.dump"), read_dump(rundir / "lwd-load" / "bed.dump"),
-                      radius, set_m)
+    flow = plate_flow(read_dump(dumps[0]), read_dump(dumps[1]), radius, set_m)
     return LoadFlow(len(impacts), set_m, plate["results"]["solid_fraction"], flow)
 
 
