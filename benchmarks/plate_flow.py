@@ -4,6 +4,7 @@ share of the swept volume, and each zone's mean displacement (under the plate or
 depth below the plate's base).
 
     python benchmarks/plate_flow.py RUN [RUN ...]     (each RUN's replicas/r*/ as well)
+    python benchmarks/plate_flow.py --pulses RUN      (after each pulse of the run's own load)
 
 (docs/results.md quotes its output; `granlab report RUN` shows the same table.)
 """
@@ -13,13 +14,22 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from granlab.studies.flow import load_flow, summary_line, zone_rows
+from granlab.studies.flow import load_flow, pulse_flows, summary_line, zone_rows
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", type=Path, nargs="+")
-    for run in ap.parse_args().runs:
+    ap.add_argument("--pulses", action="store_true", help="the flow after each pulse (LAMMPS writes each "
+                    "impact restart's particles out; about a second a pulse on the paper bed)")
+    args = ap.parse_args()
+    for run in args.runs:
+        if args.pulses:
+            for flow in pulse_flows(run):
+                top = {(side, depth): dz for side, depth, _, dz, _ in zone_rows(flow)}
+                print(f"{run} after pulse {flow.pulses}: {summary_line(flow)}; top 5 cm beside the plate "
+                      f"dz {top[('beside', '0-5')]:+.2f} mm")
+            continue
         for one in [run, *sorted((run / "replicas").glob("r*"))]:
             flow = load_flow(one)
             if flow is None:

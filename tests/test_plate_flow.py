@@ -78,3 +78,17 @@ def test_the_tiny_load_s_flow_accounts_for_every_particle(tiny_run):
     assert lines[0].startswith(f"{run}: ") and "pulses, plate set" in lines[0]
     counts = [int(line.split(":")[1].split("particles")[0]) for line in lines[1:]]
     assert len(counts) == 6 and sum(counts) == cfg.mixture.count
+
+
+def test_the_last_pulse_s_bed_written_out_by_lammps_gives_the_load_s_own_flow(tiny_run):
+    from granlab.studies.flow import load_flow, pulse_flows
+    run, _ = tiny_run
+    pulses = pulse_flows(run)
+    whole = load_flow(run)
+    assert [f.pulses for f in pulses] == list(range(1, whole.pulses + 1))
+    last = pulses[-1]
+    assert last.set_m == whole.set_m
+    assert (last.flow.particles_out, last.flow.particles_in) == (whole.flow.particles_out, whole.flow.particles_in)
+    for a, b in zip(last.flow.zones, whole.flow.zones):
+        assert a.particles == b.particles
+        assert a.mean_dz_m == pytest.approx(b.mean_dz_m, abs=1e-7, nan_ok=True)   # an empty zone: nan

@@ -1,16 +1,24 @@
 """Where the plate's set went, read from a run directory: the placed plate's bed and the load's
 (their bed.dump), the plate's set from the load's events, for `granlab report` and
-benchmarks/plate_flow.py (granlab.physics.plate_flow)."""
+benchmarks/plate_flow.py (granlab.physics.plate_flow); pulse by pulse from the load's impact
+restarts, each written out as a bed by LAMMPS."""
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from granlab.chain.registry import STAGES
+from granlab.engines import lammps
+from granlab.engines.decks import lammps_quote
+from granlab.engines.plugin import plugin_path
 from granlab.outputs.snapshot import read_dump
 from granlab.physics.plate_flow import PlateFlow, plate_flow
-from granlab.run.manifest import manifest
+from granlab.run.manifest import manifest, stage_scene
+from granlab.run.runs import resolve_config
 from granlab.rundir import read_json
+from granlab.studies.bare import bare_deck
 
 
 @dataclass(frozen=True)
@@ -21,17 +29,44 @@ class LoadFlow:
     flow: PlateFlow
 
 
-def load_flow(rundir: Path) -> LoadFlow | None:
-    """The flow of a run's complete LWD load (None when it has none, or its stages no bed.dump)."""
+def _impacts(load: dict) -> list[dict]:
+    return [e for e in load["events"] if str(e.get("tag", "")).startswith("impact")]
+
+
+def load_flow(rundir: Path, pulse: int = 0, bed: Path | None = None) -> LoadFlow | None:
+    """The flow of a run's complete LWD load (None when it has none, or its stages no bed.dump);
+    ``pulse`` and ``bed``: up to the end of that pulse, from its bed."""
     plate, load = manifest(rundir / "lwd-plate"), manifest(rundir / "lwd-load")
-    dumps = [rundir / name / "bed.dump" for name in ("lwd-plate", "lwd-load")]
+    dumps = [rundir / "lwd-plate" / "bed.dump", bed or rundir / "lwd-load" / "bed.dump"]
     if not all(m and m.get("status") == "complete" for m in (plate, load)) or not all(p.exists() for p in dumps):
         return None
-    impacts = [e for e in load["events"] if str(e.get("tag", "")).startswith("impact")]
+    impacts = _impacts(load)[:pulse or None]
     set_m = impacts[0]["body_z_start_m"] - impacts[-1]["body_z_m"]
     radius = read_json(rundir / "config.json")["data"]["plate"]["radius_m"]
     flow = plate_flow(read_dump(dumps[0]), read_dump(dumps[1]), radius, set_m)
     return LoadFlow(len(impacts), set_m, plate["results"]["solid_fraction"], flow)
+
+
+def pulse_flows(rundir: Path) -> list[LoadFlow]:
+    """The flow after each pulse of a complete load: each impact_N.restart's particles written out
+    by LAMMPS (a run of no steps on the stage's scene, bare walls; the plugin reads its pair
+    style and bodies), then as load_flow."""
+    load = manifest(rundir / "lwd-load")
+    if load is None or load.get("status") != "complete":
+        return []
+    scene = stage_scene(STAGES["lwd-load"], resolve_config(rundir, "lwd", None, (), ()), rundir)
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        for n in range(1, len(_impacts(load)) + 1):
+            restart = (rundir / "lwd-load" / f"impact_{n}.restart").resolve()
+            if not restart.exists():
+                continue
+            (work / "deck.lmp").write_text(bare_deck(scene, f"read_restart {lammps_quote(restart)}", 0, plugin=str(plugin_path()),
+                                                     after=f"write_dump all custom pulse_{n}.dump id radius x y z"))
+            lammps.run_deck(f"lwd-load pulse {n}'s bed", work, "deck.lmp", lammps.Launch())
+            out.append(load_flow(rundir, n, work / f"pulse_{n}.dump"))
+    return out
 
 
 def summary_line(f: LoadFlow) -> str:
