@@ -29,43 +29,60 @@ class LoadFlow:
     flow: PlateFlow
 
 
-def _impacts(load: dict) -> list[dict]:
-    return [e for e in load["events"] if str(e.get("tag", "")).startswith("impact")]
+@dataclass(frozen=True)
+class _Load:
+    """What every flow of one load shares: the placed plate's bed, the pulses, the plate."""
+
+    before: dict
+    impacts: list[dict]
+    radius_m: float
+    solid_fraction: float
+
+    def flow(self, pulse: int, bed: Path) -> LoadFlow:
+        impacts = self.impacts[:pulse]
+        set_m = impacts[0]["body_z_start_m"] - impacts[-1]["body_z_m"]
+        return LoadFlow(pulse, set_m, self.solid_fraction,
+                        plate_flow(self.before, read_dump(bed), self.radius_m, set_m))
 
 
-def load_flow(rundir: Path, pulse: int = 0, bed: Path | None = None) -> LoadFlow | None:
-    """The flow of a run's complete LWD load (None when it has none, or its stages no bed.dump);
-    ``pulse`` and ``bed``: up to the end of that pulse, from its bed."""
+def _load(rundir: Path) -> _Load | None:
+    """A run's complete LWD load with the placed plate's bed (None when it has none, or its
+    stages no bed.dump)."""
     plate, load = manifest(rundir / "lwd-plate"), manifest(rundir / "lwd-load")
-    dumps = [rundir / "lwd-plate" / "bed.dump", bed or rundir / "lwd-load" / "bed.dump"]
+    dumps = [rundir / "lwd-plate" / "bed.dump", rundir / "lwd-load" / "bed.dump"]
     if not all(m and m.get("status") == "complete" for m in (plate, load)) or not all(p.exists() for p in dumps):
         return None
-    impacts = _impacts(load)[:pulse or None]
-    set_m = impacts[0]["body_z_start_m"] - impacts[-1]["body_z_m"]
-    radius = read_json(rundir / "config.json")["data"]["plate"]["radius_m"]
-    flow = plate_flow(read_dump(dumps[0]), read_dump(dumps[1]), radius, set_m)
-    return LoadFlow(len(impacts), set_m, plate["results"]["solid_fraction"], flow)
+    impacts = [e for e in load["events"] if str(e.get("tag", "")).startswith("impact")]
+    return _Load(read_dump(dumps[0]), impacts, read_json(rundir / "config.json")["data"]["plate"]["radius_m"],
+                 plate["results"]["solid_fraction"])
+
+
+def load_flow(rundir: Path) -> LoadFlow | None:
+    """The flow of a run's complete LWD load (None when it has none, or its stages no bed.dump)."""
+    load = _load(rundir)
+    return load.flow(len(load.impacts), rundir / "lwd-load" / "bed.dump") if load else None
 
 
 def pulse_flows(rundir: Path) -> list[LoadFlow]:
     """The flow after each pulse of a complete load: each impact_N.restart's particles written out
     by LAMMPS (a run of no steps on the stage's scene, bare walls; the plugin reads its pair
     style and bodies), then as load_flow."""
-    load = manifest(rundir / "lwd-load")
-    if load is None or load.get("status") != "complete":
+    load = _load(rundir)
+    if load is None:
         return []
     scene = stage_scene(STAGES["lwd-load"], resolve_config(rundir, "lwd", None, (), ()), rundir)
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        for n in range(1, len(_impacts(load)) + 1):
+        for n in range(1, len(load.impacts) + 1):
             restart = (rundir / "lwd-load" / f"impact_{n}.restart").resolve()
             if not restart.exists():
                 continue
-            (work / "deck.lmp").write_text(bare_deck(scene, f"read_restart {lammps_quote(restart)}", 0, plugin=str(plugin_path()),
+            (work / "deck.lmp").write_text(bare_deck(scene, f"read_restart {lammps_quote(restart)}", 0,
+                                                     plugin=str(plugin_path()),
                                                      after=f"write_dump all custom pulse_{n}.dump id radius x y z"))
             lammps.run_deck(f"lwd-load pulse {n}'s bed", work, "deck.lmp", lammps.Launch())
-            out.append(load_flow(rundir, n, work / f"pulse_{n}.dump"))
+            out.append(load.flow(n, work / f"pulse_{n}.dump"))
     return out
 
 
