@@ -25,6 +25,7 @@ from granlab.engines.engine import ENGINES
 from granlab.outputs import tables as outputs
 from granlab.studies.bare import bare_deck
 from granlab.chain.registry import CHAINS, STAGES
+from granlab.engines.decks import lammps_quote
 from granlab.engines.plugin import plugin_path
 from granlab.rundir import read_json, write_json
 from granlab.run.manifest import stage_scene
@@ -53,9 +54,9 @@ def bare_window(rundir: Path, name: str, man: dict, scene: Scene, window_s: floa
         work = rundir / f"bare-{name}"
         work.mkdir(exist_ok=True)
         if man.get("parent"):
-            read = f"read_restart {(rundir / man['parent'] / 'final.restart').resolve()}"
+            read = f"read_restart {lammps_quote((rundir / man['parent'] / 'final.restart').resolve())}"
         else:
-            read = f"read_data {(rundir / name / 'particles.data').resolve()}"
+            read = f"read_data {lammps_quote((rundir / name / 'particles.data').resolve())}"
         steps = max(1, round(window_s / scene.dt))
         (work / "deck.lmp").write_text(bare_deck(scene, read, steps, plugin=str(plugin_path())))
         start = time.time()

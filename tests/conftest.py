@@ -19,6 +19,7 @@ from granlab.engines.plugin import plugin_path
 # machine's record that a user's estimates draw on (run/estimate.py)
 os.environ.setdefault("GRANLAB_RATES", str(Path(tempfile.mkdtemp(prefix="granlab-rates-")) / "rates.json"))
 
+ROOT = Path(__file__).resolve().parents[1]      # the checkout
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny.toml"
 TINY_DCP = DATA / "tiny-dcp.toml"

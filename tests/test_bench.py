@@ -3,10 +3,16 @@ time steps, their error against the finest, and bare LAMMPS on the same drop in 
 
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
+import sys
+
 import pandas as pd
 import pytest
 
-from conftest import DATA, TINY, granlab_cli
+from conftest import DATA, ROOT, TINY, granlab_cli
+from granlab.chain.registry import CHAINS
 
 TINY_BENCH = DATA / "tiny-bench.toml"
 
@@ -53,3 +59,21 @@ def test_bench_measures_the_time_step_on_one_seated_bed_against_its_chaos_floor(
     assert (t.loc[t["perturbed"] > 0, "dt_factor"] == 1.0).all() and len(t) == 4
     assert (t["peak_sink_um"] > 0.0).all()
     assert "chaos floor" in stdout
+
+
+def test_the_chain_benchmark_sets_each_stage_beside_bare_lammps_from_its_own_start(tiny_run, tmp_path):
+    """benchmarks/paper_chain.py on a copy of the complete tiny chain (nothing rerun; a path with a
+    space, which the bare windows' read_data and read_restart must quote): a row per stage, each
+    with its bare window from the stage's own starting state."""
+    run, _ = tiny_run
+    copy = tmp_path / "chain copy"
+    shutil.copytree(run, copy)
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paper_chain.py"), "--test", "lwd",
+                           "--run", str(copy), "--np", "1", "--bare-s", "0.0005", "--preset", "demo",
+                           "--config", str(TINY)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    table = json.loads((copy / "paper_chain.json").read_text())
+    assert [r["stage"] for r in table["stages"]] == list(CHAINS["lwd"])
+    for row in table["stages"]:
+        assert row["bare_sim_s"] == pytest.approx(0.0005, rel=0.5) and row["bare_wall_s"] > 0
+    assert proc.stdout.splitlines()[-1].startswith("results: ")

@@ -7,14 +7,12 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-from pathlib import Path
-
 import pytest
 
+from conftest import ROOT
 from granlab.physics.plate_flow import plate_flow
 
 RADIUS = 0.1          # m, the plate
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def lattice() -> dict[int, tuple[float, float, float, float]]:
