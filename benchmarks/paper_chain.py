@@ -20,17 +20,17 @@ import os
 import time
 from pathlib import Path
 
-from granlab.engines import lammps
-from granlab.engines.engine import ENGINES
-from granlab.outputs import tables as outputs
-from granlab.studies.bare import bare_deck
+from granlab.chain.model import Scene
 from granlab.chain.registry import CHAINS, STAGES
+from granlab.engines import lammps
 from granlab.engines.decks import lammps_quote
+from granlab.engines.engine import ENGINES
 from granlab.engines.plugin import plugin_path
-from granlab.rundir import read_json, write_json
+from granlab.outputs import tables as outputs
 from granlab.run.manifest import stage_scene
 from granlab.run.runs import resolve_config, run_chain
-from granlab.chain.model import Scene
+from granlab.rundir import read_json, write_json
+from granlab.studies.bare import bare_deck
 
 BARE_FILE = "paper_chain_bare.json"    # bare LAMMPS's windows, kept per stage and starting state
 

@@ -10,8 +10,8 @@ import sys
 
 import pandas as pd
 import pytest
-
 from conftest import DATA, ROOT, TINY, granlab_cli
+
 from granlab.chain.registry import CHAINS
 
 TINY_BENCH = DATA / "tiny-bench.toml"
@@ -70,7 +70,7 @@ def test_the_chain_benchmark_sets_each_stage_beside_bare_lammps_from_its_own_sta
     shutil.copytree(run, copy)
     proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paper_chain.py"), "--test", "lwd",
                            "--run", str(copy), "--np", "1", "--bare-s", "0.0005", "--preset", "demo",
-                           "--config", str(TINY)], capture_output=True, text=True)
+                           "--config", str(TINY)], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
     table = json.loads((copy / "paper_chain.json").read_text())
     assert [r["stage"] for r in table["stages"]] == list(CHAINS["lwd"])

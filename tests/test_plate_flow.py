@@ -7,9 +7,10 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-import pytest
 
+import pytest
 from conftest import ROOT
+
 from granlab.physics.plate_flow import plate_flow
 
 RADIUS = 0.1          # m, the plate
