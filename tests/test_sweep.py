@@ -4,15 +4,17 @@ interrupted and resumed, one results table, the Chapter 8 fit."""
 from __future__ import annotations
 
 import json
+import math
 import os
 
 import h5py
 import pandas as pd
 import pytest
-
 from conftest import DATA, TINY_SWEEP, granlab_cli
-from granlab.studies import sweep as sw
+
+from granlab.config.chain import load_config
 from granlab.errors import ConfigError
+from granlab.studies import sweep as sw
 
 TINY_VARIANTS = DATA / "tiny-variants.toml"
 
@@ -113,6 +115,26 @@ def test_the_built_in_table_13_and_fig_57_sweeps_list_their_members():
                                                                           (0.2382, 0.9062e-3)]
     f57 = sw.members(sw.load_sweep(sw.resolve_sweep_file("fig57-lwd")))
     assert len(f57) == 7 and len({m.drop_key for m in f57}) == 3 and len({m.drop_key for m in t13}) == 1
+
+
+def test_the_built_in_trend_sweep_scales_every_length_of_the_demo_scene_but_the_particles():
+    """Each size k = (count / 450)^(1/3): cylinder and plate k times the demo's, the 0.2 MPa peak
+    stress and the lid's and plate's static stresses kept; one dry drop per size and seed."""
+    demo, _ = load_config("lwd", "demo")
+    mems = sw.members(sw.load_sweep(sw.resolve_sweep_file("trend-lwd")))
+    assert len(mems) == 4 * 4 * 3 and len({m.drop_key for m in mems}) == 4 * 3
+    for m in mems:
+        c = m.cfg
+        k = (c.mixture.count / demo.mixture.count) ** (1 / 3)
+        assert c.mixture.radii_m == demo.mixture.radii_m
+        assert c.container.radius_m == pytest.approx(k * demo.container.radius_m, rel=1e-3)
+        assert c.plate.radius_m == pytest.approx(k * demo.plate.radius_m, rel=1e-3)
+        stress = c.load.peak_force_n / (math.pi * c.plate.radius_m ** 2)
+        assert stress == pytest.approx(0.2e6, rel=1e-5)
+        for mass, demo_mass in ((c.plate.mass_kg, demo.plate.mass_kg), (c.compact.lid_mass_kg, demo.compact.lid_mass_kg)):
+            assert mass == pytest.approx(k ** 2 * demo_mass, rel=1e-3)
+    assert {(m.cfg.moisture.tau_kpa, m.cfg.moisture.friction_fines) for m in mems} == \
+        {(27.5, 0.2), (27.5, 0.4), (250.0, 0.2), (250.0, 0.4)}
 
 
 def test_the_built_in_gap_sweeps_are_the_reports_differences_on_one_shared_bed():

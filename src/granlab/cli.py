@@ -28,7 +28,7 @@ from granlab.engines.liggghts import binary
 from granlab.run import runs
 from granlab.studies import replicas
 from granlab.engines.plugin import plugin_path
-from granlab.config.chain import CONFIGS, as_dict, describe, load_config
+from granlab.config.chain import CONFIGS, PRESETS, as_dict, describe, load_config
 from granlab.run.manifest import check_parent, stage_scene
 from granlab.chain.deck import prepare
 from granlab.physics.translation import EQS, predict
@@ -48,7 +48,7 @@ WRITE_ERRNOS = (errno.EROFS, errno.EACCES, errno.EPERM, errno.ENOSPC, errno.EDQU
 
 def _config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--run", required=True, type=Path, help="run directory (created if missing)")
-    p.add_argument("--preset", choices=["paper", "demo"], default=None,
+    p.add_argument("--preset", choices=list(PRESETS), default=None,
                    help="paper = report scale; demo = small scene (default for a new run directory)")
     p.add_argument("--config", action="append", default=[], type=Path, metavar="FILE",
                    help="TOML file of overrides (repeatable)")
@@ -449,8 +449,7 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("sweep", help="run a grid of overrides (a sweep file), collect one results table")
-    p.add_argument("file", help="sweep file (TOML), or a built-in one: demo-lwd, demo-dcp, table5-lwd, "
-                                "table5-dcp, seeds-lwd, seeds-dcp")
+    p.add_argument("file", help=f"sweep file (TOML), or a built-in one: {', '.join(sw.builtin_sweeps())}")
     p.add_argument("--out", type=Path, default=None, help="sweep directory (default: the file's name)")
     p.add_argument("--jobs", type=int, default=1, help="members run at the same time")
     p.add_argument("--np", type=int, default=1, help="MPI ranks per member")
@@ -477,7 +476,7 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="speed against error on the demo chains (dt, count, ranks; bare LAMMPS)")
     p.add_argument("--test", nargs="+", choices=["lwd", "dcp"], default=["lwd", "dcp"])
     p.add_argument("--out", type=Path, default=Path("bench"), help="directory for the members, CSV and PNG")
-    p.add_argument("--preset", choices=["paper", "demo"], default="demo")
+    p.add_argument("--preset", choices=list(PRESETS), default="demo")
     p.add_argument("--config", action="append", default=[], type=Path, metavar="FILE", help="stage files over the preset")
     p.add_argument("--dt-factors", type=float, nargs="+", default=[1.0, 0.5, 0.25],
                    help="time steps as fractions of the default (the smallest is the reference)")
@@ -503,7 +502,7 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("params", help="list every configuration key with its default, units and PFC name")
     p.add_argument("test", nargs="?", default="lwd", choices=sorted(CHAINS))
     p.add_argument("--markdown", action="store_true", help="as docs/parameters.md's Markdown table (the defaults)")
-    p.add_argument("--preset", choices=["paper", "demo"], default="paper", help="show this preset's values")
+    p.add_argument("--preset", choices=list(PRESETS), default="paper", help="show this preset's values")
     p.set_defaults(func=cmd_params)
     return ap
 

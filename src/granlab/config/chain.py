@@ -697,9 +697,14 @@ def read_toml(path: Path) -> dict:
         raise ConfigError(f"{path}: malformed TOML: {exc}") from None
 
 
+def stage_dir() -> Path:
+    """The stage and sweep files shipped with granlab (``stages/``)."""
+    return Path(str(resources.files("granlab.stage_files")))
+
+
 def stage_file(name: str) -> Path:
     """A stage file shipped with granlab (``stages/NAME.toml``)."""
-    return Path(str(resources.files("granlab.stage_files").joinpath(f"{name}.toml")))
+    return stage_dir() / f"{name}.toml"
 
 
 # preset -> stage files laid over the test's own stage file (stages/TEST.toml is "paper")

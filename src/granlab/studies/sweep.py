@@ -45,7 +45,7 @@ import numpy as np
 import pandas as pd
 
 from granlab.chain.registry import CHAINS, STAGES
-from granlab.config.chain import PRESETS, ChainConfig, load_config, merge, read_toml, stage_file, with_overrides
+from granlab.config.chain import PRESETS, ChainConfig, load_config, merge, read_toml, stage_dir, stage_file, with_overrides
 from granlab.errors import ConfigError, GranlabError
 from granlab.physics.moisture import suction_of
 from granlab.run.progress import say
@@ -92,6 +92,11 @@ class Member:
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+def builtin_sweeps() -> list[str]:
+    """The names of the sweep files shipped in stages/ (NAME.sweep.toml)."""
+    return sorted(p.name.removesuffix(".sweep.toml") for p in stage_dir().glob("*.sweep.toml"))
+
+
 def resolve_sweep_file(name: str | Path) -> Path:
     """A path, or the name of a built-in sweep file in stages/ (e.g. 'demo-lwd')."""
     path = Path(name)
@@ -100,8 +105,7 @@ def resolve_sweep_file(name: str | Path) -> Path:
     builtin = stage_file(f"{path.stem.removesuffix('.sweep')}.sweep")
     if builtin.exists():
         return builtin
-    raise ConfigError(f"{name}: no such sweep file (built-in ones: "
-                      f"{', '.join(sorted(p.stem.removesuffix('.sweep') for p in builtin.parent.glob('*.sweep.toml')))})")
+    raise ConfigError(f"{name}: no such sweep file (built-in ones: {', '.join(builtin_sweeps())})")
 
 
 def load_sweep(path: Path) -> SweepSpec:

@@ -1,0 +1,84 @@
+"""The directions of report Figs. 57 and 58 in a sweep's results (granlab.studies.trends,
+benchmarks/trends.py), on tables made by hand with known differences."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+from conftest import ROOT
+
+from granlab.studies.trends import FIG57, FIG58, SEED, trends
+
+VARIED = ["moisture.tau_kpa", "moisture.friction_fines", SEED, "mixture.count"]
+SEEDS = (1, 2, 3)
+
+
+def table(count: int, seed_effect: dict[int, float], tau_effect: float, mu_effect: float,
+          noise: dict[tuple, float] | None = None) -> pd.DataFrame:
+    """Delta = 100 + the seed's + tau_effect at 27.5 kPa + mu_effect at friction 0.2 (+ noise)."""
+    rows = []
+    for tau in (27.5, 250.0):
+        for mu in (0.2, 0.4):
+            for s in SEEDS:
+                delta = 100 + seed_effect[s] + (tau_effect if tau == 27.5 else 0) + (mu_effect if mu == 0.2 else 0)
+                delta += (noise or {}).get((tau, mu, s), 0.0)
+                rows.append({"moisture.tau_kpa": tau, "moisture.friction_fines": mu, SEED: s,
+                             "mixture.count": count, "complete": True, "delta_um": delta})
+    return pd.DataFrame(rows)
+
+
+def test_a_direction_beyond_the_seeds_scatter_holds_at_each_held_value():
+    found = trends(table(900, {1: 0, 2: 3, 3: -2}, tau_effect=30, mu_effect=20,
+                         noise={(27.5, 0.2, 1): 1.0, (250.0, 0.4, 2): -1.5}), VARIED)
+    assert [(t.direction, dict(t.at)) for t in found] == [
+        (FIG57, {"moisture.friction_fines": 0.2}), (FIG57, {"moisture.friction_fines": 0.4}),
+        (FIG58, {"moisture.tau_kpa": 27.5}), (FIG58, {"moisture.tau_kpa": 250.0})]
+    assert all(dict(t.scene) == {"mixture.count": 900} and t.seeds == SEEDS for t in found)
+    assert [round(t.difference, 6) for t in found] == pytest.approx([30 + 1 / 3, 30 + 0.5, 20 + 1 / 3, 20 + 0.5])
+    assert all(t.holds for t in found)
+
+
+def test_seeds_pair_the_members_that_share_a_drop():
+    """Seeds that part by far more than the effect still show it when every seed shows it alike."""
+    found = trends(table(900, {1: -80, 2: 0, 3: 90}, tau_effect=10, mu_effect=10,
+                         noise={(27.5, 0.2, 1): 0.5, (27.5, 0.4, 3): 0.5, (250.0, 0.2, 2): 0.5}), VARIED)
+    assert all(t.larger.sd > 50 and t.holds for t in found)
+
+
+def test_a_difference_within_the_scatter_or_against_the_report_does_not_hold():
+    scattered = trends(table(900, {1: 0, 2: 0, 3: 0}, tau_effect=5, mu_effect=-30,
+                             noise={(27.5, 0.2, 1): 40, (27.5, 0.4, 2): -35, (250.0, 0.2, 3): 30}), VARIED)
+    fig57 = [t for t in scattered if t.direction is FIG57]
+    fig58 = [t for t in scattered if t.direction is FIG58]
+    assert not any(t.holds for t in fig57)
+    assert all(t.difference < 0 and t.verdict.p is not None and not t.holds for t in fig58)
+
+
+def test_each_scene_and_only_complete_members_with_both_ends_count():
+    both = pd.concat([table(450, {1: 0, 2: 1, 3: 2}, 30, 20), table(3600, {1: 0, 2: 1, 3: 2}, 30, 20)])
+    both.loc[(both["mixture.count"] == 3600) & (both[SEED] == 3), "complete"] = False
+    both = both[~((both["mixture.count"] == 450) & (both["moisture.tau_kpa"] == 250.0))]
+    found = trends(both, VARIED)
+    assert {(dict(t.scene)["mixture.count"], t.direction.figure) for t in found} == {
+        (450, "Fig. 58"), (3600, "Fig. 57"), (3600, "Fig. 58")}
+    assert all(t.seeds == (1, 2) for t in found if dict(t.scene)["mixture.count"] == 3600)
+
+
+def test_the_trends_script_prints_each_scene_s_verdict(tmp_path):
+    sweep = tmp_path / "trend sweep"
+    sweep.mkdir()
+    pd.concat([table(450, {1: 0, 2: 1, 3: 2}, 30, 20, noise={(27.5, 0.2, 1): 1.0, (250.0, 0.4, 2): -1.5}),
+               table(900, {1: 0, 2: 0, 3: 0}, 5, 5, noise={(27.5, 0.2, 1): 40})]).to_csv(sweep / "results.csv",
+                                                                                       index=False)
+    (sweep / "sweep.json").write_text(json.dumps({
+        "grid": {"moisture.tau_kpa": [27.5, 250.0], "moisture.friction_fines": [0.2, 0.4], SEED: list(SEEDS)},
+        "listed": [{"mixture.count": 450}, {"mixture.count": 900}]}))
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "trends.py"), str(sweep)],
+                          capture_output=True, text=True, check=True)
+    last = proc.stdout.splitlines()[-2:]
+    assert last[0] == "count 450: the report's direction beyond the scatter: Fig. 57 2 of 2; Fig. 58 2 of 2"
+    assert last[1] == "count 900: the report's direction beyond the scatter: Fig. 57 0 of 2; Fig. 58 0 of 2"
