@@ -68,15 +68,32 @@ def test_each_scene_and_only_complete_members_with_both_ends_count():
     assert all(t.seeds == (1, 2) for t in found if dict(t.scene)["mixture.count"] == 3600)
 
 
-def test_the_trends_script_prints_each_scene_s_verdict(tmp_path):
-    sweep = tmp_path / "trend sweep"
-    sweep.mkdir()
-    pd.concat([table(450, {1: 0, 2: 1, 3: 2}, 30, 20, noise={(27.5, 0.2, 1): 1.0, (250.0, 0.4, 2): -1.5}),
-               table(900, {1: 0, 2: 0, 3: 0}, 5, 5, noise={(27.5, 0.2, 1): 40})]).to_csv(sweep / "results.csv",
-                                                                                       index=False)
-    (sweep / "sweep.json").write_text(json.dumps({
-        "grid": {"moisture.tau_kpa": [27.5, 250.0], "moisture.friction_fines": [0.2, 0.4], SEED: list(SEEDS)},
-        "listed": [{"mixture.count": 450}, {"mixture.count": 900}]}))
+@pytest.fixture
+def sweep(tmp_path):
+    """A sweep directory of two sizes by hand: the first shows both directions, the second neither."""
+    out = tmp_path / "trend sweep"
+    out.mkdir()
+    t = pd.concat([table(450, {1: 0, 2: 1, 3: 2}, 30, 20, noise={(27.5, 0.2, 1): 1.0, (250.0, 0.4, 2): -1.5}),
+                   table(900, {1: 0, 2: 0, 3: 0}, 5, 5, noise={(27.5, 0.2, 1): 40})])
+    t["member"] = [f"m{i:03d}" for i in range(len(t))]
+    t["mu"], t["tau_kpa"] = t["moisture.friction_fines"], t["moisture.tau_kpa"]
+    t.to_csv(out / "results.csv", index=False)
+    grid = {"moisture.tau_kpa": [27.5, 250.0], "moisture.friction_fines": [0.2, 0.4], SEED: list(SEEDS)}
+    (out / "sweep.json").write_text(json.dumps({
+        "test": "lwd", "preset": "demo", "source": "by hand", "grid": grid, "set": {"moisture.model": "hybrid"},
+        "listed": [{"mixture.count": 450}, {"mixture.count": 900}], "members": {m: {} for m in t["member"]}}))
+    return out
+
+
+def test_the_sweep_report_page_shows_each_scene_s_directions(sweep):
+    from granlab.report.html import sweep_page
+    page = sweep_page(sweep)
+    assert "The directions of report Figs. 57 and 58" in page
+    assert "count 450: the report&#x27;s direction beyond the scatter: Fig. 57 2 of 2; Fig. 58 2 of 2" in page
+    assert "<th>mixture.count</th>" in page        # the listed members' keys among the results' columns
+
+
+def test_the_trends_script_prints_each_scene_s_verdict(sweep):
     proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "trends.py"), str(sweep)],
                           capture_output=True, text=True, check=True)
     last = proc.stdout.splitlines()[-2:]

@@ -15,16 +15,15 @@ import pandas as pd
 
 from granlab import __version__
 from granlab.engines import lammps
-from granlab.report import plots
 from granlab.errors import ConfigError
-from granlab.studies.flow import load_flow, summary_line, zone_rows
 from granlab.outputs.tables import headline
-from granlab.rundir import atomic_write_text, read_json
-from granlab.run.status import run_status
-from granlab.studies import compare
-from granlab.studies.sweep import flatten
-from granlab.studies.sweep import OBSERVABLE, fit_text
 from granlab.physics.translation import Maps, Scale
+from granlab.report import plots
+from granlab.run.status import run_status
+from granlab.rundir import atomic_write_text, read_json
+from granlab.studies import compare, trends
+from granlab.studies.flow import load_flow, summary_line, zone_rows
+from granlab.studies.sweep import OBSERVABLE, fit_text, flatten
 
 STYLE = """body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}
 table{border-collapse:collapse;font-size:90%;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}
@@ -49,7 +48,7 @@ def image(path: Path, caption: str) -> str:
 
 def kv_table(rows: dict) -> str:
     def fmt(v):
-        return f"{v:.6g}" if isinstance(v, float) else (", ".join(fmt(x) for x in v) if isinstance(v, list) else v)
+        return f"{v:.6g}" if isinstance(v, float) else (", ".join(fmt(x) for x in v) if isinstance(v, list) else str(v))
     return "<table>" + "".join(f"<tr><th>{esc(k)}</th><td>{esc(fmt(v))}</td></tr>" for k, v in rows.items()) + "</table>"
 
 
@@ -78,14 +77,19 @@ def results_html(summary: dict) -> str:
                       for label, shown, unit in headline(summary)) + "</table>")
 
 
+def table_html(head, rows) -> str:
+    """A table of text cells under a header row."""
+    return ("<table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in head) + "</tr>"
+            + "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in rows) + "</table>")
+
+
 def published_html(rundir: Path) -> str:
     """The run beside the report's Table 13 or 14 with the floor's verdicts (granlab compare)."""
     try:
         cmp = compare.published_table(rundir)
     except ConfigError as exc:     # no complete results yet, or a moist run that must name its column
         return f"<p>{esc(exc)}</p>"
-    return (f"<p>{esc(cmp.title)}</p><table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in cmp.head) + "</tr>"
-            + "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in cmp.rows) + "</table>")
+    return f"<p>{esc(cmp.title)}</p>" + table_html(cmp.head, cmp.rows)
 
 
 def flow_html(rundir: Path) -> str:
@@ -93,10 +97,17 @@ def flow_html(rundir: Path) -> str:
     flow = load_flow(rundir)
     if flow is None:
         return "<p>no complete load with its beds (bed.dump of the plate and the load) yet</p>"
-    return (f"<p>{esc(summary_line(flow))}</p><table><tr><th>zone</th><th>depth below the plate's base (cm)</th>"
-            "<th>particles</th><th>mean dz (mm)</th><th>mean dr (mm)</th></tr>"
-            + "".join(f"<tr><td>{esc(side)}</td><td>{esc(depth)}</td><td>{n}</td><td>{dz:+.2f}</td><td>{dr:+.2f}</td></tr>"
-                      for side, depth, n, dz, dr in zone_rows(flow)) + "</table>")
+    return f"<p>{esc(summary_line(flow))}</p>" + table_html(
+        ("zone", "depth below the plate's base (cm)", "particles", "mean dz (mm)", "mean dr (mm)"),
+        [(side, depth, n, f"{dz:+.2f}", f"{dr:+.2f}") for side, depth, n, dz, dr in zone_rows(flow)])
+
+
+def trends_html(found: list[trends.Trend]) -> str:
+    """Each direction by scene and held value, paired by seed (granlab.studies.trends)."""
+    return ("<p>Delta (um) at the end the report finds larger minus the other, paired by seed; a direction "
+            "holds where it is the report's and beyond the seeds' scatter (paired t, 5 %).</p>"
+            + table_html(trends.HEAD, trends.rows(found))
+            + "<ul>" + "".join(f"<li>{esc(v)}</li>" for v in trends.verdicts(found)) + "</ul>")
 
 
 def run_page(rundir: Path) -> str:
@@ -137,12 +148,16 @@ def sweep_page(out: Path) -> str:
     if fit:
         maps, scale = Maps(**fit["maps"]), Scale(**fit["scale"])
     made = plots.sweep_plots(table, test, out, maps, scale) if len(table) else []
-    cols = [c for c in ("member", *spec["grid"], "mu", "tau_kpa", "complete", OBSERVABLE[test], "e_lwd_mpa",
+    varied = trends.varied_keys(out)
+    cols = [c for c in ("member", *varied, "mu", "tau_kpa", "complete", OBSERVABLE[test], "e_lwd_mpa",
                         "fill_height_m", "solid_fraction.after_compaction") if c in table]
     body = [f"<p>{esc(test.upper())} sweep of {len(spec['members'])} members from <code>{esc(spec['source'])}</code>, "
             f"preset {esc(spec['preset'])}.</p>",
             "<h2>Grid</h2>" + kv_table({k: v for k, v in spec["grid"].items()} | {f"set {k}": v for k, v in spec["set"].items()}),
             "<h2>Results</h2>" + (table[cols].to_html(index=False, float_format=lambda v: f"{v:.5g}") if cols else "<p>none yet</p>")]
+    found = trends.trends(table, varied) if OBSERVABLE[test] in table else []
+    if found:
+        body.append("<h2>The directions of report Figs. 57 and 58</h2>" + trends_html(found))
     if fit:
         body.append(f"<h2>Chapter 8 fit</h2><p>{esc(fit_text(fit))}</p><pre>{esc(json.dumps(fit, indent=1))}</pre>")
     body += ["<h2>Plots</h2>"] + [image(p, p.stem) for p in made]

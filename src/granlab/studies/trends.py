@@ -9,6 +9,7 @@ difference stands out of the seeds' scatter (studies/floor.paired).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -107,3 +108,30 @@ def trends(table: pd.DataFrame, varied: list[str], result: str = "delta_um",
 def sweep_trends(sweep: Path, result: str = "delta_um") -> list[Trend]:
     """The trends of a sweep directory's results.csv."""
     return trends(pd.read_csv(sweep / "results.csv"), varied_keys(sweep), result)
+
+
+def values_text(pairs) -> str:
+    """A scene's or held values as 'count 900, radius_m 0.063' (keys by their last part, blanks left out)."""
+    return ", ".join(f"{k.split('.')[-1]} {v:g}" if isinstance(v, float) else f"{k.split('.')[-1]} {v}"
+                     for k, v in pairs if not (isinstance(v, float) and math.isnan(v))) or "-"
+
+
+HEAD = ("scene", "figure", "held", "larger end", "other end", "difference")
+
+
+def rows(found: list[Trend]) -> list[tuple[str, ...]]:
+    """One row per trend, grouped by scene (HEAD's columns)."""
+    scenes = list(dict.fromkeys(t.scene for t in found))
+    return [(values_text(t.scene), t.direction.figure, values_text(t.at), t.larger.text(), t.smaller.text(), t.text())
+            for t in sorted(found, key=lambda t: scenes.index(t.scene))]
+
+
+def verdicts(found: list[Trend]) -> list[str]:
+    """Per scene: at how many held values each figure's direction holds beyond the seeds' scatter."""
+    out = []
+    for scene in dict.fromkeys(t.scene for t in found):
+        mine = [t for t in found if t.scene == scene]
+        counts = [f"{fig} {sum(t.holds for t in mine if t.direction.figure == fig)} of "
+                  f"{sum(t.direction.figure == fig for t in mine)}" for fig in dict.fromkeys(t.direction.figure for t in mine)]
+        out.append(f"{values_text(scene)}: the report's direction beyond the scatter: {'; '.join(counts)}")
+    return out
