@@ -99,3 +99,17 @@ def test_the_trends_script_prints_each_scene_s_verdict(sweep):
     last = proc.stdout.splitlines()[-2:]
     assert last[0] == "count 450: the report's direction beyond the scatter: Fig. 57 2 of 2; Fig. 58 2 of 2"
     assert last[1] == "count 900: the report's direction beyond the scatter: Fig. 57 0 of 2; Fig. 58 0 of 2"
+
+
+def test_the_sweep_plot_draws_a_line_per_scene_at_the_mean_of_its_seeds(sweep):
+    from granlab.figures import pyplot
+    from granlab.report.plots import sweep_lines
+    done = pd.read_csv(sweep / "results.csv")
+    _, ax = pyplot().subplots()
+    sweep_lines(ax, done, "delta_um", ["mixture.count"], "mu", "tau_kpa", "o", lambda mu: f"mu = {mu:g}")
+    labels = [c.get_label() for c in ax.containers]
+    assert labels == ["count 450, mu = 0.2", "count 450, mu = 0.4", "count 900, mu = 0.2", "count 900, mu = 0.4"]
+    x, y = ax.containers[0].lines[0].get_data()       # count 450, mu 0.2: tau 27.5 and 250 kPa
+    mine = done[(done["mixture.count"] == 450) & (done["mu"] == 0.2)]
+    assert list(x) == [27.5, 250.0]
+    assert list(y) == pytest.approx([mine[mine["tau_kpa"] == t]["delta_um"].mean() for t in (27.5, 250.0)])

@@ -147,8 +147,8 @@ def sweep_page(out: Path) -> str:
     maps = scale = None
     if fit:
         maps, scale = Maps(**fit["maps"]), Scale(**fit["scale"])
-    made = plots.sweep_plots(table, test, out, maps, scale) if len(table) else []
     varied = trends.varied_keys(out)
+    made = plots.sweep_plots(table, test, out, maps, scale, trends.scene_keys(varied)) if len(table) else []
     cols = [c for c in ("member", *varied, "mu", "tau_kpa", "complete", OBSERVABLE[test], "e_lwd_mpa",
                         "fill_height_m", "solid_fraction.after_compaction") if c in table]
     body = [f"<p>{esc(test.upper())} sweep of {len(spec['members'])} members from <code>{esc(spec['source'])}</code>, "

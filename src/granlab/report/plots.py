@@ -12,10 +12,11 @@ import numpy as np
 import pandas as pd
 
 from granlab.figures import pyplot, save_png
-from granlab.rundir import read_json
 from granlab.outputs.tables import Event, parse_history
-from granlab.run.runs import complete_manifests
 from granlab.physics import translation as tr
+from granlab.run.runs import complete_manifests
+from granlab.rundir import read_json
+from granlab.studies.trends import values_text
 
 
 @dataclass(frozen=True)
@@ -173,22 +174,35 @@ SWEEP_OBSERVABLES = {"lwd": (("delta_um", "Delta_DEM (um)"), ("e_lwd_mpa", "E_LW
                      "dcp": (("dpi_mm", "DPI_DEM (mm/blow)"),)}
 
 
-def sweep_plots(table: pd.DataFrame, test: str, out_dir: Path, maps=None, scale=None) -> list[Path]:
+def scene_label(keys: list[str], values) -> str:
+    """'count 900, ' for a sweep of several scenes, '' for one."""
+    return values_text(zip(keys, values if isinstance(values, tuple) else (values,))) + ", " if keys else ""
+
+
+def sweep_lines(ax, done: pd.DataFrame, col: str, scenes: list[str], by: str, along: str, marker: str, label) -> None:
+    """One line per scene and value of `by` against `along`: the mean of the members there (the
+    seeds of a sweep over seeds), with their s.d. as error bars."""
+    for key, grp in done.groupby([*scenes, by], sort=False, dropna=False):
+        g = grp.groupby(along)[col].agg(["mean", "std"]).sort_index()
+        ax.errorbar(g.index, g["mean"], yerr=g["std"].fillna(0.0), fmt=marker + "-", capsize=3,
+                    label=scene_label(scenes, key[:-1]) + label(key[-1]))
+
+
+def sweep_plots(table: pd.DataFrame, test: str, out_dir: Path, maps=None, scale=None,
+                scenes: list[str] = ()) -> list[Path]:
     """Sweep results against tau (one line per mu) and against mu (one line per tau), report
-    Figs. 57, 58, 62; and translated to the field against the targets, Figs. 65, 69."""
+    Figs. 57, 58, 62, a line for each scene of the sweep (its other varied keys), each point the
+    mean over the members there; and translated to the field against the targets, Figs. 65, 69."""
     plt = pyplot()
     done = table[table["complete"]].dropna(subset=["mu", "tau_kpa"]) if len(table) else table
+    scenes = [k for k in scenes if k in done]
     made = []
     for col, label in SWEEP_OBSERVABLES[test]:
         if col not in done or done.empty:
             continue
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 3.6), sharey=True)
-        for mu, grp in done.groupby("mu"):
-            g = grp.sort_values("tau_kpa")
-            a1.plot(g["tau_kpa"], g[col], "o-", label=f"mu = {mu:g}")
-        for tau, grp in done.groupby("tau_kpa"):
-            g = grp.sort_values("mu")
-            a2.plot(g["mu"], g[col], "s-", label=f"tau = {tau:g} kPa")
+        sweep_lines(a1, done, col, scenes, "mu", "tau_kpa", "o", lambda mu: f"mu = {mu:g}")
+        sweep_lines(a2, done, col, scenes, "tau_kpa", "mu", "s", lambda tau: f"tau = {tau:g} kPa")
         a1.set_xlabel("model suction tau_DEM,eq (kPa), moisture rising to the left")
         a1.invert_xaxis()
         a2.set_xlabel("friction mu, fines rising to the left")
@@ -196,7 +210,9 @@ def sweep_plots(table: pd.DataFrame, test: str, out_dir: Path, maps=None, scale=
         a1.set_ylabel(label)
         for a in (a1, a2):
             a.legend(fontsize=7)
-        fig.suptitle(f"{test.upper()} sweep: {label} (report Figs. {'57, 58' if test == 'lwd' else '62'})", fontsize=10)
+        repeats = done.groupby([*scenes, "mu", "tau_kpa"], dropna=False)[col].count().max() > 1
+        fig.suptitle(f"{test.upper()} sweep: {label} (report Figs. {'57, 58' if test == 'lwd' else '62'})"
+                     + ("; each point the mean of its members, bars their s.d." if repeats else ""), fontsize=10)
         fig.tight_layout()
         made.append(save_png(fig, out_dir / f"sweep_{col}.png"))
     col = SWEEP_OBSERVABLES[test][0][0]

@@ -81,6 +81,11 @@ def varied_keys(sweep: Path) -> list[str]:
     return keys
 
 
+def scene_keys(varied: list[str], directions: tuple[Direction, ...] = DIRECTIONS) -> list[str]:
+    """The varied keys that make one scene of a sweep: all but the figures' keys and the seed."""
+    return [k for k in varied if k != SEED and all(d.key != k for d in directions)]
+
+
 def trends(table: pd.DataFrame, varied: list[str], result: str = "delta_um",
            directions: tuple[Direction, ...] = DIRECTIONS) -> list[Trend]:
     """Every direction the table's complete members can show, by scene and held value."""
@@ -89,8 +94,8 @@ def trends(table: pd.DataFrame, varied: list[str], result: str = "delta_um",
     for d in directions:
         if d.key not in varied or SEED not in varied:
             continue
-        held = [k for k in varied if k != d.key and k != SEED and any(o.key == k for o in directions)]
-        scene = [k for k in varied if k not in held and k != d.key and k != SEED]
+        held = [k for k in varied if k != d.key and any(o.key == k for o in directions)]
+        scene = scene_keys(varied, directions)
         for keys, group in done.groupby(scene + held, sort=False, dropna=False) if scene + held else [((), done)]:
             keys = keys if isinstance(keys, tuple) else (keys,)
             big = group[group[d.key] == d.larger].set_index(SEED)[result]
