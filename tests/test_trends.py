@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from conftest import ROOT
 
-from granlab.studies.trends import FIG57, FIG58, SEED, trends
+from granlab.studies.trends import FIG57, FIG58, SEED, trends, verdicts
 
 VARIED = ["moisture.tau_kpa", "moisture.friction_fines", SEED, "mixture.count"]
 SEEDS = (1, 2, 3)
@@ -113,3 +113,16 @@ def test_the_sweep_plot_draws_a_line_per_scene_at_the_mean_of_its_seeds(sweep):
     mine = done[(done["mixture.count"] == 450) & (done["mu"] == 0.2)]
     assert list(x) == [27.5, 250.0]
     assert list(y) == pytest.approx([mine[mine["tau_kpa"] == t]["delta_um"].mean() for t in (27.5, 250.0)])
+
+
+def test_a_scene_that_leaves_a_key_at_its_default_is_one_scene_for_both_figures():
+    """The demo size of the trend sweep lists no cylinder radius: a blank in results.csv."""
+    t = pd.concat([table(450, {1: 0, 2: 1, 3: 2}, 30, 20), table(900, {1: 0, 2: 1, 3: 2}, 30, 20)])
+    t["container.radius_m"] = [float("nan") if c == 450 else 0.063 for c in t["mixture.count"]]
+    found = trends(t, [*VARIED, "container.radius_m"])
+    assert len(found) == 8
+    assert {t.scene for t in found} == {(("mixture.count", 450), ("container.radius_m", None)),
+                                        (("mixture.count", 900), ("container.radius_m", 0.063))}
+    assert verdicts(found)[0].startswith("count 450: ") and verdicts(found)[1].startswith("count 900, radius_m 0.063: ")
+    from granlab.report.plots import scene_label
+    assert scene_label(["mixture.count", "container.radius_m"], (450, float("nan"))) == "count 450, "

@@ -29,13 +29,12 @@ class Direction:
     key: str
     larger: float
     smaller: float
-    says: str
 
 
 # report 7.2.2: "peak LWD deflection increases with decreasing equivalent model suction" (Fig. 57),
 # "Deflection increases ... with decreasing friction coefficient" (Fig. 58)
-FIG57 = Direction("Fig. 57", "moisture.tau_kpa", 27.5, 250.0, "Delta larger at the lower suction")
-FIG58 = Direction("Fig. 58", "moisture.friction_fines", 0.2, 0.4, "Delta larger at the lower friction")
+FIG57 = Direction("Fig. 57", "moisture.tau_kpa", 27.5, 250.0)
+FIG58 = Direction("Fig. 58", "moisture.friction_fines", 0.2, 0.4)
 DIRECTIONS = (FIG57, FIG58)
 
 
@@ -72,6 +71,11 @@ class Trend:
         return f"{self.difference:+.1f} ({sign}; {spread})"
 
 
+def blank(value) -> bool:
+    """A key a member leaves at its default: NaN in results.csv (None once read here)."""
+    return value is None or (isinstance(value, float) and math.isnan(value))
+
+
 def varied_keys(sweep: Path) -> list[str]:
     """The keys a sweep varies (its grid's and its listed members'), from its sweep.json."""
     spec = read_json(sweep / "sweep.json")
@@ -103,7 +107,7 @@ def trends(table: pd.DataFrame, varied: list[str], result: str = "delta_um",
             seeds = tuple(s for s in big.index if s in small.index)
             if not seeds:
                 continue
-            named = tuple(zip(scene + held, keys))
+            named = tuple((k, None if blank(v) else v) for k, v in zip(scene + held, keys))
             out.append(Trend(d, named[:len(scene)], named[len(scene):], seeds,
                              Sample(tuple(float(big[s]) for s in seeds)),
                              Sample(tuple(float(small[s]) for s in seeds))))
@@ -118,7 +122,7 @@ def sweep_trends(sweep: Path, result: str = "delta_um") -> list[Trend]:
 def values_text(pairs) -> str:
     """A scene's or held values as 'count 900, radius_m 0.063' (keys by their last part, blanks left out)."""
     return ", ".join(f"{k.split('.')[-1]} {v:g}" if isinstance(v, float) else f"{k.split('.')[-1]} {v}"
-                     for k, v in pairs if not (isinstance(v, float) and math.isnan(v))) or "-"
+                     for k, v in pairs if not blank(v)) or "-"
 
 
 HEAD = ("scene", "figure", "held", "larger end", "other end", "difference")
